@@ -1,0 +1,1 @@
+"""Controllers for MonopileCMG: the thesis' PD, the passive gimbal, and trained agents."""
