@@ -54,6 +54,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from .hydro import morison_loads
 from .params import Scenario, SystemParams, scenario
 
 __all__ = [
@@ -383,23 +384,42 @@ def project_limits(s, p):
         s[7] = -r
 
 
-@njit(cache=True)
-def rk4_into(s, p, qx, qz, qth, m_phi, dt, work, out):
-    """One RK4 step from ``s`` into ``out`` (loads and torque held over the step).
+_NO_TABLE = np.zeros((0, 0))
+_NO_STRIPS = np.zeros(0)
 
-    ``work`` is a (5, 8) scratch array. ``out`` may be ``s``.
+
+@njit(cache=True)
+def _stage_rhs(s, p, qx, qz, qth, m_phi, tab_u, tab_a, row, s_m, ci, cd, out):
+    """Right-hand side with the Morison loads of table row ``row`` added to ``Q``."""
+    if s_m.shape[0] > 0:
+        fx, ft = morison_loads(s[4], s[2], s[6], p[P_LCG], tab_u[row], tab_a[row], s_m, ci, cd)
+        rhs(s, p, qx + fx, qz, qth + ft, m_phi, out)
+    else:
+        rhs(s, p, qx, qz, qth, m_phi, out)
+
+
+@njit(cache=True)
+def rk4_into(s, p, qx, qz, qth, m_phi, dt, work, out, tab_u=_NO_TABLE, tab_a=_NO_TABLE,
+             row=0, s_m=_NO_STRIPS, ci=_NO_STRIPS, cd=_NO_STRIPS):
+    """One RK4 step from ``s`` into ``out`` (``out`` may be ``s``); ``work`` is (5, 8) scratch.
+
+    Loads ``(qx, qz, qth)`` and gimbal torque are held over the step. With strips, the wave
+    kinematics tables (sampled every ``dt/2``) add the Morison loads at the stage times:
+    rows ``row`` (start), ``row + 1`` (midpoint, stages 2 and 3), ``row + 2`` (end).
     """
+    if s_m.shape[0] > 0 and (row < 0 or row + 2 >= tab_u.shape[0] or row + 2 >= tab_a.shape[0]):
+        raise IndexError("wave table too short for this step")
     k1, k2, k3, k4, tmp = work[0], work[1], work[2], work[3], work[4]
-    rhs(s, p, qx, qz, qth, m_phi, k1)
+    _stage_rhs(s, p, qx, qz, qth, m_phi, tab_u, tab_a, row, s_m, ci, cd, k1)
     for i in range(8):
         tmp[i] = s[i] + 0.5 * dt * k1[i]
-    rhs(tmp, p, qx, qz, qth, m_phi, k2)
+    _stage_rhs(tmp, p, qx, qz, qth, m_phi, tab_u, tab_a, row + 1, s_m, ci, cd, k2)
     for i in range(8):
         tmp[i] = s[i] + 0.5 * dt * k2[i]
-    rhs(tmp, p, qx, qz, qth, m_phi, k3)
+    _stage_rhs(tmp, p, qx, qz, qth, m_phi, tab_u, tab_a, row + 1, s_m, ci, cd, k3)
     for i in range(8):
         tmp[i] = s[i] + dt * k3[i]
-    rhs(tmp, p, qx, qz, qth, m_phi, k4)
+    _stage_rhs(tmp, p, qx, qz, qth, m_phi, tab_u, tab_a, row + 2, s_m, ci, cd, k4)
     for i in range(8):
         out[i] = s[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
     project_limits(out, p)
@@ -407,7 +427,7 @@ def rk4_into(s, p, qx, qz, qth, m_phi, dt, work, out):
 
 @njit(cache=True)
 def rk4_step(s, p, q, m_phi, dt):
-    """One RK4 step; returns the new state (a new array)."""
+    """One RK4 step with constant loads ``q = (Q_x, Q_z, Q_theta)``; returns a new state."""
     out = np.empty(8)
     work = np.empty((5, 8))
     rk4_into(s, p, q[0], q[1], q[2], m_phi, dt, work, out)

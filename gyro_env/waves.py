@@ -1,0 +1,262 @@
+"""Sea states: JONSWAP spectra, irregular linear wave trains and their kinematics (SPEC §2).
+
+* :func:`jonswap` -- JONSWAP spectral density ``S(omega)`` in m^2 s/rad (sigma 0.07 / 0.09),
+  peak enhancement by the DNV rule (:func:`dnv_gamma`, thesis 2.73) unless given, normalized
+  numerically so that its zeroth moment is exactly ``Hs^2/16``.
+* :func:`wave_number` -- finite-depth dispersion ``omega^2 = g k tanh(k h)`` by Newton's method
+  from Guo's explicit approximation, vectorized, to machine precision.
+* :class:`WaveTrain` -- a sum of linear (Airy) components with random phases. The band
+  ``0.5-6 omega_p`` is split into bins of equal spectral energy and each component sits at a
+  random frequency inside its bin ("equal-energy, random within bin"): the record has no
+  common period and does not repeat within any duration, every component carries the same
+  share ``Hs^2/16 / N`` of the variance (so ``sum a_i^2 / 2 = Hs^2/16`` exactly), and the
+  components crowd where the energy is. (Equal-width bands would waste components in the
+  tails and give a quasi-period ``2 pi / d_omega`` of a few hundred seconds, visible as
+  a revival in the autocorrelation.)
+* Kinematics below the mean water level (MWL): ``u = sum a w cosh(k(z+h))/sinh(k h) cos(.)``
+  and ``du/dt``; above the MWL the value at ``z = 0`` is held (constant extrapolation).
+  The load model integrates up to the MWL only (linear theory); the wetted-length change
+  with the free surface is a second-order effect.
+* A smooth build-up ramp ``(1 - cos(pi t / T_ramp)) / 2`` multiplies the kinematics.
+
+Component count: with random-within-band frequencies the statistics of a 3-hour record
+(``Hs`` from ``4 sqrt(m0)``, ``T_z``, response MPMs) settle within about 1 % from about 150
+components (``tests/test_waves.py::test_component_convergence``); the default is 200.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import integrate
+
+__all__ = ["dnv_gamma", "tp_range", "jonswap", "spectral_moment", "wave_number", "WaveTrain",
+           "irregular_waves", "regular_wave", "GRAVITY", "DEFAULT_COMPONENTS"]
+
+GRAVITY = 9.81
+DEFAULT_COMPONENTS = 200
+
+
+def _positive(name: str, v: float) -> float:
+    if not isinstance(v, (int, float, np.floating)) or not math.isfinite(v) or v <= 0:
+        raise ValueError(f"{name} must be a positive finite number; got {v!r}")
+    return float(v)
+
+
+def dnv_gamma(hs: float, tp: float) -> float:
+    """Peak enhancement factor by the DNV rule (thesis 2.73 / 4.2)."""
+    r = _positive("tp", tp) / math.sqrt(_positive("hs", hs))
+    if r <= 3.6:
+        return 5.0
+    if r < 5.0:
+        return math.exp(5.75 - 1.15 * r)
+    return 1.0
+
+
+def tp_range(hs: float) -> tuple[float, float]:
+    """Range of peak periods in s for which JONSWAP applies: ``sqrt(13 Hs) < Tp < sqrt(30 Hs)``."""
+    hs = _positive("hs", hs)
+    return math.sqrt(13.0 * hs), math.sqrt(30.0 * hs)
+
+
+def _shape(omega, wp, gamma):
+    omega = np.asarray(omega, float)
+    out = np.zeros_like(omega)
+    pos = omega > 0
+    w = omega[pos]
+    sigma = np.where(w <= wp, 0.07, 0.09)
+    r = np.exp(-((w - wp) ** 2) / (2.0 * sigma ** 2 * wp ** 2))
+    out[pos] = w ** -5.0 * np.exp(-1.25 * (wp / w) ** 4) * gamma ** r
+    return out
+
+
+_NORM_CACHE: dict[tuple[float, float], float] = {}
+
+
+def _norm(wp: float, gamma: float) -> float:
+    key = (wp, gamma)
+    if key not in _NORM_CACHE:
+        f = lambda w: float(_shape(np.array([w]), wp, gamma)[0])
+        pts = [wp * 0.93, wp, wp * 1.09]
+        m0 = sum(integrate.quad(f, a, b, limit=200, epsabs=0, epsrel=1e-12)[0]
+                 for a, b in zip([wp * 0.2] + pts, pts + [wp * 20.0]))
+        m0 += integrate.quad(f, wp * 20.0, np.inf, epsabs=0, epsrel=1e-12)[0]
+        _NORM_CACHE[key] = m0
+    return _NORM_CACHE[key]
+
+
+def jonswap(omega, hs: float, tp: float, gamma: float | None = None) -> np.ndarray:
+    """JONSWAP spectral density in m^2 s/rad at angular frequencies ``omega`` (rad/s).
+
+    Normalized so that ``int_0^inf S d omega = Hs^2 / 16``. ``gamma`` defaults to the DNV rule.
+    """
+    hs, tp = _positive("hs", hs), _positive("tp", tp)
+    if gamma is None:
+        gamma = dnv_gamma(hs, tp)
+    gamma = _positive("gamma", gamma)
+    if gamma < 1.0:
+        raise ValueError(f"gamma must be >= 1; got {gamma!r}")
+    wp = 2.0 * math.pi / tp
+    return hs ** 2 / 16.0 * _shape(omega, wp, gamma) / _norm(wp, gamma)
+
+
+def spectral_moment(omega: np.ndarray, s: np.ndarray, n: int) -> float:
+    """``m_n = int omega^n S(omega) d omega`` by the trapezoidal rule."""
+    return float(np.trapezoid(np.asarray(omega) ** n * s, omega))
+
+
+def wave_number(omega, depth: float = 40.0, g: float = GRAVITY) -> np.ndarray:
+    """Wave number k (rad/m) from ``omega^2 = g k tanh(k h)``, to machine precision.
+
+    ``depth = inf`` gives the deep-water ``omega^2 / g``.
+    """
+    w = np.asarray(omega, float)
+    if np.any(~np.isfinite(w)) or np.any(w <= 0):
+        raise ValueError("omega must be positive and finite")
+    if not math.isinf(depth):
+        _positive("depth", depth)
+    k0 = w ** 2 / g
+    if math.isinf(depth):
+        return k0
+    x0 = k0 * depth
+    # Guo (2002) explicit approximation, then Newton on f(x) = x tanh x - x0 (x = k h)
+    x = x0 / (1.0 - np.exp(-x0 ** 1.25)) ** 0.4
+    for _ in range(50):
+        t = np.tanh(x)
+        f = x * t - x0
+        dx = f / (t + x * (1.0 - t * t))
+        x = x - dx
+        if np.all(np.abs(dx) <= 4e-16 * np.abs(x)):
+            break
+    return x / depth
+
+
+@dataclass(frozen=True)
+class WaveTrain:
+    """A sum of linear wave components ``eta = sum a_i cos(omega_i t - k_i x + eps_i)``.
+
+    Arrays of equal length: amplitudes (m), angular frequencies (rad/s), wave numbers
+    (rad/m), phases (rad). ``depth`` in m; ``ramp_s`` the build-up duration.
+    """
+
+    amplitude: np.ndarray
+    omega: np.ndarray
+    k: np.ndarray
+    phase: np.ndarray
+    depth: float = 40.0
+    ramp_s: float = 50.0
+    hs: float = math.nan
+    tp: float = math.nan
+    gamma: float = math.nan
+
+    def ramp(self, t: np.ndarray) -> np.ndarray:
+        t = np.asarray(t, float)
+        if self.ramp_s <= 0:
+            return np.ones_like(t)
+        return np.where(t >= self.ramp_s, 1.0,
+                        0.5 * (1.0 - np.cos(math.pi * np.clip(t, 0, None) / self.ramp_s)))
+
+    def depth_factors(self, z: np.ndarray) -> np.ndarray:
+        """``cosh(k (z + h)) / sinh(k h)`` for ``z <= 0`` (held at ``z = 0`` above), (n_z, n_comp)."""
+        z = np.minimum(np.atleast_1d(np.asarray(z, float)), 0.0)
+        kh = self.k * self.depth
+        # overflow-safe: cosh(k(z+h))/sinh(kh) = (e^{kz} + e^{-k(z+2h)}) / (1 - e^{-2kh})
+        num = np.exp(np.outer(z, self.k)) + np.exp(-np.outer(z + 2.0 * self.depth, self.k))
+        return num / (1.0 - np.exp(-2.0 * kh))
+
+    def tables(self, t0: float, dt: float, n: int, z: np.ndarray, *, x: float = 0.0,
+               diffraction_radius: float | None = None, chunk: int = 2048
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Elevation ``eta (n,)``, velocity ``u (n, n_z)`` and acceleration ``du/dt (n, n_z)``
+        at times ``t0 + i dt`` and depths ``z`` (m, negative below the MWL), at position ``x``.
+
+        Built chunk by chunk with complex phase rotation (one matrix product per chunk)
+        instead of a cosine per element. ``diffraction_radius`` (m) applies the
+        MacCamy-Fuchs correction to the acceleration (the inertia load): each component is
+        scaled by ``2 / (pi (kR)^2 |H1'(kR)|)`` and shifted by its phase ``atan(J1'/Y1')``.
+        The ramp is applied.
+        """
+        z = np.atleast_1d(np.asarray(z, float))
+        f = self.depth_factors(z)                               # (n_z, n_c)
+        a, w = self.amplitude, self.omega
+        wu = (a * w)[:, None] * f.T                             # (n_c, n_z)
+        wa = (a * w * w)[:, None] * f.T
+        base_phase = self.phase - self.k * x
+        if diffraction_radius is not None:
+            from scipy.special import jvp, yvp
+            kr = self.k * float(diffraction_radius)
+            j1, y1 = jvp(1, kr), yvp(1, kr)
+            gain = 2.0 / (math.pi * kr ** 2 * np.hypot(j1, y1))
+            wa = wa * gain[:, None]
+            phase_a = base_phase - np.arctan(j1 / y1)         # the force lags by alpha
+        else:
+            phase_a = base_phase
+        # sum_i W_i Re/Im(e^{i(w_i t + p_i)}) for a chunk t = t_c + j dt is
+        # Re/Im of R @ (diag(e^{i(w t_c + p)}) W) with R_ji = e^{i w_i j dt}, fixed per chunk
+        nz = z.size
+        m = min(chunk, n)
+        rot = np.exp(1j * np.outer(np.arange(m) * dt, w))       # (m, n_c)
+        rot_re, rot_im = np.ascontiguousarray(rot.real), np.ascontiguousarray(rot.imag)
+        # columns: eta (cos), u (cos), du/dt (-sin of the possibly shifted phase)
+        wcos = np.concatenate([a[:, None], wu], axis=1)          # (n_c, 1 + n_z)
+        shift = np.exp(1j * (phase_a - base_phase))[:, None]
+        out = np.empty((n, 1 + 2 * nz))
+        for start in range(0, n, m):
+            stop = min(start + m, n)
+            p = np.exp(1j * (w * (t0 + start * dt) + base_phase))[:, None]
+            wc = np.concatenate([p * wcos, 1j * p * shift * wa], axis=1)   # -Im(x) = Re(i x)
+            out[start:stop] = rot_re[: stop - start] @ wc.real - rot_im[: stop - start] @ wc.imag
+        eta, u, acc = out[:, 0], out[:, 1:1 + nz], out[:, 1 + nz:]
+        r = self.ramp(t0 + np.arange(n) * dt)
+        return (eta * r, np.ascontiguousarray(u * r[:, None]),
+                np.ascontiguousarray(acc * r[:, None]))
+
+    def elevation(self, t: np.ndarray, x: float = 0.0) -> np.ndarray:
+        """Surface elevation at times ``t`` (direct sum; for checks and plots)."""
+        t = np.atleast_1d(np.asarray(t, float))
+        ph = np.outer(t, self.omega) - self.k * x + self.phase
+        return np.cos(ph) @ self.amplitude * self.ramp(t)
+
+
+def irregular_waves(hs: float, tp: float, rng: np.random.Generator, *,
+                    gamma: float | None = None, n_components: int = DEFAULT_COMPONENTS,
+                    depth: float = 40.0, band: tuple[float, float] = (0.5, 6.0),
+                    ramp_s: float = 50.0, g: float = GRAVITY) -> WaveTrain:
+    """An irregular JONSWAP wave train with random phases and random-within-band frequencies.
+
+    ``band`` is the frequency range as multiples of the peak frequency (it holds all but about
+    0.2 % of the spectrum's variance, given to the components). The same ``rng`` state
+    gives the same train bit for bit.
+    """
+    hs, tp = _positive("hs", hs), _positive("tp", tp)
+    if not isinstance(rng, np.random.Generator):
+        raise ValueError("rng must be a numpy.random.Generator (np.random.default_rng(seed))")
+    if int(n_components) != n_components or n_components < 1:
+        raise ValueError(f"n_components must be a positive integer; got {n_components!r}")
+    if gamma is None:
+        gamma = dnv_gamma(hs, tp)
+    wp = 2.0 * math.pi / tp
+    lo, hi = band[0] * wp, band[1] * wp
+    n = int(n_components)
+    # equal-energy bins of the spectrum over the band; one component at a random frequency
+    # inside each bin (no common period), each carrying its bin's energy
+    grid = np.linspace(lo, hi, 20_001)
+    dens = jonswap(grid, hs, tp, gamma)
+    cdf = np.concatenate([[0.0], np.cumsum(0.5 * (dens[1:] + dens[:-1]) * np.diff(grid))])
+    cdf /= cdf[-1]
+    omega = np.interp((np.arange(n) + rng.random(n)) / n, cdf, grid)
+    phase = rng.uniform(0.0, 2.0 * math.pi, n)
+    amp = np.full(n, math.sqrt(2.0 * hs ** 2 / 16.0 / n))
+    return WaveTrain(amp, omega, wave_number(omega, depth, g), phase, depth, ramp_s, hs, tp,
+                     gamma)
+
+
+def regular_wave(height_m: float, period_s: float, *, depth: float = 40.0, phase: float = 0.0,
+                 ramp_s: float = 0.0, g: float = GRAVITY) -> WaveTrain:
+    """A single regular (Airy) wave of height ``H`` (crest to trough) and period ``T``."""
+    w = 2.0 * math.pi / _positive("period_s", period_s)
+    om = np.array([w])
+    return WaveTrain(np.array([_positive("height_m", height_m) / 2.0]), om,
+                     wave_number(om, depth, g), np.array([phase]), depth, ramp_s)

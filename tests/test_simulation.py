@@ -1,0 +1,71 @@
+"""Whole runs in waves: reproducibility, controllers, the thesis sweep's trends."""
+
+import math
+
+import numpy as np
+import pytest
+
+from gyro_env import CMGConfig, SystemParams, make_plant
+from gyro_env.simulation import Controller, run
+
+PD = Controller.thesis_pd()
+
+
+def _plant(cfg):
+    return make_plant(SystemParams(), submergence_m=15.0, cmg=cfg)
+
+
+def test_same_seed_bit_for_bit_and_seeds_differ():
+    pl = _plant(CMGConfig())
+    a = run(pl, hs=2.0, tp=6.0, seed=5, duration_s=300, controller=PD)
+    b = run(pl, hs=2.0, tp=6.0, seed=5, duration_s=300, controller=PD)
+    c = run(pl, hs=2.0, tp=6.0, seed=6, duration_s=300, controller=PD)
+    for k in a.series:
+        assert a[k].tobytes() == b[k].tobytes()
+    assert not np.allclose(a["wire_angle_deg"], c["wire_angle_deg"])
+    # shared seed: identical waves for different systems
+    d = run(_plant(CMGConfig.thesis("locked")), hs=2.0, tp=6.0, seed=5, duration_s=300)
+    assert a["eta_m"].tobytes() == d["eta_m"].tobytes()
+
+
+def test_pd_beats_locked_on_a_fixed_sea_state():
+    locked = run(_plant(CMGConfig.thesis("locked")), hs=2.0, tp=7.5, seed=0, duration_s=600)
+    pd = run(_plant(CMGConfig()), hs=2.0, tp=7.5, seed=0, duration_s=600, controller=PD)
+    assert pd.mpm("wire_angle_deg") < locked.mpm("wire_angle_deg")
+
+
+def test_physical_limits_hold_in_a_run():
+    r = run(_plant(CMGConfig()), hs=3.0, tp=6.0, seed=1, duration_s=600, controller=PD)
+    assert np.abs(r["phidot_rad_s"]).max() <= 0.3 + 1e-12
+    assert np.abs(r["phi_deg"] - 90).max() <= 60 + 1e-9
+    assert np.abs(r["cmg_moment_kNm"]).max() <= SystemParams().cmg_max_moment_Nm / 1e3 * (1 + 1e-9)
+
+
+def test_waves_move_the_pile_and_the_ramp_starts_at_rest():
+    r = run(_plant(CMGConfig.thesis("locked")), hs=2.0, tp=6.0, seed=2, duration_s=200)
+    assert r["theta_deg"][0] == 0.0 and r["eta_m"][0] == 0.0
+    assert np.abs(r["theta_deg"]).max() > 0.1
+
+
+def test_sweep_trends_of_thesis_figure_4_5():
+    """PD below locked at every Tp; passive's worst Tp shorter than locked's (thesis fig. 4.5)."""
+    tps = np.arange(5.0, 8.01, 0.5)
+    out = {}
+    for name, cfg, ctl in (("locked", CMGConfig.thesis("locked"), None),
+                           ("passive", CMGConfig.thesis("passive"), None),
+                           ("active", CMGConfig.thesis("active"), PD)):
+        pl = _plant(cfg)
+        out[name] = [run(pl, hs=2.0, tp=tp, seed=11, duration_s=1800, controller=ctl,
+                         record_every=2).mpm("wire_angle_deg") for tp in tps]
+    assert all(a < l for a, l in zip(out["active"], out["locked"]))
+    assert tps[np.argmax(out["passive"])] < tps[np.argmax(out["locked"])]
+
+
+def test_bad_run_arguments():
+    pl = _plant(CMGConfig())
+    with pytest.raises(ValueError, match="control_dt"):
+        run(pl, hs=2, tp=6, seed=0, duration_s=10, control_dt=0.07)
+    with pytest.raises(ValueError, match="duration_s"):
+        run(pl, hs=2, tp=6, seed=0, duration_s=-1)
+    with pytest.raises(ValueError, match="kind"):
+        Controller("lqr")
