@@ -51,16 +51,29 @@ def bench_simulator() -> dict:
             "python_call_steps_per_s": n / tcall}
 
 
+def bench_wave_run() -> dict:
+    """A 3-hour run in a JONSWAP sea with the PD, wave synthesis and tables included."""
+    from gyro_env.simulation import Controller, run
+    plant = make_plant(submergence_m=15.0)
+    pd = Controller.thesis_pd()
+    run(plant, hs=2.0, tp=6.5, seed=0, duration_s=60.0, controller=pd)   # compile / cache
+    t = best_of(lambda: run(plant, hs=2.0, tp=6.5, seed=0, duration_s=10800.0, controller=pd),
+                repeat=2)
+    return {"three_hour_wave_run_s": t}
+
+
 def main(argv=None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--json", default=None)
     args = ap.parse_args(argv)
-    res = {"simulator": bench_simulator()}
+    res = {"simulator": bench_simulator(), "waves": bench_wave_run()}
     r = res["simulator"]
     print("simulator (single state, RK4, dt 0.05 s, no waves)")
     print(f"  loop inside numba        {r['loop_steps_per_s']:12,.0f} steps/s")
     print(f"  one call per step        {r['python_call_steps_per_s']:12,.0f} steps/s")
     print(f"  3-hour run (216,000)     {r['three_hour_run_s']:12.3f} s")
+    print("3-hour run in waves (Hs 2 m, Tp 6.5 s, PD, 200 components, 12 strips)")
+    print(f"  synthesis + tables + run  {res['waves']['three_hour_wave_run_s']:11.3f} s")
     if args.json:
         with open(args.json, "w") as fh:
             json.dump(res, fh, indent=2)

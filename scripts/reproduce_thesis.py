@@ -1,0 +1,187 @@
+#!/usr/bin/env python
+"""The thesis experiment (chapter 4): Hs 2 m, Tp 5.0-8.0 s, 15 m submergence, 3-hour runs.
+
+Systems: the thesis' four (its linear CMG: locked, passive, active PD, active PD capped at
+1158 kNm) plus the physical ones (nonlinear CMG, 0.3 rad/s rate limit, +-60 deg end stops):
+the PD and the passive gimbal. Every system sees the same wave trains (shared seeds).
+Writes ``results.json``, ``summary.md`` and PNGs like thesis figures 4.4-4.7::
+
+    python scripts/reproduce_thesis.py --out results/thesis            # 3 seeds x 3 h
+    python scripts/reproduce_thesis.py --duration 1800 --seeds 1       # quick look
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from gyro_env import CMGConfig, SystemParams, make_plant
+from gyro_env.simulation import Controller, run
+from gyro_env import stats, waves
+
+QUANTITIES = {"theta_deg": "pile angle [deg]", "wire_angle_deg": "crane-wire angle [deg]",
+              "gripper_force_kN": "gripper force [kN]"}
+# thesis §4.2 / figs. 4.5-4.7: reductions against the locked CMG (best, average)
+THESIS_REDUCTIONS = {
+    "active": {"wire_angle_deg": {"best": 74, "average": 48},
+               "gripper_force_kN": {"best": 38, "average": 17}},
+    "active_capped": {"wire_angle_deg": {"average": 15}, "gripper_force_kN": {"average": 7}},
+}
+SYSTEMS = {
+    # name: (CMG config builder, controller?, label)
+    "locked": (lambda p: CMGConfig.thesis("locked"), False, "locked (not spinning)"),
+    "passive": (lambda p: CMGConfig.thesis("passive"), False, "passive (thesis linear CMG)"),
+    "active": (lambda p: CMGConfig.thesis("active"), True, "active PD (thesis, unlimited)"),
+    "active_capped": (lambda p: CMGConfig.thesis("active", capped=True, params=p), True,
+                      "active PD capped 1158 kNm (thesis)"),
+    "pd_rate_limited": (lambda p: CMGConfig(model="nonlinear", mode="active"), True,
+                        "PD, physical CMG (0.3 rad/s, +-60 deg)"),
+    "passive_rate_limited": (lambda p: CMGConfig(model="nonlinear", mode="passive"), False,
+                             "passive, physical CMG"),
+}
+
+
+def _task(args):
+    tp, seed, hs, duration, submergence, systems = args
+    params = SystemParams()
+    pd = Controller.thesis_pd(params, submergence_m=submergence)
+    out = {}
+    for name in systems:
+        build, controlled, _ = SYSTEMS[name]
+        plant = make_plant(params, submergence_m=submergence, cmg=build(params))
+        r = run(plant, hs=hs, tp=tp, seed=seed, duration_s=duration,
+                controller=pd if controlled else None)
+        w = r.window(2 * r.meta["ramp_s"])
+        out[name] = {q: stats.mpm(r[q][w], r.dt) for q in QUANTITIES}
+        out[name]["max_cmg_moment_kNm"] = float(np.abs(r["cmg_moment_kNm"][w]).max())
+        out[name]["max_phidot_rad_s"] = float(np.abs(r["phidot_rad_s"][w]).max())
+        if name == "locked":
+            eta = r["eta_m"][w]
+            out["_waves"] = {"hs_measured": stats.hs_estimate(eta, r.dt),
+                             "tz_measured": stats.tz_estimate(eta, r.dt)}
+    return tp, seed, out
+
+
+def main(argv=None) -> dict:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--out", type=Path, default=Path("results/thesis"))
+    ap.add_argument("--hs", type=float, default=2.0)
+    ap.add_argument("--tp", type=float, nargs="+", default=list(np.arange(5.0, 8.01, 0.5)))
+    ap.add_argument("--seeds", type=int, default=3, help="number of wave seeds (0, 1, ...)")
+    ap.add_argument("--duration", type=float, default=10800.0, help="s per run")
+    ap.add_argument("--submergence", type=float, default=15.0)
+    ap.add_argument("--systems", nargs="+", default=list(SYSTEMS), choices=list(SYSTEMS))
+    ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    args = ap.parse_args(argv)
+    args.out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    tasks = [(float(tp), seed, args.hs, args.duration, args.submergence, args.systems)
+             for tp in args.tp for seed in range(args.seeds)]
+    raw = {}
+    with ProcessPoolExecutor(max_workers=args.workers) as ex:
+        for tp, seed, out in tqdm(ex.map(_task, tasks), total=len(tasks), desc="sea states",
+                                  unit="run"):
+            raw[(tp, seed)] = out
+    tps = [float(tp) for tp in args.tp]
+    mean = {name: {q: [float(np.mean([raw[(tp, s)][name][q] for s in range(args.seeds)]))
+                       for tp in tps] for q in list(QUANTITIES) + ["max_cmg_moment_kNm"]}
+            for name in args.systems}
+    spread = {name: {q: [float(np.std([raw[(tp, s)][name][q] for s in range(args.seeds)]))
+                         for tp in tps] for q in QUANTITIES} for name in args.systems}
+    reductions = {}
+    if "locked" in mean:
+        for name in args.systems:
+            if name == "locked":
+                continue
+            reductions[name] = {}
+            for q in QUANTITIES:
+                r = [100.0 * (1 - a / b) for a, b in zip(mean[name][q], mean["locked"][q])]
+                reductions[name][q] = {"per_tp": r, "best": max(r), "average": float(np.mean(r))}
+    elapsed = time.perf_counter() - t0
+    result = {"hs": args.hs, "tp": tps, "seeds": args.seeds, "duration_s": args.duration,
+              "submergence_m": args.submergence, "gamma": [waves.dnv_gamma(args.hs, tp) for tp in tps],
+              "mpm_mean": mean, "mpm_std_over_seeds": spread, "reductions_vs_locked_pct": reductions,
+              "thesis_reductions_pct": THESIS_REDUCTIONS,
+              "waves_measured": {f"{tp}": [raw[(tp, s)]["_waves"] for s in range(args.seeds)]
+                                 for tp in tps} if "locked" in args.systems else {},
+              "wall_time_s": elapsed}
+    (args.out / "results.json").write_text(json.dumps(result, indent=2))
+    (args.out / "summary.md").write_text(summary_markdown(result))
+    print(summary_markdown(result))
+    try:
+        plots(result, args.out)
+    except ImportError:
+        print("matplotlib not installed: plots skipped")
+    print(f"{len(tasks)} sea states x {len(args.systems)} systems in {elapsed:.1f} s -> {args.out}/")
+    return result
+
+
+def summary_markdown(res: dict) -> str:
+    tps = res["tp"]
+    lines = [f"# Thesis experiment: Hs {res['hs']:g} m, {res['submergence_m']:g} m submerged, "
+             f"{res['duration_s']:g} s x {res['seeds']} seeds",
+             "", "MPM crane-wire angle [deg], mean over seeds:", "",
+             "| system | " + " | ".join(f"Tp {tp:g}" for tp in tps) + " |",
+             "|---|" + "---|" * len(tps)]
+    for name, m in res["mpm_mean"].items():
+        lines.append(f"| {SYSTEMS[name][2]} | " + " | ".join(f"{v:.2f}" for v in m["wire_angle_deg"]) + " |")
+    lines += ["", "Reduction against the locked CMG [%] (best Tp / average over Tp), ours and the thesis':", "",
+              "| system | wire angle ours | wire angle thesis | gripper force ours | gripper force thesis |",
+              "|---|---|---|---|---|"]
+    for name, red in res["reductions_vs_locked_pct"].items():
+        th = THESIS_REDUCTIONS.get(name, {})
+
+        def fmt(d):
+            return (f"{d['best']:.0f} / {d['average']:.0f}" if "best" in d
+                    else f"- / {d['average']:.0f}") if d else "-"
+        lines.append(f"| {SYSTEMS[name][2]} | {fmt(red['wire_angle_deg'])} | {fmt(th.get('wire_angle_deg'))} | "
+                     f"{fmt(red['gripper_force_kN'])} | {fmt(th.get('gripper_force_kN'))} |")
+    lines.append("")
+    return "\n".join(lines)
+
+
+def plots(res: dict, out: Path) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    tps = res["tp"]
+    for q, fig_no in (("theta_deg", "4.5"), ("wire_angle_deg", "4.6"), ("gripper_force_kN", "4.7")):
+        fig, ax = plt.subplots(figsize=(7, 4.5))
+        for name, m in res["mpm_mean"].items():
+            sd = res["mpm_std_over_seeds"][name][q]
+            ax.errorbar(tps, m[q], yerr=sd, marker="o", ms=4, capsize=3, label=SYSTEMS[name][2],
+                        ls="--" if name in ("pd_rate_limited", "passive_rate_limited") else "-")
+        ax.set(xlabel="peak period Tp [s]", ylabel=f"MPM {QUANTITIES[q]}",
+               title=f"MPM {QUANTITIES[q]}, Hs {res['hs']:g} m (thesis fig. {fig_no})")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+        fig.tight_layout()
+        fig.savefig(out / f"fig4_{fig_no.split('.')[1]}_mpm_{q}.png", dpi=120)
+        plt.close(fig)
+    # fig 4.4: spectrum of a wave train, Tp 8 s
+    train = waves.irregular_waves(res["hs"], 8.0, np.random.default_rng(0), ramp_s=0)
+    eta = train.tables(0, 0.1, int(res["duration_s"] / 0.1), np.array([-1.0]))[0]
+    f, s = stats.spectral_density(eta, 0.1)
+    w = np.linspace(0.05, 4, 800)
+    fig, ax = plt.subplots(figsize=(6, 4))
+    ax.plot(f, s, label="synthesized record (Welch)")
+    ax.plot(w / (2 * math.pi), waves.jonswap(w, res["hs"], 8.0) * 2 * math.pi, "--", label="JONSWAP target")
+    ax.set(xlim=(0, 0.4), xlabel="frequency [Hz]", ylabel="S [m^2/Hz]",
+           title=f"Wave spectrum, Hs {res['hs']:g} m, Tp 8 s (thesis fig. 4.4)")
+    ax.legend()
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(out / "fig4_4_wave_spectrum.png", dpi=120)
+    plt.close(fig)
+
+
+if __name__ == "__main__":
+    main()
