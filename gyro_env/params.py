@@ -96,8 +96,7 @@ class SystemParams:
         _check("gripper_stiffness", self.gripper_stiffness, strict=False)
         _check("pile_length_m", self.pile_length_m)
         _check("pile_diameter_m", self.pile_diameter_m)
-        _check("pile_wall_m", self.pile_wall_m, high=self.pile_diameter_m / 2.0,
-               what=" (wall thickness must be below the pile radius)")
+        _check("pile_wall_m", self.pile_wall_m)
         if self.pile_wall_m >= self.pile_diameter_m / 2.0:
             raise ValueError(
                 f"pile_wall_m must be below the pile radius {self.pile_diameter_m / 2:g} m; "
@@ -109,8 +108,7 @@ class SystemParams:
         _check("water_depth_m", self.water_depth_m)
         _check("cmg_thickness_m", self.cmg_thickness_m)
         _check("cmg_outer_radius_m", self.cmg_outer_radius_m)
-        _check("cmg_inner_radius_m", self.cmg_inner_radius_m, strict=False,
-               high=self.cmg_outer_radius_m, what=" (inner radius below the outer radius)")
+        _check("cmg_inner_radius_m", self.cmg_inner_radius_m, strict=False)
         if self.cmg_inner_radius_m >= self.cmg_outer_radius_m:
             raise ValueError(
                 f"cmg_inner_radius_m must be below cmg_outer_radius_m "
