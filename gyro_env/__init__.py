@@ -6,3 +6,14 @@ from .dynamics import CMGConfig, Plant, make_plant
 
 __all__ = ["SystemParams", "Scenario", "scenario", "CMGConfig", "Plant", "make_plant"]
 __version__ = "0.1.0"
+
+
+def _register() -> None:
+    from gymnasium.envs.registration import register, registry
+    for env_id in ("MonopileCMG-v0", "gyro_env/MonopileCMG-v0"):
+        if env_id not in registry:
+            register(id=env_id, entry_point="gyro_env.env:MonopileCMGEnv",
+                     max_episode_steps=3000)
+
+
+_register()

@@ -454,6 +454,13 @@ def simulate(s0, p, n_steps, dt, torque, loads):
 
 
 @njit(cache=True)
+def advance(s, p, m_phi, dt, n_sub, tab_u, tab_a, row0, s_m, ci, cd, work):
+    """``n_sub`` RK4 steps in place with the torque held (one control step of an env)."""
+    for k in range(n_sub):
+        rk4_into(s, p, 0.0, 0.0, 0.0, m_phi, dt, work, s, tab_u, tab_a, row0 + 2 * k, s_m, ci, cd)
+
+
+@njit(cache=True)
 def outputs(s, p):
     """``(wire_angle_rad, gripper_force_N, wire_tension_N, cmg_moment_Nm)`` of a state."""
     x, z, th = s[0], s[1], s[2]
