@@ -3,6 +3,7 @@ what is still to come: vector form, rendering, the lowering scenario)."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import gymnasium as gym
@@ -120,7 +121,6 @@ class MonopileCMGEnv(gym.Env):
         w = tuple(float(x) for x in reward_weights)
         if len(w) != 4 or any(not math.isfinite(x) or x < 0 for x in w):
             raise ValueError(f"reward_weights must be 4 numbers >= 0; got {reward_weights!r}")
-        import dataclasses
         self.params = dataclasses.replace(params, spin_rpm=params.spin_rpm * spin_momentum_scale)
         self.cmg = CMGConfig(model=cmg_model, mode=cmg_mode, rate_limit=rate_limit,
                              end_stop_deg=end_stop_deg, moment_cap_Nm=moment_cap_Nm)
@@ -142,9 +142,9 @@ class MonopileCMGEnv(gym.Env):
         self._state = None
 
     # -- helpers ----------------------------------------------------------------------
-    def _obs(self) -> np.ndarray:
-        s, p = self._state, self._plant.vector
-        wire, fg, _, _ = outputs(s, p)
+    def _obs(self, out) -> np.ndarray:
+        s = self._state
+        wire, fg, _, _ = out
         o = np.array([s[2] / math.radians(2.0), s[6] / math.radians(1.0), s[0], s[4] / 0.5,
                       (s[3] - HALF_PI) / self._stop, s[7] / self._rate,
                       wire / math.radians(2.0), fg / 5e6, self._sub / 30.0], np.float32)
@@ -152,9 +152,9 @@ class MonopileCMGEnv(gym.Env):
             o[[0, 1, 2, 3, 6, 7]] = 0.0
         return o
 
-    def _info(self, terms=None, saturated=False) -> dict:
-        s, p = self._state, self._plant.vector
-        wire, fg, ten, mc = outputs(s, p)
+    def _info(self, out, terms=None, saturated=False) -> dict:
+        s = self._state
+        wire, fg, ten, mc = out
         k = self._k
         return {"time_s": k * self.control_dt, "wire_angle_deg": math.degrees(wire),
                 "gripper_force_kN": fg * 1e-3, "pile_angle_deg": math.degrees(s[2]),
@@ -191,7 +191,8 @@ class MonopileCMGEnv(gym.Env):
         self._state = equilibrium_state(self._plant)
         self._k = 0
         self._n_sat = 0
-        return self._obs(), self._info()
+        out = outputs(self._state, self._plant.vector)
+        return self._obs(out), self._info(out)
 
     def step(self, action):
         if self._state is None:
@@ -211,7 +212,8 @@ class MonopileCMGEnv(gym.Env):
         finite = bool(np.all(np.isfinite(self._state)))
         if not finite:
             self._state = prev
-        wire, fg, _, _ = outputs(self._state, self._plant.vector)
+        out = outputs(self._state, self._plant.vector)
+        wire, fg, _, _ = out
         terms = {"wire": self.weights[0] * (wire / math.radians(2.0)) ** 2,
                  "gripper": self.weights[1] * (fg / 5e6) ** 2,
                  "rate": self.weights[2] * (self._state[7] / self._rate) ** 2,
@@ -219,4 +221,4 @@ class MonopileCMGEnv(gym.Env):
         reward = -float(sum(terms.values()))
         terminated = (not finite) or abs(wire) > self.wire_limit
         truncated = self._k >= self.max_steps
-        return self._obs(), reward, terminated, truncated, self._info(terms, saturated)
+        return self._obs(out), reward, terminated, truncated, self._info(out, terms, saturated)
