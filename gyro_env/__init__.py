@@ -13,6 +13,7 @@ def _register() -> None:
     for env_id in ("MonopileCMG-v0", "gyro_env/MonopileCMG-v0"):
         if env_id not in registry:
             register(id=env_id, entry_point="gyro_env.env:MonopileCMGEnv",
+                     vector_entry_point="gyro_env.vector:MonopileCMGVectorEnv",
                      max_episode_steps=3000)
 
 

@@ -24,19 +24,26 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields
 
+import numpy as np
+
 __all__ = ["SystemParams", "Scenario", "scenario", "cmg_ring"]
 
 
-def _check(name: str, value: float, *, low: float = 0.0, strict: bool = True,
-           high: float = math.inf, what: str = "") -> None:
-    """Raise ``ValueError`` naming ``name`` and its valid range if ``value`` is outside it."""
-    bad = not isinstance(value, (int, float)) or math.isnan(value)
+def check_number(name: str, value: float, *, low: float = 0.0, strict: bool = True,
+                 high: float = math.inf, finite: bool = False, what: str = "") -> float:
+    """Raise ``ValueError`` naming ``name`` and its valid range if ``value`` is outside it
+    (``strict``: ``value > low``; ``finite``: inf is refused too); returns it as a float.
+    The one range check of the package's public inputs."""
+    bad = (not isinstance(value, (int, float, np.integer, np.floating))
+           or isinstance(value, bool) or math.isnan(value))
     if not bad:
-        bad = (value <= low if strict else value < low) or value > high
+        bad = ((value <= low if strict else value < low) or value > high
+               or (finite and math.isinf(value)))
     if bad:
         lo = "(" if strict else "["
         rng = f"{lo}{low:g}, {high:g}]" if math.isfinite(high) else f"{lo}{low:g}, inf)"
         raise ValueError(f"{name} must be a number in {rng}{what}; got {value!r}")
+    return float(value)
 
 
 @dataclass(frozen=True)
@@ -90,32 +97,32 @@ class SystemParams:
             if f.type in ("bool", bool):
                 if not isinstance(v, bool):
                     raise ValueError(f"{f.name} must be True or False; got {v!r}")
-        _check("crane_height_m", self.crane_height_m)
-        _check("gripper_height_m", self.gripper_height_m, strict=False,
+        check_number("crane_height_m", self.crane_height_m)
+        check_number("gripper_height_m", self.gripper_height_m, strict=False,
                high=self.crane_height_m, what=" (between sea level and the crane tip)")
-        _check("gripper_stiffness", self.gripper_stiffness, strict=False)
-        _check("pile_length_m", self.pile_length_m)
-        _check("pile_diameter_m", self.pile_diameter_m)
-        _check("pile_wall_m", self.pile_wall_m)
+        check_number("gripper_stiffness", self.gripper_stiffness, strict=False)
+        check_number("pile_length_m", self.pile_length_m)
+        check_number("pile_diameter_m", self.pile_diameter_m)
+        check_number("pile_wall_m", self.pile_wall_m)
         if self.pile_wall_m >= self.pile_diameter_m / 2.0:
             raise ValueError(
                 f"pile_wall_m must be below the pile radius {self.pile_diameter_m / 2:g} m; "
                 f"got {self.pile_wall_m!r}")
-        _check("steel_density", self.steel_density)
-        _check("wire_stiffness", self.wire_stiffness)
-        _check("water_density", self.water_density)
-        _check("added_mass_coefficient", self.added_mass_coefficient, strict=False)
-        _check("water_depth_m", self.water_depth_m)
-        _check("cmg_thickness_m", self.cmg_thickness_m)
-        _check("cmg_outer_radius_m", self.cmg_outer_radius_m)
-        _check("cmg_inner_radius_m", self.cmg_inner_radius_m, strict=False)
+        check_number("steel_density", self.steel_density)
+        check_number("wire_stiffness", self.wire_stiffness)
+        check_number("water_density", self.water_density)
+        check_number("added_mass_coefficient", self.added_mass_coefficient, strict=False)
+        check_number("water_depth_m", self.water_depth_m)
+        check_number("cmg_thickness_m", self.cmg_thickness_m)
+        check_number("cmg_outer_radius_m", self.cmg_outer_radius_m)
+        check_number("cmg_inner_radius_m", self.cmg_inner_radius_m, strict=False)
         if self.cmg_inner_radius_m >= self.cmg_outer_radius_m:
             raise ValueError(
                 f"cmg_inner_radius_m must be below cmg_outer_radius_m "
                 f"({self.cmg_outer_radius_m:g} m); got {self.cmg_inner_radius_m!r}")
-        _check("spin_rpm", self.spin_rpm, strict=False)
-        _check("nutation_rate_limit", self.nutation_rate_limit)
-        _check("gravity", self.gravity)
+        check_number("spin_rpm", self.spin_rpm, strict=False)
+        check_number("nutation_rate_limit", self.nutation_rate_limit)
+        check_number("gravity", self.gravity)
 
     # --- pile -------------------------------------------------------------------------
     @property
@@ -250,14 +257,14 @@ def scenario(p: SystemParams, *, submergence_m: float | None = None,
     if submergence_m is not None:
         if not p.water:
             raise ValueError("submergence_m needs water=True; give wire_length_m in air")
-        _check("submergence_m", submergence_m, strict=False, high=p.pile_length_m,
+        check_number("submergence_m", submergence_m, strict=False, high=p.pile_length_m,
                what=" (within the pile length)")
         stretch = (w - kb * submergence_m) / p.wire_stiffness
         l0 = submergence_m - stretch - p.pile_length_m + p.crane_height_m
-        _check("wire_length_m", l0, what=" (the submergence asks for a negative wire)")
+        check_number("wire_length_m", l0, what=" (the submergence asks for a negative wire)")
         sub = float(submergence_m)
     else:
-        _check("wire_length_m", wire_length_m)
+        check_number("wire_length_m", wire_length_m)
         l0 = float(wire_length_m)
         stretch, sub = _static(p, l0)
         if sub > p.pile_length_m:

@@ -18,6 +18,7 @@ from numba import njit
 from . import stats
 from .dynamics import DEFAULT_DT, HALF_PI, Plant, equilibrium_state, outputs, rk4_into
 from .hydro import HydroConfig, strips
+from .params import check_number
 from .waves import DEFAULT_COMPONENTS, WaveTrain, irregular_waves
 
 __all__ = ["Controller", "RunResult", "run", "wave_tables", "SERIES"]
@@ -129,10 +130,8 @@ def run(plant: Plant, *, hs: float, tp: float, seed: int | np.random.Generator,
     equilibrium; the waves build up over ``ramp_s``. ``control_dt`` (default ``dt``) must be
     a multiple of ``dt``.
     """
-    if not (dt > 0 and math.isfinite(dt)):
-        raise ValueError(f"dt must be positive; got {dt!r}")
-    if not (duration_s > 0 and math.isfinite(duration_s)):
-        raise ValueError(f"duration_s must be positive; got {duration_s!r}")
+    check_number("dt", dt, finite=True)
+    check_number("duration_s", duration_s, finite=True)
     control_dt = dt if control_dt is None else control_dt
     ctrl_every = int(round(control_dt / dt))
     if ctrl_every < 1 or abs(ctrl_every * dt - control_dt) > 1e-9 * control_dt:

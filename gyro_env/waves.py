@@ -166,6 +166,43 @@ class WaveTrain:
         num = np.exp(np.outer(z, self.k)) + np.exp(-np.outer(z + 2.0 * self.depth, self.k))
         return num / (1.0 - np.exp(-2.0 * kh))
 
+    def coefficients(self, z: np.ndarray, *, diffraction_radius: float | None = None
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Per-component amplitudes of the kinematics at depths ``z`` (m, negative below MWL).
+
+        Returns ``(a, cu, ca, lag)``: the elevation amplitudes (n_c,), the velocity
+        amplitudes ``a omega f(z)`` and acceleration amplitudes ``a omega^2 f(z)`` (n_c, n_z),
+        and the acceleration's phase lag (n_c,; zero without diffraction), so that with
+        ``theta = omega t - k x + eps``::
+
+            eta = sum a cos(theta),  u = sum cu cos(theta),  du/dt = -sum ca sin(theta - lag)
+
+        ``diffraction_radius`` (m) applies the MacCamy-Fuchs correction to the acceleration
+        (the inertia load): each component is scaled by ``2 / (pi (kR)^2 |H1'(kR)|)`` and
+        lags by ``atan(J1'/Y1')``. The single source of these formulas for the tables here
+        and the environment's running synthesis (:mod:`gyro_env.core`).
+        """
+        z = np.atleast_1d(np.asarray(z, float))
+        f = self.depth_factors(z)                               # (n_z, n_c)
+        a, w = self.amplitude, self.omega
+        cu = (a * w)[:, None] * f.T                             # (n_c, n_z)
+        ca = (a * w * w)[:, None] * f.T
+        gain, lag = self.diffraction(diffraction_radius)
+        if diffraction_radius is not None:
+            ca = ca * gain[:, None]
+        return a, np.ascontiguousarray(cu), np.ascontiguousarray(ca), lag
+
+    def diffraction(self, radius: float | None) -> tuple[np.ndarray, np.ndarray]:
+        """MacCamy-Fuchs gain ``2 / (pi (kR)^2 |H1'(kR)|)`` and phase lag ``atan(J1'/Y1')``
+        of the inertia load per component for a cylinder of ``radius`` (m); ones and zeros
+        for ``None`` (plain Morison)."""
+        if radius is None:
+            return np.ones_like(self.omega), np.zeros_like(self.omega)
+        from scipy.special import jvp, yvp
+        kr = self.k * float(radius)
+        j1, y1 = jvp(1, kr), yvp(1, kr)
+        return 2.0 / (math.pi * kr ** 2 * np.hypot(j1, y1)), np.arctan(j1 / y1)
+
     def tables(self, t0: float, dt: float, n: int, z: np.ndarray, *, x: float = 0.0,
                diffraction_radius: float | None = None, chunk: int = 2048
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -179,20 +216,10 @@ class WaveTrain:
         The ramp is applied.
         """
         z = np.atleast_1d(np.asarray(z, float))
-        f = self.depth_factors(z)                               # (n_z, n_c)
         a, w = self.amplitude, self.omega
-        wu = (a * w)[:, None] * f.T                             # (n_c, n_z)
-        wa = (a * w * w)[:, None] * f.T
+        _, wu, wa, lag = self.coefficients(z, diffraction_radius=diffraction_radius)
         base_phase = self.phase - self.k * x
-        if diffraction_radius is not None:
-            from scipy.special import jvp, yvp
-            kr = self.k * float(diffraction_radius)
-            j1, y1 = jvp(1, kr), yvp(1, kr)
-            gain = 2.0 / (math.pi * kr ** 2 * np.hypot(j1, y1))
-            wa = wa * gain[:, None]
-            phase_a = base_phase - np.arctan(j1 / y1)         # the force lags by alpha
-        else:
-            phase_a = base_phase
+        phase_a = base_phase - lag
         # sum_i W_i Re/Im(e^{i(w_i t + p_i)}) for a chunk t = t_c + j dt is
         # Re/Im of R @ (diag(e^{i(w t_c + p)}) W) with R_ji = e^{i w_i j dt}, fixed per chunk
         nz = z.size

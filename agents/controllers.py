@@ -1,0 +1,111 @@
+"""Controllers for ``MonopileCMG-v0`` behind one interface, the SB3 ``predict`` shape.
+
+``predict(obs, state=None, episode_start=None, deterministic=True) -> (action, state)``,
+``obs`` one observation ``(n_obs,)`` or a batch ``(n, n_obs)``, ``action`` of shape
+``(1,)`` or ``(n, 1)`` in the env's action units (torque / ``max_torque_Nm``). Trained SB3
+models have this method already (:func:`agents.sb3.load_agent` adds the normalization);
+the baselines here implement it from the observation alone:
+
+* :class:`PDController` -- the thesis' gimbal PD ``M_phi = K_p (pi/2 - phi) - K_d phidot``
+  (section 2.2.5 / SPEC §4), from the gimbal entries of the observation (it needs no pile
+  sensor, so it runs with ``gimbal_only_obs`` too). Gains from :func:`gyro_env.linear.tune_pd`
+  (:meth:`PDController.thesis`) or given.
+* :class:`ZeroTorque` -- no gimbal torque: the passive CMG in an ``active`` env (or any
+  action in ``locked`` and ``passive`` envs, which ignore it).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from gyro_env.core import EngineConfig
+from gyro_env.params import SystemParams, check_number
+
+__all__ = ["Controller", "PDController", "ZeroTorque", "GIMBAL_OFFSET", "GIMBAL_RATE"]
+
+GIMBAL_OFFSET, GIMBAL_RATE = 4, 5          # observation entries (see the env card)
+
+
+class Controller:
+    """Base of the baselines: ``predict`` maps observations to actions."""
+
+    name = "controller"
+
+    def action(self, obs: np.ndarray) -> np.ndarray:  # (n, n_obs) -> (n,)
+        raise NotImplementedError
+
+    def predict(self, obs, state=None, episode_start=None, deterministic: bool = True):
+        o = np.asarray(obs, dtype=np.float64)
+        single = o.ndim == 1
+        a = self.action(np.atleast_2d(o)).astype(np.float32)[:, None]
+        return (a[0] if single else a), state
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({self.name})"
+
+
+class ZeroTorque(Controller):
+    """No gimbal torque."""
+
+    name = "passive"
+
+    def action(self, obs: np.ndarray) -> np.ndarray:
+        return np.zeros(obs.shape[0])
+
+
+@dataclass(repr=False)
+class PDController(Controller):
+    """``M_phi = kp (pi/2 - phi) - kd phidot`` (N m/rad, N m s/rad) as an env action.
+
+    ``end_stop_rad``, ``rate_limit`` and ``max_torque_Nm`` undo the observation's scaling and
+    the action's; take them from the env with :meth:`for_env` / :meth:`thesis`.
+    """
+
+    kp: float
+    kd: float
+    end_stop_rad: float = math.pi / 3
+    rate_limit: float = 0.3
+    max_torque_Nm: float = 5e4
+    name: str = "PD"
+
+    def __post_init__(self) -> None:
+        for n in ("kp", "kd"):
+            check_number(n, getattr(self, n), strict=False, finite=True)
+        for n in ("end_stop_rad", "rate_limit", "max_torque_Nm"):
+            check_number(n, getattr(self, n), finite=True)
+
+    def action(self, obs: np.ndarray) -> np.ndarray:
+        offset = obs[:, GIMBAL_OFFSET] * self.end_stop_rad
+        rate = obs[:, GIMBAL_RATE] * self.rate_limit
+        return (-self.kp * offset - self.kd * rate) / self.max_torque_Nm
+
+    @classmethod
+    def for_env(cls, env, kp: float, kd: float, name: str = "PD") -> "PDController":
+        """Given gains, with the scales of ``env`` (a single or vector env, or its config)."""
+        cfg = _config(env)
+        return cls(kp, kd, cfg.end_stop_rad, cfg.rate_limit, cfg.max_torque_Nm, name)
+
+    @classmethod
+    def thesis(cls, env, *, submergence_m: float = 15.0, crossover_hz: float = 0.3,
+               params: SystemParams | None = None, name: str = "PD") -> "PDController":
+        """Gains by the thesis' loop shaping (:func:`gyro_env.linear.tune_pd`) at
+        ``submergence_m`` and ``crossover_hz`` for the env's CMG (its spin momentum included)
+        unless ``params`` are given: K_p 7.9e3 N m/rad, K_d 1.25e4 N m s/rad for the thesis
+        CMG at 15 m and 0.3 Hz."""
+        from gyro_env.linear import tune_pd
+        cfg = _config(env)
+        g = tune_pd(params or cfg.params, submergence_m=submergence_m, crossover_hz=crossover_hz)
+        return cls.for_env(env, g["kp"], g["kd"], name)
+
+
+def _config(env) -> EngineConfig:
+    if isinstance(env, EngineConfig):
+        return env
+    u = getattr(env, "unwrapped", env)
+    cfg = getattr(u, "cfg", None)
+    if not isinstance(cfg, EngineConfig):
+        raise ValueError(f"expected a MonopileCMG env or its EngineConfig; got {type(env).__name__}")
+    return cfg

@@ -1,0 +1,567 @@
+"""The compiled episode engine behind both forms of ``MonopileCMG-v0``.
+
+One :class:`Engine` holds ``n`` episodes side by side in flat arrays (state, plant vector,
+strips, wave phasors) and advances all of them by one control step in a single compiled
+call; the single environment is an engine with ``n = 1``, the vector environment one with
+``n = num_envs`` (``prange`` over the episodes from :data:`PARALLEL_FROM` on). Every
+episode runs the same compiled arithmetic whichever form holds it, so a vector env and
+``n`` single envs with the same seeds agree bit for bit.
+
+Wave kinematics are synthesized as the episode goes instead of tabulated at reset (a table
+for 1024 episodes of 300 s would take gigabytes): each wave component carries a phasor
+``e^{i(omega t + eps)}`` that is advanced by a fixed rotation every half time step (the RK4
+stage times) and re-anchored exactly every :data:`ANCHOR_EVERY` control steps; the strip
+velocities and accelerations are then one small matrix-vector product per half step with
+the same depth-factor coefficients as :meth:`gyro_env.waves.WaveTrain.tables`
+(:meth:`~gyro_env.waves.WaveTrain.coefficients`, one source for both).
+
+Observation (scaled to order one; ``OBS_BASE`` first, then the optional wave sensor)::
+
+    pile tilt / 2 deg, pile tilt rate / (1 deg/s), x / 1 m, xdot / (0.5 m/s),
+    (phi - pi/2) / end stop, phidot / rate limit, wire angle / 2 deg, gripper force / 5000 kN,
+    submergence / 30 m  [, eta / 1 m, deta/dt / (1 m/s), eta(t + tau_j) / 1 m ...]
+
+Reward: ``-(w_wire (wire / 2 deg)^2 + w_gripper (F_g / 5000 kN)^2 + w_rate (phidot /
+rate limit)^2 + w_torque a^2)``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit, prange
+
+from .dynamics import (CMGConfig, HALF_PI, N_P, P_RATE, P_STOP, advance, equilibrium_state,
+                       make_plant, outputs)
+from .hydro import HydroConfig, strips
+from .params import SystemParams
+from .waves import irregular_waves, tp_range
+
+__all__ = ["Engine", "EngineConfig", "EpisodeSpec", "draw_episode", "OBS_BASE", "obs_names",
+           "WIRE_SCALE_RAD", "GRIPPER_SCALE_N", "ANCHOR_EVERY", "PARALLEL_FROM"]
+
+OBS_BASE = ("pile_angle", "pile_rate", "x", "xdot", "gimbal_offset", "gimbal_rate",
+            "wire_angle", "gripper_force", "submergence")
+PILE_ONLY = (0, 1, 2, 3, 6, 7)          # zeroed by gimbal_only_obs
+WIRE_SCALE_RAD = math.radians(2.0)
+RATE_SCALE_RAD_S = math.radians(1.0)
+GRIPPER_SCALE_N = 5e6
+SUBMERGENCE_SCALE_M = 30.0
+ANCHOR_EVERY = 64                       # control steps between exact phasor re-anchoring
+PARALLEL_FROM = 64                      # prange pays from about this many episodes
+RESET_OPTIONS = ("hs", "tp", "wave_seed", "submergence_m")
+
+
+def obs_names(wave_sensor: bool = False, preview_s: tuple = ()) -> tuple[str, ...]:
+    names = OBS_BASE
+    if wave_sensor:
+        names += ("wave_elevation", "wave_elevation_rate")
+    return names + tuple(f"wave_preview_{t:g}s" for t in preview_s)
+
+
+@dataclass(frozen=True)
+class EpisodeSpec:
+    """What a reset draws: sea state, wave seed and (initial) submergence."""
+
+    hs: float
+    tp: float
+    wave_seed: int
+    submergence_m: float
+
+
+def _range(name: str, v, lo: float, hi: float) -> tuple[float, float]:
+    try:
+        a, b = float(v[0]), float(v[1])
+    except (TypeError, IndexError, ValueError):
+        raise ValueError(f"{name} must be a (low, high) pair; got {v!r}") from None
+    if not (math.isfinite(a) and math.isfinite(b) and lo <= a <= b <= hi):
+        raise ValueError(f"{name} must satisfy {lo:g} <= low <= high <= {hi:g}; got {v!r}")
+    return a, b
+
+
+def draw_episode(rng: np.random.Generator, hs_range: tuple[float, float],
+                 submergence_range: tuple[float, float], options: dict | None = None
+                 ) -> EpisodeSpec:
+    """Draw Hs, Tp (uniform in the DNV range for that Hs), a wave seed and the submergence;
+    ``options`` (keys :data:`RESET_OPTIONS`) fix any of them. The draws are made in a fixed
+    order whatever is fixed, so fixing one leaves the others' values unchanged."""
+    options = dict(options or {})
+    unknown = set(options) - set(RESET_OPTIONS)
+    if unknown:
+        raise ValueError(f"unknown reset options {sorted(unknown)}; known: {list(RESET_OPTIONS)}")
+    for key, value in options.items():
+        if not isinstance(value, (int, float, np.integer, np.floating)) or not math.isfinite(value):
+            raise ValueError(f"reset option {key} must be a finite number; got {value!r}")
+    u_hs, u_tp = rng.random(), rng.random()
+    seed = int(rng.integers(2 ** 31))
+    u_sub = rng.random()
+    hs = float(options.get("hs", hs_range[0] + u_hs * (hs_range[1] - hs_range[0])))
+    if not 0.0 < hs <= 10.0:
+        raise ValueError(f"hs must be within (0, 10] m; got {hs!r}")
+    lo, hi = tp_range(hs)
+    tp = float(options.get("tp", lo + u_tp * (hi - lo)))
+    if not (0.5 * lo <= tp <= 2.0 * hi):
+        raise ValueError(f"tp must be within [{0.5 * lo:.2f}, {2 * hi:.2f}] s for hs={hs:g}; "
+                         f"got {tp!r}")
+    wave_seed = int(options.get("wave_seed", seed))
+    if wave_seed < 0:
+        raise ValueError(f"wave_seed must be >= 0; got {wave_seed!r}")
+    s_lo, s_hi = submergence_range
+    sub = float(options.get("submergence_m", s_lo + u_sub * (s_hi - s_lo)))
+    return EpisodeSpec(hs, tp, wave_seed, sub)
+
+
+@dataclass(frozen=True)
+class EngineConfig:
+    """Fixed settings of an engine (validated by the environment that builds it)."""
+
+    params: SystemParams = field(default_factory=SystemParams)
+    cmg: CMGConfig = field(default_factory=CMGConfig)
+    hydro: HydroConfig = field(default_factory=HydroConfig)
+    dt: float = 0.05
+    n_sub: int = 2
+    max_torque_Nm: float = 5e4
+    max_steps: int = 3000
+    wire_limit_rad: float = math.radians(10.0)
+    reward_weights: tuple = (1.0, 0.5, 0.05, 0.0)
+    gimbal_only_obs: bool = False
+    wave_sensor: bool = False
+    preview_s: tuple = ()
+    n_components: int = 200
+    ramp_s: float = 20.0
+    lowering_speed_m_s: float = 0.0
+    lowering_to_m: float = 30.0
+    lowering_update_s: float = 1.0
+
+    @property
+    def control_dt(self) -> float:
+        return self.dt * self.n_sub
+
+    @property
+    def n_obs(self) -> int:
+        return len(OBS_BASE) + 2 * self.wave_sensor + len(self.preview_s)
+
+    @property
+    def rate_limit(self) -> float:
+        return self.cmg.rate_limit or self.params.nutation_rate_limit
+
+    @property
+    def end_stop_rad(self) -> float:
+        e = math.radians(self.cmg.end_stop_deg)
+        return e if math.isfinite(e) else math.pi / 3
+
+
+# ---------------------------------------------------------------------------------------
+# compiled kernels
+
+
+@njit(cache=True)
+def _ramp(t, ramp_s):
+    """Build-up factor and its time derivative (raised cosine)."""
+    if ramp_s <= 0.0 or t >= ramp_s:
+        return 1.0, 0.0
+    if t <= 0.0:
+        return 0.0, 0.0
+    w = math.pi / ramp_s
+    return 0.5 * (1.0 - math.cos(w * t)), 0.5 * w * math.sin(w * t)
+
+
+@njit(cache=True)
+def _anchor(pre, pim, omega, phase, t):
+    for c in range(omega.shape[0]):
+        a = omega[c] * t + phase[c]
+        pre[c] = math.cos(a)
+        pim[c] = math.sin(a)
+
+
+@njit(cache=True)
+def _rotate(pre, pim, rre, rim):
+    for c in range(pre.shape[0]):
+        x = pre[c] * rre[c] - pim[c] * rim[c]
+        pim[c] = pre[c] * rim[c] + pim[c] * rre[c]
+        pre[c] = x
+
+
+@njit(cache=True)
+def _sample(pre, pim, amp, wk, cu, raw):
+    """Raw (unramped) kinematics at the strips for the current phasors ``p = x + i y``, into
+    ``raw``: ``u = sum cu x``, ``du/dt = -sum cu (A1 y - A2 x)``, ``d2u/dt2 = -sum cu (J1 x +
+    J2 y)`` with the per-component factors ``wk = (A1, A2, J1, J2) = omega g (cos, sin) lag,
+    omega^2 g (cos, sin) lag`` (``g``, ``lag``: the diffraction gain and phase lag, 1 and 0
+    without), so only ``cu`` (the largest array) is read; returns the raw elevation."""
+    ns = raw.shape[1]
+    for j in range(ns):
+        raw[0, j] = 0.0
+        raw[1, j] = 0.0
+        raw[2, j] = 0.0
+    eta = 0.0
+    for c in range(pre.shape[0]):
+        x = pre[c]
+        y = pim[c]
+        eta += amp[c] * x
+        ya = wk[0, c] * y - wk[1, c] * x
+        xj = wk[2, c] * x + wk[3, c] * y
+        for j in range(ns):
+            q = cu[c, j]
+            raw[0, j] += q * x
+            raw[1, j] -= q * ya
+            raw[2, j] -= q * xj
+    return eta
+
+
+@njit(cache=True)
+def _fill_rows(raw0, raw1, h, t0, ramp_s, ku, ka):
+    """Kinematics rows at the RK4 stage times ``t0 + r h / R`` (``R = rows - 1``) of one
+    control step: the exact samples at both ends, cubic Hermite interpolation between them
+    (velocity from its value and slope, acceleration likewise), each row times the ramp.
+    At 0.1 s the interpolation error is below 1e-6 of the amplitude at the spectral peak
+    and 1e-3 at six times the peak frequency."""
+    rows = ku.shape[0] - 1
+    ns = ku.shape[1]
+    for r in range(rows + 1):
+        tau = r / rows
+        ramp, _ = _ramp(t0 + r * (h / rows), ramp_s)
+        if r == 0:
+            for j in range(ns):
+                ku[0, j] = raw0[0, j] * ramp
+                ka[0, j] = raw0[1, j] * ramp
+        elif r == rows:
+            for j in range(ns):
+                ku[r, j] = raw1[0, j] * ramp
+                ka[r, j] = raw1[1, j] * ramp
+        else:
+            t2 = tau * tau
+            t3 = t2 * tau
+            h00 = 2.0 * t3 - 3.0 * t2 + 1.0
+            h10 = (t3 - 2.0 * t2 + tau) * h
+            h01 = 3.0 * t2 - 2.0 * t3
+            h11 = (t3 - t2) * h
+            for j in range(ns):
+                ku[r, j] = (h00 * raw0[0, j] + h10 * raw0[1, j] + h01 * raw1[0, j]
+                            + h11 * raw1[1, j]) * ramp
+                ka[r, j] = (h00 * raw0[1, j] + h10 * raw0[2, j] + h01 * raw1[1, j]
+                            + h11 * raw1[2, j]) * ramp
+
+
+@njit(cache=True)
+def _elevation_rate(pre, pim, amp, omega, ramp, dramp):
+    """``d(ramp eta)/dt`` for the current phasors."""
+    e = 0.0
+    r = 0.0
+    for c in range(pre.shape[0]):
+        e += amp[c] * pre[c]
+        r -= amp[c] * omega[c] * pim[c]
+    return r * ramp + e * dramp
+
+
+@njit(cache=True)
+def _observe(s, p, wire, fg, sub, eta, etad, pre, pim, pvr, pvi, t, preview, ramp_s,
+             gimbal_only, wave_sensor, obs):
+    rate = p[P_RATE]
+    stop = p[P_STOP] if math.isfinite(p[P_STOP]) else math.pi / 3
+    obs[0] = s[2] / 0.03490658503988659        # 2 deg
+    obs[1] = s[6] / 0.017453292519943295       # 1 deg/s
+    obs[2] = s[0]
+    obs[3] = s[4] / 0.5
+    obs[4] = (s[3] - HALF_PI) / stop
+    obs[5] = s[7] / rate
+    obs[6] = wire / 0.03490658503988659
+    obs[7] = fg / 5e6
+    obs[8] = sub / 30.0
+    if gimbal_only:
+        obs[0] = 0.0
+        obs[1] = 0.0
+        obs[2] = 0.0
+        obs[3] = 0.0
+        obs[6] = 0.0
+        obs[7] = 0.0
+    j = 9
+    if wave_sensor:
+        obs[9] = eta
+        obs[10] = etad
+        j = 11
+    for h in range(preview.shape[0]):
+        e = 0.0
+        for c in range(pre.shape[0]):
+            e += pre[c] * pvr[c, h] - pim[c] * pvi[c, h]
+        r, _ = _ramp(t + preview[h], ramp_s)
+        obs[j + h] = e * r
+
+
+@njit(cache=True)
+def _finish(i, s, p, a, finite, k, sub, raw_eta, pre, pim, amp, omega, pvr, pvi, preview,
+            weights, scal, iscal, obs, rew, terms, term, outs, eta_out):
+    """Outputs, observation, reward terms and termination of episode ``i`` at step ``k``."""
+    t = k * iscal[0] * scal[0]
+    ramp, dramp = _ramp(t, scal[2])
+    wire, fg, ten, mc = outputs(s, p)
+    outs[i, 0] = wire
+    outs[i, 1] = fg
+    outs[i, 2] = ten
+    outs[i, 3] = mc
+    eta = raw_eta * ramp
+    etad = _elevation_rate(pre, pim, amp, omega, ramp, dramp)
+    eta_out[i, 0] = eta
+    eta_out[i, 1] = etad
+    _observe(s, p, wire, fg, sub, eta, etad, pre, pim, pvr, pvi, t, preview, scal[2],
+             iscal[1] != 0, iscal[2] != 0, obs[i])
+    w = wire / 0.03490658503988659
+    f = fg / 5e6
+    g = s[7] / p[P_RATE]
+    terms[i, 0] = weights[0] * w * w
+    terms[i, 1] = weights[1] * f * f
+    terms[i, 2] = weights[2] * g * g
+    terms[i, 3] = weights[3] * a * a
+    rew[i] = -(terms[i, 0] + terms[i, 1] + terms[i, 2] + terms[i, 3])
+    term[i] = (not finite) or abs(wire) > scal[3]
+
+
+@njit(cache=True)
+def _step_one(i, act, state, pvec, work, prev, s_m, ci, cd, pre, pim, rre, rim, amp, omega,
+              phase, wk, cu, raw, ku, ka, k, sub, pvr, pvi, preview, weights, scal, iscal,
+              obs, rew, terms, term, outs, eta_out):
+    """One control step of episode ``i`` (see :class:`Engine` for the arrays)."""
+    dt = scal[0]
+    n_sub = iscal[0]
+    h = n_sub * dt
+    a = act[i]
+    if a > 1.0:
+        a = 1.0
+    elif a < -1.0:
+        a = -1.0
+    s = state[i]
+    p = pvec[i]
+    # wave kinematics at the end of the step, then at the RK4 stage times in between
+    k1 = k[i] + 1
+    if k1 % ANCHOR_EVERY == 0:
+        _anchor(pre[i], pim[i], omega[i], phase[i], k1 * n_sub * dt)
+    else:
+        _rotate(pre[i], pim[i], rre[i], rim[i])
+    raw_eta = _sample(pre[i], pim[i], amp[i], wk[i], cu[i], raw[i, 1])
+    _fill_rows(raw[i, 0], raw[i, 1], h, k[i] * n_sub * dt, scal[2], ku[i], ka[i])
+    for q in range(8):
+        prev[i, q] = s[q]
+    advance(s, p, a * scal[1], dt, n_sub, ku[i], ka[i], 0, s_m[i], ci[i], cd[i], work[i])
+    k[i] = k1
+    for q in range(3):
+        for j in range(raw.shape[3]):
+            raw[i, 0, q, j] = raw[i, 1, q, j]
+    finite = True
+    for q in range(8):
+        if not math.isfinite(s[q]):
+            finite = False
+    if not finite:
+        for q in range(8):
+            s[q] = prev[i, q]
+    _finish(i, s, p, a, finite, k1, sub[i], raw_eta, pre[i], pim[i], amp[i], omega[i], pvr[i],
+            pvi[i], preview, weights, scal, iscal, obs, rew, terms, term, outs, eta_out)
+
+
+@njit(cache=True)
+def _step_serial(active, act, state, pvec, work, prev, s_m, ci, cd, pre, pim, rre, rim, amp,
+                 omega, phase, wk, cu, raw, ku, ka, k, sub, pvr, pvi, preview, weights,
+                 scal, iscal, obs, rew, terms, term, outs, eta_out):
+    for i in range(state.shape[0]):
+        if active[i]:
+            _step_one(i, act, state, pvec, work, prev, s_m, ci, cd, pre, pim, rre, rim, amp,
+                      omega, phase, wk, cu, raw, ku, ka, k, sub, pvr, pvi, preview,
+                      weights, scal, iscal, obs, rew, terms, term, outs, eta_out)
+
+
+@njit(cache=True, parallel=True)
+def _step_parallel(active, act, state, pvec, work, prev, s_m, ci, cd, pre, pim, rre, rim, amp,
+                   omega, phase, wk, cu, raw, ku, ka, k, sub, pvr, pvi, preview, weights,
+                   scal, iscal, obs, rew, terms, term, outs, eta_out):
+    for i in prange(state.shape[0]):
+        if active[i]:
+            _step_one(i, act, state, pvec, work, prev, s_m, ci, cd, pre, pim, rre, rim, amp,
+                      omega, phase, wk, cu, raw, ku, ka, k, sub, pvr, pvi, preview,
+                      weights, scal, iscal, obs, rew, terms, term, outs, eta_out)
+
+
+@njit(cache=True)
+def _observe_one(i, state, pvec, pre, pim, amp, omega, wk, cu, raw, k, sub, pvr, pvi,
+                 preview, weights, scal, iscal, obs, rew, terms, term, outs, eta_out):
+    """Sample the kinematics and observe episode ``i`` at its current time without stepping
+    (after a reset or a change of submergence); the reward terms are those of the state."""
+    raw_eta = _sample(pre[i], pim[i], amp[i], wk[i], cu[i], raw[i, 0])
+    _finish(i, state[i], pvec[i], 0.0, True, k[i], sub[i], raw_eta, pre[i], pim[i], amp[i],
+            omega[i], pvr[i], pvi[i], preview, weights, scal, iscal, obs, rew, terms, term,
+            outs, eta_out)
+
+
+# ---------------------------------------------------------------------------------------
+
+
+class Engine:
+    """``n`` episodes of the environment in flat arrays, stepped by one compiled call.
+
+    ``load(i, spec)`` starts episode ``i`` (static equilibrium at rest, waves ramping up);
+    ``step(actions)`` advances the episodes marked ``active``; the results are left in
+    ``obs``, ``reward``, ``terms`` (the four weighted reward terms), ``terminated``,
+    ``outs`` (wire angle rad, gripper force N, tension N, CMG moment N m) and ``eta``
+    (elevation m, its rate m/s).
+    """
+
+    def __init__(self, cfg: EngineConfig, n: int):
+        self.cfg = cfg
+        self.n = n = int(n)
+        ns = cfg.hydro.n_strips
+        nc = cfg.n_components
+        nh = len(cfg.preview_s)
+        rows = 2 * cfg.n_sub + 1
+        f8 = np.float64
+        self.state = np.zeros((n, 8))
+        self.pvec = np.zeros((n, N_P))
+        self.work = np.zeros((n, 5, 8))
+        self.prev = np.zeros((n, 8))
+        # strips: zero coefficients stand for "no strip" (a shallower submergence than
+        # n_strips needs none, and in air there are none)
+        self.s_m = np.zeros((n, ns))
+        self.ci = np.zeros((n, ns))
+        self.cd = np.zeros((n, ns))
+        self.pre = np.zeros((n, nc))
+        self.pim = np.zeros((n, nc))
+        self.rre = np.ones((n, nc))
+        self.rim = np.zeros((n, nc))
+        self.amp = np.zeros((n, nc))
+        self.omega = np.zeros((n, nc))
+        self.phase = np.zeros((n, nc))
+        self.cu = np.zeros((n, nc, ns))
+        self.wk = np.zeros((n, 4, nc))
+        self.raw = np.zeros((n, 2, 3, ns))      # [start, end of step] x [u, du/dt, d2u/dt2]
+        self.pvr = np.zeros((n, nc, nh))
+        self.pvi = np.zeros((n, nc, nh))
+        self.ku = np.zeros((n, rows, ns))
+        self.ka = np.zeros((n, rows, ns))
+        self.k = np.zeros(n, np.int64)
+        self.sub = np.zeros(n)
+        self.sub0 = np.zeros(n)
+        self.preview = np.asarray(cfg.preview_s, f8)
+        self.weights = np.asarray(cfg.reward_weights, f8)
+        self.scal = np.array([cfg.dt, cfg.max_torque_Nm, cfg.ramp_s, cfg.wire_limit_rad])
+        self.iscal = np.array([cfg.n_sub, cfg.gimbal_only_obs, cfg.wave_sensor], np.int64)
+        self.obs = np.zeros((n, cfg.n_obs))
+        self.reward = np.zeros(n)
+        self.terms = np.zeros((n, 4))
+        self.terminated = np.zeros(n, np.bool_)
+        self.outs = np.zeros((n, 4))
+        self.eta = np.zeros((n, 2))
+        self.specs: list[EpisodeSpec | None] = [None] * n
+        self.trains = [None] * n
+        self.plants = [None] * n
+        self._all = np.ones(n, np.bool_)
+        self._lower_every = max(1, int(round(cfg.lowering_update_s / cfg.control_dt)))
+
+    # -- episode set-up (Python; once per reset) ---------------------------------------
+    def _set_submergence(self, i: int, sub: float) -> None:
+        cfg = self.cfg
+        plant = make_plant(cfg.params, submergence_m=sub, cmg=cfg.cmg)
+        self.pvec[i] = plant.vector
+        st = strips(plant.scenario, cfg.hydro)
+        m = st.s_m.size
+        self.s_m[i] = 0.0
+        self.ci[i] = 0.0
+        self.cd[i] = 0.0
+        self.s_m[i, :m] = st.s_m
+        self.ci[i, :m] = st.inertia_coef
+        self.cd[i, :m] = st.drag_coef
+        train = self.trains[i]
+        radius = cfg.params.pile_diameter_m / 2.0 if cfg.hydro.diffraction else None
+        depth = st.depth_m if m else np.zeros(0)
+        _, wu, _, _ = train.coefficients(depth)
+        gain, lag = train.diffraction(radius)
+        w = train.omega
+        self.wk[i] = np.stack([w * gain * np.cos(lag), w * gain * np.sin(lag),
+                               w * w * gain * np.cos(lag), w * w * gain * np.sin(lag)])
+        self.cu[i] = 0.0
+        self.cu[i, :, :m] = wu
+        self.sub[i] = sub
+        self.plants[i] = plant
+        _observe_one(i, self.state, self.pvec, self.pre, self.pim, self.amp, self.omega,
+                     self.wk, self.cu, self.raw, self.k, self.sub, self.pvr, self.pvi,
+                     self.preview, self.weights, self.scal, self.iscal, self.obs, self.reward,
+                     self.terms, self.terminated, self.outs, self.eta)
+
+    def load(self, i: int, spec: EpisodeSpec) -> None:
+        cfg = self.cfg
+        train = irregular_waves(spec.hs, spec.tp, np.random.default_rng(spec.wave_seed),
+                                n_components=cfg.n_components, depth=cfg.params.water_depth_m,
+                                ramp_s=cfg.ramp_s)
+        self.trains[i] = train
+        self.specs[i] = spec
+        self.amp[i] = train.amplitude
+        self.omega[i] = train.omega
+        self.phase[i] = train.phase
+        turn = cfg.control_dt * train.omega
+        self.rre[i] = np.cos(turn)
+        self.rim[i] = np.sin(turn)
+        tau = self.preview
+        self.pvr[i] = train.amplitude[:, None] * np.cos(np.outer(train.omega, tau))
+        self.pvi[i] = train.amplitude[:, None] * np.sin(np.outer(train.omega, tau))
+        self.k[i] = 0
+        _anchor(self.pre[i], self.pim[i], self.omega[i], self.phase[i], 0.0)
+        self.sub0[i] = spec.submergence_m
+        plant = make_plant(cfg.params, submergence_m=spec.submergence_m, cmg=cfg.cmg)
+        self.state[i] = equilibrium_state(plant)
+        self._set_submergence(i, spec.submergence_m)
+
+    # -- stepping -----------------------------------------------------------------------
+    def step(self, actions: np.ndarray, active: np.ndarray | None = None) -> None:
+        act = np.ascontiguousarray(actions, dtype=np.float64).reshape(self.n)
+        act_mask = self._all if active is None else active
+        kernel = _step_parallel if self.n >= PARALLEL_FROM else _step_serial
+        kernel(act_mask, act, self.state, self.pvec, self.work, self.prev, self.s_m, self.ci,
+               self.cd, self.pre, self.pim, self.rre, self.rim, self.amp, self.omega,
+               self.phase, self.wk, self.cu, self.raw, self.ku, self.ka, self.k,
+               self.sub, self.pvr, self.pvi, self.preview, self.weights, self.scal,
+               self.iscal, self.obs, self.reward, self.terms, self.terminated, self.outs,
+               self.eta)
+        cfg = self.cfg
+        if cfg.lowering_speed_m_s > 0.0:
+            for i in np.flatnonzero(act_mask & (self.k % self._lower_every == 0)):
+                target = min(self.sub0[i] + cfg.lowering_speed_m_s * self.k[i] * cfg.control_dt,
+                             max(cfg.lowering_to_m, self.sub0[i]))
+                if target != self.sub[i]:
+                    self._set_submergence(int(i), float(target))
+
+    def time_s(self, i: int) -> float:
+        return float(self.k[i]) * self.cfg.control_dt
+
+    def info(self, i: int) -> dict:
+        """The single environment's ``info`` for episode ``i`` (plain Python numbers)."""
+        s = self.state[i]
+        wire, fg, ten, mc = self.outs[i]
+        spec = self.specs[i]
+        cfg = self.cfg
+        t = self.terms[i]
+        return {"time_s": self.time_s(i), "wire_angle_deg": math.degrees(wire),
+                "gripper_force_kN": fg * 1e-3, "pile_angle_deg": math.degrees(s[2]),
+                "gimbal_angle_deg": math.degrees(s[3] - HALF_PI),
+                "gimbal_rate_rad_s": float(s[7]), "cmg_moment_kNm": mc * 1e-3,
+                "wire_tension_kN": ten * 1e-3, "surface_elevation_m": float(self.eta[i, 0]),
+                "hs_m": spec.hs, "tp_s": spec.tp, "wave_seed": spec.wave_seed,
+                "submergence_m": float(self.sub[i]),
+                "reward_terms": {"wire": float(t[0]), "gripper": float(t[1]),
+                                 "rate": float(t[2]), "torque": float(t[3])},
+                "at_rate_limit": bool(abs(s[7]) >= cfg.rate_limit * (1 - 1e-9)),
+                "at_end_stop": bool(abs(s[3] - HALF_PI) >= cfg.end_stop_rad * (1 - 1e-9))}
+
+    def info_arrays(self) -> dict:
+        """Per-episode arrays of the main ``info`` quantities (the vector env's ``info``)."""
+        s = self.state
+        cfg = self.cfg
+        return {"time_s": self.k * cfg.control_dt,
+                "wire_angle_deg": np.degrees(self.outs[:, 0]),
+                "gripper_force_kN": self.outs[:, 1] * 1e-3,
+                "pile_angle_deg": np.degrees(s[:, 2]),
+                "gimbal_angle_deg": np.degrees(s[:, 3] - HALF_PI),
+                "gimbal_rate_rad_s": s[:, 7].copy(),
+                "cmg_moment_kNm": self.outs[:, 3] * 1e-3,
+                "surface_elevation_m": self.eta[:, 0].copy(),
+                "submergence_m": self.sub.copy(),
+                "at_rate_limit": np.abs(s[:, 7]) >= cfg.rate_limit * (1 - 1e-9),
+                "at_end_stop": np.abs(s[:, 3] - HALF_PI) >= cfg.end_stop_rad * (1 - 1e-9)}
+

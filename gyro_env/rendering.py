@@ -1,0 +1,142 @@
+"""Side-view rendering of the monopile, wire, gripper, waves and CMG with pygame.
+
+pygame is imported lazily (as Gymnasium's classic-control environments do) and comes with
+the ``render`` extra: ``pip install -e .[render]``. The picture is to scale (3 px/m); as
+the pile moves by decimetres, two dials magnify what matters: the crane-wire angle
+(x 10) and the gimbal angle with its end stops.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .dynamics import HALF_PI, P_DG, P_LCG
+
+W, H = 600, 600
+PX_PER_M = 3.0
+SKY, SEA, SEA_DARK = (205, 225, 240), (40, 100, 170), (25, 70, 130)
+STEEL, WIRE, VESSEL, CMG, TEXT = (200, 90, 40), (30, 30, 30), (90, 90, 100), (40, 160, 70), (20, 20, 20)
+
+
+class Renderer:
+    """Draws one episode of an :class:`gyro_env.core.Engine`; ``mode`` ``"rgb_array"``
+    returns an ``(H, W, 3)`` uint8 array, ``"human"`` shows a window at ``fps``."""
+
+    def __init__(self, mode: str, fps: int):
+        try:
+            import pygame
+        except ImportError as e:  # pragma: no cover - depends on the extra
+            from gymnasium.error import DependencyNotInstalled
+            raise DependencyNotInstalled(
+                'pygame is not installed: pip install -e ".[render]"') from e
+        self.pg = pygame
+        self.mode, self.fps = mode, fps
+        if mode == "human":
+            pygame.display.init()
+            self.window = pygame.display.set_mode((W, H))
+            pygame.display.set_caption("MonopileCMG-v0")
+        else:
+            self.window = None
+        self.surf = pygame.Surface((W, H))
+        self.clock = pygame.time.Clock()
+        pygame.font.init()
+        self.font = pygame.font.Font(None, 20)
+        self._xs = np.linspace(-100.0, 100.0, 81)
+
+    def _to_px(self, x_m: float, z_m: float, top_m: float) -> tuple[int, int]:
+        """World (x right, z up, metres, crane tip at 0) to screen pixels."""
+        return (int(round(W / 2 + x_m * PX_PER_M)), int(round((top_m - z_m) * PX_PER_M + 20)))
+
+    def draw(self, engine, i: int):
+        pg = self.pg
+        s = engine.state[i]
+        p = engine.pvec[i]
+        cfg = engine.cfg
+        par = cfg.params
+        t = engine.time_s(i)
+        top = 0.0                                  # crane tip at the top of the picture
+        mwl = -par.crane_height_m
+        surf = self.surf
+        surf.fill(SKY)
+        px = lambda x, z: self._to_px(x, z, top)   # noqa: E731
+        # sea with the incident elevation along x (linear waves, the ramp applied)
+        train = engine.trains[i]
+        ramp = float(train.ramp(np.array([t]))[0])
+        eta = np.cos(np.outer(self._xs, -train.k) + train.omega * t + train.phase) @ train.amplitude
+        # vessel with crane boom and gripper, left of the pile
+        deck = mwl + par.gripper_height_m
+        hull = [px(-100, mwl - 6), px(-12, mwl - 6), px(-8, deck), px(-100, deck)]
+        pg.draw.polygon(surf, VESSEL, hull)
+        pg.draw.line(surf, VESSEL, px(-60, deck), px(0, 0), 5)
+        # pile geometry from the state
+        x, z, th = s[0], s[1], s[2]
+        lcg = p[P_LCG]
+        hook = (x - lcg * math.sin(th), z + lcg * math.cos(th))
+        ax = (math.sin(th), -math.cos(th))             # along the pile, downwards
+        L, r = par.pile_length_m, par.pile_diameter_m / 2
+        nrm = (-ax[1], ax[0])
+        corners = [(hook[0] + nrm[0] * r, hook[1] + nrm[1] * r),
+                   (hook[0] - nrm[0] * r, hook[1] - nrm[1] * r),
+                   (hook[0] - nrm[0] * r + ax[0] * L, hook[1] - nrm[1] * r + ax[1] * L),
+                   (hook[0] + nrm[0] * r + ax[0] * L, hook[1] + nrm[1] * r + ax[1] * L)]
+        pg.draw.polygon(surf, STEEL, [px(*c) for c in corners])
+        # the sea drawn over the pile, translucent, so that its submerged part shows
+        pts = [px(x, mwl + e * ramp) for x, e in zip(self._xs, eta)]
+        sea = pg.Surface((W, H), pg.SRCALPHA)
+        pg.draw.polygon(sea, SEA + (190,), pts + [(W, H), (0, H)])
+        pg.draw.lines(sea, SEA_DARK + (255,), False, pts, 2)
+        surf.blit(sea, (0, 0))
+        pg.draw.line(surf, WIRE, px(0, 0), px(*hook), 2)
+        # gripper arm from the deck to the pile axis at the gripper height
+        zg = -p[P_DG]
+        xg = x + (p[P_DG] + z) * math.tan(th)          # the pile axis at the gripper
+        pg.draw.line(surf, VESSEL, px(-8, zg), px(xg - r, zg), 4)
+        # CMG on the pile top: the ring seen edge-on, tilted by the gimbal offset
+        off = s[3] - HALF_PI
+        c = px(hook[0], hook[1] + 2.5)
+        lx, lz = 7.0 * math.cos(off) * PX_PER_M, 7.0 * math.sin(off) * PX_PER_M
+        pg.draw.line(surf, CMG, (c[0] - lx, c[1] + lz), (c[0] + lx, c[1] - lz), 6)
+        # dials and text
+        info = engine.info(i)
+        self._dial((W - 70, 70), math.radians(info["wire_angle_deg"]) * 10.0,
+                   f"wire {info['wire_angle_deg']:+.2f} deg (x10)", None)
+        stop = cfg.end_stop_rad
+        self._dial((W - 70, 190), off, f"gimbal {math.degrees(off):+.0f} deg", stop)
+        lines = [f"t = {t:6.1f} s   Hs {info['hs_m']:.1f} m  Tp {info['tp_s']:.1f} s",
+                 f"submergence {info['submergence_m']:.1f} m",
+                 f"gripper {info['gripper_force_kN']:+.0f} kN",
+                 f"CMG moment {info['cmg_moment_kNm']:+.0f} kNm",
+                 f"gimbal rate {info['gimbal_rate_rad_s']:+.2f} rad/s"
+                 + ("  [rate limit]" if info["at_rate_limit"] else "")]
+        for j, line in enumerate(lines):
+            surf.blit(self.font.render(line, True, TEXT), (10, 10 + 18 * j))
+        if self.mode == "human":
+            self.window.blit(surf, (0, 0))
+            pg.event.pump()
+            pg.display.flip()
+            self.clock.tick(self.fps)
+            return None
+        return np.transpose(np.array(pg.surfarray.pixels3d(surf)), (1, 0, 2)).copy()
+
+    def _dial(self, centre, angle: float, label: str, stop: float | None) -> None:
+        pg = self.pg
+        r = 45
+        pg.draw.circle(self.surf, (245, 245, 245), centre, r)
+        pg.draw.circle(self.surf, TEXT, centre, r, 1)
+        if stop is not None:
+            for sgn in (-1, 1):
+                a = sgn * stop
+                pg.draw.line(self.surf, (200, 0, 0), centre,
+                             (centre[0] + r * math.sin(a), centre[1] - r * math.cos(a)), 2)
+        a = max(-math.pi, min(math.pi, angle))
+        pg.draw.line(self.surf, TEXT, centre,
+                     (centre[0] + r * math.sin(a), centre[1] - r * math.cos(a)), 3)
+        img = self.font.render(label, True, TEXT)
+        self.surf.blit(img, (centre[0] - img.get_width() // 2, centre[1] + r + 4))
+
+    def close(self) -> None:
+        if self.window is not None:
+            self.pg.display.quit()
+        self.pg.font.quit()

@@ -1,0 +1,170 @@
+"""The native vector form of ``MonopileCMG-v0``: ``num_envs`` episodes in one compiled engine.
+
+``gym.make_vec("MonopileCMG-v0", num_envs=N)`` builds it (the id's ``vector_entry_point``);
+it takes the single environment's keyword arguments. Sub-environment ``i`` draws its
+episodes from its own generator, seeded with ``seed + i`` by ``reset(seed=seed)`` as
+Gymnasium's ``SyncVectorEnv`` does, so ``N`` single environments reset with seeds
+``seed, seed + 1, ...`` see the same sea states and give the same observations bit for bit.
+
+``reset(options=...)`` takes the single env's options (``hs``, ``tp``, ``wave_seed``,
+``submergence_m``), each a number for all sub-environments or a sequence of one per
+sub-environment, and ``reset_mask`` to reset only some.
+
+Autoreset: ``autoreset_mode="next_step"`` (Gymnasium's default: the step after an episode
+ends resets that sub-environment and returns its first observation with reward 0) or
+``"same_step"`` (the finished episode's last observation and info go to
+``info["final_obs"]`` / ``info["final_info"]`` and the new episode's first observation is
+returned at once; what Stable-Baselines3 expects, see :class:`agents.sb3.SB3VecEnv`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from .core import Engine, draw_episode, obs_names, _range
+from .env import ACTION_SPACE, engine_config, observation_space
+
+__all__ = ["MonopileCMGVectorEnv"]
+
+_MODES = {"next_step": AutoresetMode.NEXT_STEP, "same_step": AutoresetMode.SAME_STEP,
+          AutoresetMode.NEXT_STEP: AutoresetMode.NEXT_STEP,
+          AutoresetMode.SAME_STEP: AutoresetMode.SAME_STEP}
+
+
+class MonopileCMGVectorEnv(VectorEnv):
+    """``num_envs`` copies of :class:`gyro_env.env.MonopileCMGEnv` stepped together in
+    compiled code (``prange`` over the episodes from 64 on). ``info`` holds per-episode
+    arrays: time, wire angle, gripper force, pile and gimbal angles, gimbal rate, CMG
+    moment, surface elevation, submergence, the rate-limit and end-stop flags, the reward
+    terms and the saturation flags."""
+
+    metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(self, num_envs: int = 1, *, hs_range=(1.0, 3.0),
+                 submergence_range=(5.0, 25.0), autoreset_mode="next_step",
+                 render_mode: str | None = None, **kwargs):
+        if isinstance(num_envs, bool) or int(num_envs) != num_envs or num_envs < 1:
+            raise ValueError(f"num_envs must be a positive integer; got {num_envs!r}")
+        if autoreset_mode not in _MODES:
+            raise ValueError(f"autoreset_mode must be 'next_step' or 'same_step'; "
+                             f"got {autoreset_mode!r}")
+        if render_mode is not None:
+            raise ValueError("the vector env does not render; render a single env "
+                             "(render_mode='rgb_array')")
+        self.cfg = engine_config(**kwargs)
+        self.hs_range = _range("hs_range", hs_range, 0.1, 10.0)
+        self.submergence_range = _range("submergence_range", submergence_range, 0.0,
+                                        self.cfg.params.pile_length_m)
+        self.num_envs = n = int(num_envs)
+        self.autoreset_mode = _MODES[autoreset_mode]
+        self.metadata = dict(self.metadata, autoreset_mode=self.autoreset_mode)
+        self.render_mode = None
+        self.single_action_space = ACTION_SPACE
+        self.single_observation_space = observation_space(self.cfg)
+        self.action_space = batch_space(self.single_action_space, n)
+        self.observation_space = batch_space(self.single_observation_space, n)
+        self.obs_names = obs_names(self.cfg.wave_sensor, self.cfg.preview_s)
+        self.engine = Engine(self.cfg, n)
+        self._rngs = [seeding.np_random(None)[0] for _ in range(n)]
+        self._needs_reset = np.zeros(n, np.bool_)
+        self._n_sat = np.zeros(n, np.int64)
+        self._started = False
+        self._act = np.zeros(n)
+
+    # -- helpers -------------------------------------------------------------------------
+    def _load(self, i: int, options: dict | None) -> None:
+        if options:
+            options = {k: (v[i] if isinstance(v, (list, tuple, np.ndarray)) else v)
+                       for k, v in options.items()}
+        spec = draw_episode(self._rngs[i], self.hs_range, self.submergence_range, options)
+        self.engine.load(i, spec)
+        self._n_sat[i] = 0
+
+    def _infos(self, saturated: np.ndarray) -> dict:
+        eng = self.engine
+        info = eng.info_arrays()
+        info["hs_m"] = np.array([s.hs for s in eng.specs])
+        info["tp_s"] = np.array([s.tp for s in eng.specs])
+        info["wave_seed"] = np.array([s.wave_seed for s in eng.specs])
+        info["reward_terms"] = {"wire": eng.terms[:, 0].copy(), "gripper": eng.terms[:, 1].copy(),
+                                "rate": eng.terms[:, 2].copy(), "torque": eng.terms[:, 3].copy()}
+        info["action_saturated"] = saturated
+        info["n_action_saturated"] = self._n_sat.copy()
+        return info
+
+    # -- VectorEnv API ---------------------------------------------------------------------
+    def reset(self, *, seed: int | list[int] | None = None, options: dict | None = None):
+        n = self.num_envs
+        if seed is not None:
+            seeds = [seed + i for i in range(n)] if isinstance(seed, (int, np.integer)) \
+                else list(seed)
+            if len(seeds) != n:
+                raise ValueError(f"seed must be an int or {n} seeds; got {len(seeds)}")
+            self._rngs = [seeding.np_random(s)[0] for s in seeds]
+        options = dict(options or {})
+        for key, v in options.items():
+            if isinstance(v, (list, tuple, np.ndarray)) and len(v) != n and key != "reset_mask":
+                raise ValueError(f"reset option {key} holds {len(v)} values for {n} envs")
+        mask = options.pop("reset_mask", None)
+        idx = range(n) if mask is None else np.flatnonzero(mask)
+        for i in idx:
+            self._load(int(i), options)
+        self._needs_reset[list(idx)] = False
+        self._started = True
+        return self.engine.obs.astype(np.float32), self._infos(np.zeros(n, np.bool_))
+
+    def step(self, actions):
+        if not self._started:
+            raise RuntimeError("call reset() before step()")
+        a = np.asarray(actions, dtype=np.float64).reshape(-1)
+        if a.size != self.num_envs:
+            raise ValueError(f"actions must hold {self.num_envs} numbers (one per env); "
+                             f"got shape {np.shape(actions)}")
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"actions must be finite; got non-finite values at "
+                             f"{np.flatnonzero(~np.isfinite(a)).tolist()}")
+        eng = self.engine
+        saturated = np.abs(a) > 1.0
+        self._n_sat += saturated
+        self._act[:] = a
+        if self.autoreset_mode == AutoresetMode.NEXT_STEP and self._needs_reset.any():
+            active = ~self._needs_reset
+            eng.step(self._act, active)
+            restart = np.flatnonzero(self._needs_reset)
+            for i in restart:
+                self._load(int(i), None)
+            saturated[restart] = False
+        else:
+            eng.step(self._act)
+            restart = np.zeros(0, np.int64)
+        terminated = eng.terminated.copy()
+        truncated = eng.k >= self.cfg.max_steps
+        reward = eng.reward.copy()
+        terminated[restart] = False
+        truncated[restart] = False
+        reward[restart] = 0.0
+        done = terminated | truncated
+        obs = eng.obs.astype(np.float32)
+        infos = self._infos(saturated)
+        if self.autoreset_mode == AutoresetMode.NEXT_STEP:
+            self._needs_reset = done
+        elif done.any():
+            final_obs, final_info = obs, infos
+            for i in np.flatnonzero(done):
+                self._load(int(i), None)
+            obs = eng.obs.astype(np.float32)
+            infos = self._infos(saturated)
+            infos["final_obs"] = np.where(done[:, None], final_obs, 0.0).astype(np.float32)
+            infos["_final_obs"] = done
+            infos["final_info"] = final_info
+            infos["_final_info"] = done
+        return obs, reward, terminated, truncated, infos
+
+    def close_extras(self, **kwargs):
+        pass
