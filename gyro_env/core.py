@@ -450,15 +450,17 @@ class Engine:
         self.outs = np.zeros((n, 4))
         self.eta = np.zeros((n, 2))
         self.specs: list[EpisodeSpec | None] = [None] * n
+        self.sea = np.zeros((n, 3))              # hs, tp, wave seed per episode
         self.trains = [None] * n
         self.plants = [None] * n
         self._all = np.ones(n, np.bool_)
         self._lower_every = max(1, int(round(cfg.lowering_update_s / cfg.control_dt)))
 
     # -- episode set-up (Python; once per reset) ---------------------------------------
-    def _set_submergence(self, i: int, sub: float) -> None:
+    def _set_submergence(self, i: int, sub: float, plant=None) -> None:
         cfg = self.cfg
-        plant = make_plant(cfg.params, submergence_m=sub, cmg=cfg.cmg)
+        if plant is None:
+            plant = make_plant(cfg.params, submergence_m=sub, cmg=cfg.cmg)
         self.pvec[i] = plant.vector
         st = strips(plant.scenario, cfg.hydro)
         m = st.s_m.size
@@ -506,7 +508,8 @@ class Engine:
         self.sub0[i] = spec.submergence_m
         plant = make_plant(cfg.params, submergence_m=spec.submergence_m, cmg=cfg.cmg)
         self.state[i] = equilibrium_state(plant)
-        self._set_submergence(i, spec.submergence_m)
+        self.sea[i] = (spec.hs, spec.tp, spec.wave_seed)
+        self._set_submergence(i, spec.submergence_m, plant)
 
     # -- stepping -----------------------------------------------------------------------
     def step(self, actions: np.ndarray, active: np.ndarray | None = None) -> None:

@@ -34,6 +34,7 @@ Per unit length at a strip of the submerged pile (horizontal, the waves' directi
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -84,6 +85,14 @@ class Strips:
     drag_coef: np.ndarray
 
 
+@functools.lru_cache(maxsize=64)
+def _gauss_legendre(n: int) -> tuple[np.ndarray, np.ndarray]:
+    x, w = np.polynomial.legendre.leggauss(n)
+    x.flags.writeable = False
+    w.flags.writeable = False
+    return x, w
+
+
 def strips(scn: Scenario, cfg: HydroConfig = HydroConfig()) -> Strips:
     """Gauss-Legendre strips over the submerged length of a scenario (none in air or at 0 m)."""
     p = scn.params
@@ -91,8 +100,7 @@ def strips(scn: Scenario, cfg: HydroConfig = HydroConfig()) -> Strips:
     if sub <= 0.0:
         e = np.zeros(0)
         return Strips(e, e, e, e)
-    n = cfg.n_strips
-    x, wts = np.polynomial.legendre.leggauss(n)
+    x, wts = _gauss_legendre(cfg.n_strips)
     depth = -0.5 * sub * (1.0 + x[::-1])                  # z below MWL, top strip first
     ds = 0.5 * sub * wts[::-1]
     s = p.pile_length_m - sub - depth                     # from the pile top

@@ -89,9 +89,9 @@ class MonopileCMGVectorEnv(VectorEnv):
     def _infos(self, saturated: np.ndarray) -> dict:
         eng = self.engine
         info = eng.info_arrays()
-        info["hs_m"] = np.array([s.hs for s in eng.specs])
-        info["tp_s"] = np.array([s.tp for s in eng.specs])
-        info["wave_seed"] = np.array([s.wave_seed for s in eng.specs])
+        info["hs_m"] = eng.sea[:, 0].copy()
+        info["tp_s"] = eng.sea[:, 1].copy()
+        info["wave_seed"] = eng.sea[:, 2].astype(np.int64)
         info["reward_terms"] = {"wire": eng.terms[:, 0].copy(), "gripper": eng.terms[:, 1].copy(),
                                 "rate": eng.terms[:, 2].copy(), "torque": eng.terms[:, 3].copy()}
         info["action_saturated"] = saturated

@@ -26,6 +26,7 @@ components (``tests/test_waves.py::test_component_convergence``); the default is
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -72,19 +73,19 @@ def _shape(omega, wp, gamma):
     return out
 
 
-_NORM_CACHE: dict[tuple[float, float], float] = {}
-
-
 def _norm(wp: float, gamma: float) -> float:
-    key = (wp, gamma)
-    if key not in _NORM_CACHE:
-        f = lambda w: float(_shape(np.array([w]), wp, gamma)[0])
-        pts = [wp * 0.93, wp, wp * 1.09]
-        m0 = sum(integrate.quad(f, a, b, limit=200, epsabs=0, epsrel=1e-12)[0]
-                 for a, b in zip([wp * 0.2] + pts, pts + [wp * 20.0]))
-        m0 += integrate.quad(f, wp * 20.0, np.inf, epsabs=0, epsrel=1e-12)[0]
-        _NORM_CACHE[key] = m0
-    return _NORM_CACHE[key]
+    """``int S_shape d omega``: ``wp^-4`` times the integral in ``x = omega / wp`` (which
+    depends on gamma alone, and is cached per gamma)."""
+    return wp ** -4.0 * _unit_norm(float(gamma))
+
+
+@functools.lru_cache(maxsize=1024)
+def _unit_norm(gamma: float) -> float:
+    f = lambda x: float(_shape(np.array([x]), 1.0, gamma)[0])   # noqa: E731
+    pts = [0.93, 1.0, 1.09]
+    m0 = sum(integrate.quad(f, a, b, limit=200, epsabs=0, epsrel=1e-12)[0]
+             for a, b in zip([0.2] + pts, pts + [20.0]))
+    return m0 + integrate.quad(f, 20.0, np.inf, epsabs=0, epsrel=1e-12)[0]
 
 
 def jonswap(omega, hs: float, tp: float, gamma: float | None = None) -> np.ndarray:
@@ -247,6 +248,19 @@ class WaveTrain:
         return np.cos(ph) @ self.amplitude * self.ramp(t)
 
 
+@functools.lru_cache(maxsize=8)
+def _unit_grid(lo: float, hi: float, n: int = 20_001):
+    """Uniform grid in ``x = omega / wp`` over the band with the gamma-free parts of the
+    JONSWAP shape and the peak-enhancement exponent ``r(x)`` (read-only, cached)."""
+    x = np.linspace(lo, hi, n)
+    sigma = np.where(x <= 1.0, 0.07, 0.09)
+    base = x ** -5.0 * np.exp(-1.25 * x ** -4.0)
+    r = np.exp(-((x - 1.0) ** 2) / (2.0 * sigma ** 2))
+    for a in (x, base, r):
+        a.flags.writeable = False
+    return x, base, r
+
+
 def irregular_waves(hs: float, tp: float, rng: np.random.Generator, *,
                     gamma: float | None = None, n_components: int = DEFAULT_COMPONENTS,
                     depth: float = 40.0, band: tuple[float, float] = (0.5, 6.0),
@@ -265,15 +279,16 @@ def irregular_waves(hs: float, tp: float, rng: np.random.Generator, *,
     if gamma is None:
         gamma = dnv_gamma(hs, tp)
     wp = 2.0 * math.pi / tp
-    lo, hi = band[0] * wp, band[1] * wp
     n = int(n_components)
     # equal-energy bins of the spectrum over the band; one component at a random frequency
-    # inside each bin (no common period), each carrying its bin's energy
-    grid = np.linspace(lo, hi, 20_001)
-    dens = jonswap(grid, hs, tp, gamma)
-    cdf = np.concatenate([[0.0], np.cumsum(0.5 * (dens[1:] + dens[:-1]) * np.diff(grid))])
+    # inside each bin (no common period), each carrying its bin's energy. The CDF is built
+    # in x = omega / wp, where the spectrum's shape is x^-5 exp(-1.25 x^-4) gamma^r(x): the
+    # gamma-free factors are computed once per band, and the normalization cancels.
+    x, base, r = _unit_grid(float(band[0]), float(band[1]))
+    dens = base * np.exp(r * math.log(gamma)) if gamma != 1.0 else base
+    cdf = np.concatenate([[0.0], np.cumsum(0.5 * (dens[1:] + dens[:-1]))])
     cdf /= cdf[-1]
-    omega = np.interp((np.arange(n) + rng.random(n)) / n, cdf, grid)
+    omega = wp * np.interp((np.arange(n) + rng.random(n)) / n, cdf, x)
     phase = rng.uniform(0.0, 2.0 * math.pi, n)
     amp = np.full(n, math.sqrt(2.0 * hs ** 2 / 16.0 / n))
     return WaveTrain(amp, omega, wave_number(omega, depth, g), phase, depth, ramp_s, hs, tp,

@@ -1,9 +1,13 @@
 #!/usr/bin/env python
-"""Speed of the simulator (and, as they land, the wave runs and the environment).
+"""Speed of the simulator, the wave runs and the environment.
 
 Prints steps per second of the compiled RK4 step (0.05 s) for one state, looped inside numba
-and called once per step from Python, and the wall time of a 3-hour run (216,000 steps).
-The host is noisy: compare ratios measured in one run. ``--json PATH`` saves the figures.
+and called once per step from Python, and the wall time of a 3-hour run (216,000 steps);
+a 3-hour wave run; ``gym.make("MonopileCMG-v0")`` steps/s beside Gymnasium's ``Pendulum-v1``
+measured in the same run (target: at least half of Pendulum's), and the native vector env's
+env-steps/s at 1024 envs (target: at least 500k on this 2-core machine), autoresets
+included. The host is noisy: compare ratios measured in one run (each figure is the best of
+three). ``--json PATH`` saves the figures; ``--only env`` runs the environment part.
 """
 
 from __future__ import annotations
@@ -62,11 +66,71 @@ def bench_wave_run() -> dict:
     return {"three_hour_wave_run_s": t}
 
 
+def _gym_rate(env_id: str, n: int, **kwargs) -> float:
+    import gymnasium as gym
+    env = gym.make(env_id, **kwargs)
+    env.reset(seed=0)
+    actions = np.random.default_rng(0).uniform(-1, 1, (n, 1)).astype(np.float32)
+    if env_id.startswith("Pendulum"):
+        actions *= 2.0
+
+    def go():
+        env.reset(seed=0)
+        for a in actions:
+            _, _, te, tr, _ = env.step(a)
+            if te or tr:
+                env.reset()
+    go()
+    return n / best_of(go)
+
+
+def _vector_rate(n_envs: int, n_steps: int, repeat: int, **kwargs) -> float:
+    import gymnasium as gym
+    import gyro_env  # noqa: F401
+    venv = gym.make_vec("MonopileCMG-v0", num_envs=n_envs, **kwargs)
+    acts = np.random.default_rng(0).uniform(-1, 1, (8, n_envs, 1)).astype(np.float32)
+    venv.reset(seed=0)
+    for j in range(5):
+        venv.step(acts[j % 8])
+
+    def go():
+        for j in range(n_steps):
+            venv.step(acts[j % 8])
+    return n_envs * n_steps / best_of(go, repeat)
+
+
+def bench_env(n_single: int = 20_000, n_envs: int = 1024) -> dict:
+    """gym.make single-env steps/s vs Pendulum-v1, and the vector env at ``n_envs``: over one
+    whole default episode (3000 steps, so each sub-env also resets once) and with 30 s
+    episodes (ten times the resets)."""
+    pend = _gym_rate("Pendulum-v1", n_single)
+    ours = _gym_rate("MonopileCMG-v0", n_single)
+    vec = _vector_rate(n_envs, 3000, 1)
+    vec_short = _vector_rate(n_envs, 600, 2, episode_s=30.0)
+    return {"pendulum_steps_per_s": pend, "env_steps_per_s": ours, "env_vs_pendulum": ours / pend,
+            "vector_envs": n_envs, "vector_env_steps_per_s": vec,
+            "vector_env_steps_per_s_30s_episodes": vec_short}
+
+
 def main(argv=None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--json", default=None)
+    ap.add_argument("--only", choices=["env"], default=None)
     args = ap.parse_args(argv)
-    res = {"simulator": bench_simulator(), "waves": bench_wave_run()}
+    res = {"env": bench_env()}
+    e = res["env"]
+    print("environment (gym.make, one env, random actions, resets included)")
+    print(f"  Pendulum-v1              {e['pendulum_steps_per_s']:12,.0f} steps/s")
+    print(f"  MonopileCMG-v0           {e['env_steps_per_s']:12,.0f} steps/s "
+          f"({e['env_vs_pendulum']:.2f} x Pendulum; target >= 0.5)")
+    print(f"vector env, {e['vector_envs']} envs, random actions, autoresets included")
+    print(f"  default (300 s episodes) {e['vector_env_steps_per_s']:12,.0f} env-steps/s "
+          f"(target >= 500,000)")
+    print(f"  30 s episodes            {e['vector_env_steps_per_s_30s_episodes']:12,.0f} env-steps/s")
+    if args.only == "env":
+        _save(args.json, res)
+        return res
+    res.update(simulator=bench_simulator(), waves=bench_wave_run())
     r = res["simulator"]
     print("simulator (single state, RK4, dt 0.05 s, no waves)")
     print(f"  loop inside numba        {r['loop_steps_per_s']:12,.0f} steps/s")
@@ -74,10 +138,14 @@ def main(argv=None) -> dict:
     print(f"  3-hour run (216,000)     {r['three_hour_run_s']:12.3f} s")
     print("3-hour run in waves (Hs 2 m, Tp 6.5 s, PD, 200 components, 12 strips)")
     print(f"  synthesis + tables + run  {res['waves']['three_hour_wave_run_s']:11.3f} s")
-    if args.json:
-        with open(args.json, "w") as fh:
-            json.dump(res, fh, indent=2)
+    _save(args.json, res)
     return res
+
+
+def _save(path, res) -> None:
+    if path:
+        with open(path, "w") as fh:
+            json.dump(res, fh, indent=2)
 
 
 if __name__ == "__main__":

@@ -85,6 +85,21 @@ def test_vector_env_matches_single_envs_bit_for_bit():
             assert obs[i].tobytes() == oi.tobytes(), (k, i)
 
 
+def test_parallel_vector_env_matches_single_envs():
+    """From PARALLEL_FROM envs on the engine runs its prange kernel: same numbers."""
+    from gyro_env.core import PARALLEL_FROM
+    n = PARALLEL_FROM
+    venv = gym.make_vec("MonopileCMG-v0", num_envs=n)
+    envs = [MonopileCMGEnv() for _ in range(n)]
+    obs = venv.reset(seed=100)[0]
+    singles = [e.reset(seed=100 + i)[0] for i, e in enumerate(envs)]
+    acts = np.random.default_rng(1).uniform(-1, 1, (60, n, 1))
+    for a in acts:
+        obs = venv.step(a)[0]
+        singles = [e.step(a[i])[0] for i, e in enumerate(envs)]
+    assert obs.tobytes() == np.stack(singles).tobytes()
+
+
 def test_vector_env_same_step_autoreset_and_options_per_env():
     from gyro_env.vector import MonopileCMGVectorEnv
     venv = MonopileCMGVectorEnv(3, episode_s=1.0, autoreset_mode="same_step")
