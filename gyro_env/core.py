@@ -40,6 +40,7 @@ from .params import SystemParams
 from .waves import irregular_waves, tp_range
 
 __all__ = ["Engine", "EngineConfig", "EpisodeSpec", "draw_episode", "OBS_BASE", "obs_names",
+           "TRAINING_SEEDS", "HELD_OUT_SEED_BASE",
            "WIRE_SCALE_RAD", "GRIPPER_SCALE_N", "ANCHOR_EVERY", "PARALLEL_FROM"]
 
 OBS_BASE = ("pile_angle", "pile_rate", "x", "xdot", "gimbal_offset", "gimbal_rate",
@@ -49,6 +50,7 @@ WIRE_SCALE_RAD = math.radians(2.0)
 RATE_SCALE_RAD_S = math.radians(1.0)
 GRIPPER_SCALE_N = 5e6
 SUBMERGENCE_SCALE_M = 30.0
+PUBLIC_ROWS = ("state", "k", "sub", "sea", "obs", "reward", "terms", "terminated", "outs", "eta")
 ANCHOR_EVERY = 64                       # control steps between exact phasor re-anchoring
 PARALLEL_FROM = 64                      # prange pays from about this many episodes
 RESET_OPTIONS = ("hs", "tp", "wave_seed", "submergence_m")
@@ -81,12 +83,18 @@ def _range(name: str, v, lo: float, hi: float) -> tuple[float, float]:
     return a, b
 
 
+TRAINING_SEEDS = (0, 2 ** 30)            # wave seeds drawn at reset; evaluation uses others
+HELD_OUT_SEED_BASE = 2 ** 30             # first wave seed never drawn in training
+
+
 def draw_episode(rng: np.random.Generator, hs_range: tuple[float, float],
-                 submergence_range: tuple[float, float], options: dict | None = None
-                 ) -> EpisodeSpec:
-    """Draw Hs, Tp (uniform in the DNV range for that Hs), a wave seed and the submergence;
-    ``options`` (keys :data:`RESET_OPTIONS`) fix any of them. The draws are made in a fixed
-    order whatever is fixed, so fixing one leaves the others' values unchanged."""
+                 submergence_range: tuple[float, float], options: dict | None = None,
+                 seed_range: tuple[int, int] = TRAINING_SEEDS) -> EpisodeSpec:
+    """Draw Hs, Tp (uniform in the DNV range for that Hs), a wave seed (from ``seed_range``,
+    by default ``[0, 2^30)``: the seeds from :data:`HELD_OUT_SEED_BASE` on are never drawn,
+    which keeps evaluation sea states out of training) and the submergence; ``options``
+    (keys :data:`RESET_OPTIONS`) fix any of them. The draws are made in a fixed order
+    whatever is fixed, so fixing one leaves the others' values unchanged."""
     options = dict(options or {})
     unknown = set(options) - set(RESET_OPTIONS)
     if unknown:
@@ -95,7 +103,7 @@ def draw_episode(rng: np.random.Generator, hs_range: tuple[float, float],
         if not isinstance(value, (int, float, np.integer, np.floating)) or not math.isfinite(value):
             raise ValueError(f"reset option {key} must be a finite number; got {value!r}")
     u_hs, u_tp = rng.random(), rng.random()
-    seed = int(rng.integers(2 ** 31))
+    seed = int(rng.integers(seed_range[0], seed_range[1]))
     u_sub = rng.random()
     hs = float(options.get("hs", hs_range[0] + u_hs * (hs_range[1] - hs_range[0])))
     if not 0.0 < hs <= 10.0:
@@ -134,6 +142,7 @@ class EngineConfig:
     lowering_speed_m_s: float = 0.0
     lowering_to_m: float = 30.0
     lowering_update_s: float = 1.0
+    reward_baseline: str | None = None
 
     @property
     def control_dt(self) -> float:
@@ -403,11 +412,20 @@ class Engine:
     ``obs``, ``reward``, ``terms`` (the four weighted reward terms), ``terminated``,
     ``outs`` (wire angle rad, gripper force N, tension N, CMG moment N m) and ``eta``
     (elevation m, its rate m/s).
+
+    ``cfg.reward_baseline = "pd"`` runs a shadow episode beside each one -- the same sea
+    state and wave train, the thesis PD at the controls -- and rewards the difference:
+    ``reward = r(agent) - r(PD shadow)`` (the shadow's in ``baseline_reward``). The shadow
+    does not depend on the agent's actions, so the optimal policy is unchanged, but the
+    wave-driven part of the reward, the same in both, largely cancels: common random
+    numbers, a variance reduction for learning a few per cent better than the PD.
     """
 
     def __init__(self, cfg: EngineConfig, n: int):
         self.cfg = cfg
-        self.n = n = int(n)
+        self.n = int(n)
+        # with a PD reward baseline, rows n..2n-1 are the shadow episodes
+        self.m = n = self.n * (2 if cfg.reward_baseline == "pd" else 1)
         ns = cfg.hydro.n_strips
         nc = cfg.n_components
         nh = len(cfg.preview_s)
@@ -454,6 +472,15 @@ class Engine:
         self.trains = [None] * n
         self.plants = [None] * n
         self._all = np.ones(n, np.bool_)
+        for name in PUBLIC_ROWS:                # full arrays for the kernels, views of the
+            full = getattr(self, name)          # agent's episodes for everyone else
+            setattr(self, "_" + name, full)
+            setattr(self, name, full[: self.n])
+        if cfg.reward_baseline == "pd":
+            from .linear import tune_pd
+            g = tune_pd(cfg.params, submergence_m=15.0)
+            self._pd = (g["kp"], g["kd"])
+        self.baseline_reward = np.zeros(self.n)
         self._lower_every = max(1, int(round(cfg.lowering_update_s / cfg.control_dt)))
 
     # -- episode set-up (Python; once per reset) ---------------------------------------
@@ -480,14 +507,22 @@ class Engine:
                                w * w * gain * np.cos(lag), w * w * gain * np.sin(lag)])
         self.cu[i] = 0.0
         self.cu[i, :, :m] = wu
-        self.sub[i] = sub
+        self._sub[i] = sub
         self.plants[i] = plant
-        _observe_one(i, self.state, self.pvec, self.pre, self.pim, self.amp, self.omega,
-                     self.wk, self.cu, self.raw, self.k, self.sub, self.pvr, self.pvi,
-                     self.preview, self.weights, self.scal, self.iscal, self.obs, self.reward,
-                     self.terms, self.terminated, self.outs, self.eta)
+        _observe_one(i, self._state, self.pvec, self.pre, self.pim, self.amp, self.omega,
+                     self.wk, self.cu, self.raw, self._k, self._sub, self.pvr, self.pvi,
+                     self.preview, self.weights, self.scal, self.iscal, self._obs, self._reward,
+                     self._terms, self._terminated, self._outs, self._eta)
 
     def load(self, i: int, spec: EpisodeSpec) -> None:
+        """Start episode ``i`` (and its PD shadow, with a reward baseline) on ``spec``."""
+        self._load_row(i, spec)
+        if self.m > self.n:
+            self._load_row(self.n + i, spec)
+            self.baseline_reward[i] = self._reward[self.n + i]
+            self._reward[i] -= self._reward[self.n + i]
+
+    def _load_row(self, i: int, spec: EpisodeSpec) -> None:
         cfg = self.cfg
         train = irregular_waves(spec.hs, spec.tp, np.random.default_rng(spec.wave_seed),
                                 n_components=cfg.n_components, depth=cfg.params.water_depth_m,
@@ -503,32 +538,54 @@ class Engine:
         tau = self.preview
         self.pvr[i] = train.amplitude[:, None] * np.cos(np.outer(train.omega, tau))
         self.pvi[i] = train.amplitude[:, None] * np.sin(np.outer(train.omega, tau))
-        self.k[i] = 0
+        self._k[i] = 0
         _anchor(self.pre[i], self.pim[i], self.omega[i], self.phase[i], 0.0)
         self.sub0[i] = spec.submergence_m
         plant = make_plant(cfg.params, submergence_m=spec.submergence_m, cmg=cfg.cmg)
-        self.state[i] = equilibrium_state(plant)
-        self.sea[i] = (spec.hs, spec.tp, spec.wave_seed)
+        self._state[i] = equilibrium_state(plant)
+        self._sea[i] = (spec.hs, spec.tp, spec.wave_seed)
         self._set_submergence(i, spec.submergence_m, plant)
 
     # -- stepping -----------------------------------------------------------------------
     def step(self, actions: np.ndarray, active: np.ndarray | None = None) -> None:
-        act = np.ascontiguousarray(actions, dtype=np.float64).reshape(self.n)
-        act_mask = self._all if active is None else active
-        kernel = _step_parallel if self.n >= PARALLEL_FROM else _step_serial
-        kernel(act_mask, act, self.state, self.pvec, self.work, self.prev, self.s_m, self.ci,
+        n = self.n
+        act = np.ascontiguousarray(actions, dtype=np.float64).reshape(n)
+        act_mask = self._all if active is None else np.asarray(active, np.bool_)
+        if self.m > n:                   # the shadows: the thesis PD on their own state
+            kp, kd = self._pd
+            s = self._state[n:]
+            shadow = (kp * (HALF_PI - s[:, 3]) - kd * s[:, 7]) / self.cfg.max_torque_Nm
+            act = np.concatenate([act, shadow])
+            if active is not None:
+                act_mask = np.concatenate([act_mask, act_mask])
+        kernel = _step_parallel if self.m >= PARALLEL_FROM else _step_serial
+        kernel(act_mask, act, self._state, self.pvec, self.work, self.prev, self.s_m, self.ci,
                self.cd, self.pre, self.pim, self.rre, self.rim, self.amp, self.omega,
-               self.phase, self.wk, self.cu, self.raw, self.ku, self.ka, self.k,
-               self.sub, self.pvr, self.pvi, self.preview, self.weights, self.scal,
-               self.iscal, self.obs, self.reward, self.terms, self.terminated, self.outs,
-               self.eta)
+               self.phase, self.wk, self.cu, self.raw, self.ku, self.ka, self._k,
+               self._sub, self.pvr, self.pvi, self.preview, self.weights, self.scal,
+               self.iscal, self._obs, self._reward, self._terms, self._terminated, self._outs,
+               self._eta)
+        if self.m > n:
+            self.baseline_reward[:] = self._reward[n:]
+            self._reward[:n] -= self._reward[n:]
         cfg = self.cfg
         if cfg.lowering_speed_m_s > 0.0:
-            for i in np.flatnonzero(act_mask & (self.k % self._lower_every == 0)):
-                target = min(self.sub0[i] + cfg.lowering_speed_m_s * self.k[i] * cfg.control_dt,
+            for i in np.flatnonzero(act_mask & (self._k % self._lower_every == 0)):
+                target = min(self.sub0[i] + cfg.lowering_speed_m_s * self._k[i] * cfg.control_dt,
                              max(cfg.lowering_to_m, self.sub0[i]))
-                if target != self.sub[i]:
+                if target != self._sub[i]:
                     self._set_submergence(int(i), float(target))
+
+    def __getstate__(self):
+        d = self.__dict__.copy()
+        for name in PUBLIC_ROWS:                # views do not survive pickling: rebuild
+            d.pop(name, None)
+        return d
+
+    def __setstate__(self, d):
+        self.__dict__.update(d)
+        for name in PUBLIC_ROWS:
+            setattr(self, name, getattr(self, "_" + name)[: self.n])
 
     def time_s(self, i: int) -> float:
         return float(self.k[i]) * self.cfg.control_dt

@@ -29,8 +29,8 @@ def engine_config(*, params: SystemParams | None = None, cmg_model: str = "nonli
                   gimbal_only_obs: bool = False, wave_sensor: bool = False,
                   wave_preview_s=(), n_wave_components: int = 100, ramp_s: float = 20.0,
                   hydro: HydroConfig | None = None, lowering_speed_m_s: float = 0.0,
-                  lowering_to_m: float = 30.0, max_episode_steps: int | None = None
-                  ) -> EngineConfig:
+                  lowering_to_m: float = 30.0, max_episode_steps: int | None = None,
+                  reward_baseline: str | None = None) -> EngineConfig:
     """Validate the environment's keyword arguments and build its :class:`EngineConfig`
     (shared by the single and the vector form); bad values raise ``ValueError`` naming the
     argument."""
@@ -58,6 +58,8 @@ def engine_config(*, params: SystemParams | None = None, cmg_model: str = "nonli
     preview = tuple(float(x) for x in wave_preview_s)
     if any(not (0.0 < x <= 60.0) for x in preview):
         raise ValueError(f"wave_preview_s must hold horizons in (0, 60] s; got {wave_preview_s!r}")
+    if reward_baseline not in (None, "pd"):
+        raise ValueError(f"reward_baseline must be None or 'pd'; got {reward_baseline!r}")
     max_steps = int(round(episode_s / control_dt))
     if max_episode_steps is not None:
         if isinstance(max_episode_steps, bool) or int(max_episode_steps) != max_episode_steps \
@@ -75,7 +77,7 @@ def engine_config(*, params: SystemParams | None = None, cmg_model: str = "nonli
                         wave_sensor=bool(wave_sensor), preview_s=preview,
                         n_components=int(n_wave_components), ramp_s=float(ramp_s),
                         lowering_speed_m_s=float(lowering_speed_m_s),
-                        lowering_to_m=float(lowering_to_m))
+                        lowering_to_m=float(lowering_to_m), reward_baseline=reward_baseline)
 
 
 def observation_space(cfg: EngineConfig) -> spaces.Box:
@@ -130,7 +132,9 @@ class MonopileCMGEnv(gym.Env):
     ## Rewards
     ``r = -(w_wire (wire / 2 deg)^2 + w_gripper (F_g / 5000 kN)^2 + w_rate (phidot / 0.3)^2
     + w_torque a^2)`` per control step, defaults ``w = (1.0, 0.5, 0.05, 0.0)``; each term is
-    in ``info["reward_terms"]``.
+    in ``info["reward_terms"]``. ``reward_baseline="pd"`` (for training) subtracts the
+    reward of a shadow episode on the same waves with the thesis PD at the controls
+    (``info["baseline_reward"]``): policy-invariant, and far less noisy.
 
     ## Starting State
     Static equilibrium at rest; the waves build up over ``ramp_s`` (20 s). Each reset draws
@@ -155,7 +159,8 @@ class MonopileCMGEnv(gym.Env):
     ``hs_range``, ``submergence_range``, ``wire_angle_limit_deg``, ``reward_weights``,
     ``gimbal_only_obs``, ``wave_sensor``, ``wave_preview_s`` (tuple of horizons, s),
     ``n_wave_components`` (100), ``ramp_s``, ``hydro`` (HydroConfig), ``lowering_speed_m_s``,
-    ``lowering_to_m``, ``render_mode`` (None, "rgb_array", "human").
+    ``lowering_to_m``, ``reward_baseline`` (None, "pd"), ``render_mode`` (None,
+    "rgb_array", "human").
     """
 
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": RENDER_FPS}
@@ -211,7 +216,8 @@ class MonopileCMGEnv(gym.Env):
         eng = self.engine
         eng.step(self._act)
         info = eng.info(0)
-        info.update(action_saturated=saturated, n_action_saturated=self._n_sat)
+        info.update(action_saturated=saturated, n_action_saturated=self._n_sat,
+                    baseline_reward=float(eng.baseline_reward[0]))
         terminated = bool(eng.terminated[0])
         truncated = bool(eng.k[0] >= self.cfg.max_steps)
         if self.render_mode == "human":

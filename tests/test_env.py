@@ -285,3 +285,26 @@ def test_controllers_predict_single_and_batched():
     assert pd.predict(obs[0])[0].shape == (1,)
     with pytest.raises(ValueError, match="kp"):
         PDController(kp=float("nan"), kd=0.0)
+
+
+def test_pd_reward_baseline_cancels_the_waves_and_keeps_the_ranking():
+    """reward_baseline='pd': the PD itself scores ~0 against its shadow; other controllers
+    score the difference of their raw rewards (the shadow does not see their actions)."""
+    kw = dict(episode_s=100.0)
+    base = MonopileCMGEnv(reward_baseline="pd", **kw)
+    pd = PDController.thesis(base)
+    ep = run_episode(base, pd, options=FIXED)
+    assert np.max(np.abs(ep.reward)) < 1e-6
+    passive_rel = run_episode(base, ZeroTorque(), options=FIXED).reward
+    passive_raw = run_episode(MonopileCMGEnv(**kw), ZeroTorque(), options=FIXED).reward
+    pd_raw = run_episode(MonopileCMGEnv(**kw), pd, options=FIXED).reward
+    np.testing.assert_allclose(passive_rel, passive_raw - pd_raw, atol=1e-6)
+    assert passive_rel.std() < 0.2 * passive_raw.std()
+    venv = gym.make_vec("MonopileCMG-v0", num_envs=2, reward_baseline="pd", **kw)
+    venv.reset(seed=4)
+    single = MonopileCMGEnv(reward_baseline="pd", **kw)
+    single.reset(seed=5)
+    for _ in range(20):
+        _, r, *_ = venv.step(np.full((2, 1), 0.3))
+        _, r1, *_ = single.step(np.array([0.3]))
+    assert r[1] == r1

@@ -1,0 +1,211 @@
+"""Controllers compared on identical wave trains over a grid of sea states.
+
+A *case* is one sea state and wave seed (Hs, Tp, submergence, seed); every controller runs
+every case on the same wave train, under the same CMG (size and limits), in one vector
+env per controller (all cases side by side, one ``predict`` call per step for all of them).
+Controllers are named by :class:`ControllerSpec` so that they can be rebuilt in worker
+processes: the baselines ``locked``, ``passive``, ``PD``, ``PD capped`` (the thesis' moment
+cap, 1158 kNm, on top of the physical limits) and saved agents (``agent`` with a path).
+
+:func:`evaluate` returns plain dictionaries (JSON-ready, deterministic for given seeds): per
+controller and case the MPM of wire angle, gripper force and pile angle, nutation-rate
+statistics and the time at the rate limit and the end stops; :func:`summarize` adds the
+per-Tp means over seeds and the reductions against locked and PD.
+"""
+
+from __future__ import annotations
+
+import math
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from gyro_env import stats
+from gyro_env.core import HELD_OUT_SEED_BASE
+
+__all__ = ["ControllerSpec", "BASELINES", "Case", "sea_state_grid", "evaluate", "summarize",
+           "THESIS_TPS", "run_controller", "METRICS"]
+
+THESIS_TPS = (5.0, 5.5, 6.0, 6.5, 7.0, 7.5, 8.0)
+THESIS_CAP_NM = 1158e3
+METRICS = ("mpm_wire_deg", "mpm_gripper_kN", "mpm_pile_deg", "rms_rate_rad_s",
+           "max_rate_rad_s", "time_at_rate_limit", "time_at_end_stop", "rms_moment_kNm")
+
+
+@dataclass(frozen=True)
+class ControllerSpec:
+    """A controller by name: ``kind`` one of ``locked``, ``passive``, ``pd``, ``pd_capped``,
+    ``agent`` (``path`` to a run folder); ``label`` for tables and plots."""
+
+    kind: str
+    label: str
+    path: str | None = None
+
+    def __post_init__(self) -> None:
+        if self.kind not in ("locked", "passive", "pd", "pd_capped", "agent"):
+            raise ValueError(f"unknown controller kind {self.kind!r}")
+        if (self.kind == "agent") != (self.path is not None):
+            raise ValueError("an agent needs a path, and only an agent has one")
+
+
+BASELINES = (ControllerSpec("locked", "locked"), ControllerSpec("passive", "passive"),
+             ControllerSpec("pd", "PD"), ControllerSpec("pd_capped", "PD capped"))
+
+
+@dataclass(frozen=True)
+class Case:
+    hs: float
+    tp: float
+    seed: int
+    submergence_m: float = 15.0
+
+
+def sea_state_grid(tps=THESIS_TPS, *, hs: float = 2.0, n_seeds: int = 3,
+                   submergence_m: float = 15.0, seed_base: int = HELD_OUT_SEED_BASE
+                   ) -> list[Case]:
+    """The thesis sweep (Tp 5-8 s at Hs 2 m, 15 m) on ``n_seeds`` wave seeds from
+    ``seed_base`` (by default seeds that training never draws); the same seeds at every Tp."""
+    return [Case(float(hs), float(tp), int(seed_base + k), float(submergence_m))
+            for tp in tps for k in range(n_seeds)]
+
+
+def _episode_metrics(ep, skip_s: float, rate_limit: float) -> dict:
+    s = ep.series
+    k0 = int(round(skip_s / ep.dt))
+    rate = np.asarray(s["gimbal_rate_rad_s"][k0:], float)
+    mom = np.asarray(s["cmg_moment_kNm"][k0:], float)
+    return {"mpm_wire_deg": ep.mpm("wire_angle_deg", skip_s),
+            "mpm_gripper_kN": ep.mpm("gripper_force_kN", skip_s),
+            "mpm_pile_deg": ep.mpm("pile_angle_deg", skip_s),
+            "rms_rate_rad_s": float(np.sqrt(np.mean(rate ** 2))),
+            "max_rate_rad_s": float(np.max(np.abs(rate))),
+            "time_at_rate_limit": ep.fraction("at_rate_limit", skip_s),
+            "time_at_end_stop": ep.fraction("at_end_stop", skip_s),
+            "rms_moment_kNm": float(np.sqrt(np.mean(mom ** 2))),
+            "terminated": bool(ep.terminated), "length_steps": ep.length}
+
+
+def _build(spec: ControllerSpec, env_kwargs: dict):
+    """(controller, env kwargs for it) for a spec under the common CMG settings."""
+    from agents.controllers import PDController, ZeroTorque
+    kw = dict(env_kwargs)
+    if spec.kind == "locked":
+        kw["cmg_mode"] = "locked"
+        return ZeroTorque(), kw, None
+    if spec.kind == "passive":
+        return ZeroTorque(), kw, None
+    if spec.kind in ("pd", "pd_capped"):
+        if spec.kind == "pd_capped":
+            kw["moment_cap_Nm"] = THESIS_CAP_NM
+        from gyro_env.env import engine_config
+        return PDController.thesis(engine_config(**_engine_kwargs(kw))), kw, None
+    from agents.sb3 import OBS_KWARGS, load_agent
+    agent = load_agent(spec.path, name=spec.label)
+    for k in OBS_KWARGS:                       # the agent's own observation layout
+        if k in agent.env_kwargs:
+            kw[k] = agent.env_kwargs[k]
+    return agent, kw, agent.env_kwargs
+
+
+def _engine_kwargs(kw: dict) -> dict:
+    return {k: v for k, v in kw.items() if k not in ("hs_range", "submergence_range")}
+
+
+def run_controller(spec: ControllerSpec, cases: list[Case], duration_s: float,
+                   env_kwargs: dict, *, skip_s: float = 40.0, keep_series: int | None = None
+                   ) -> dict:
+    """Run one controller on all cases (one vector env); returns metrics per case and, for
+    case index ``keep_series``, its time series (for plots)."""
+    import torch
+    from agents.episodes import rollout
+    from gyro_env.vector import MonopileCMGVectorEnv
+
+    torch.set_num_threads(1)
+    controller, kw, trained_kwargs = _build(spec, env_kwargs)
+    steps = int(round(duration_s / 0.1))
+    venv = MonopileCMGVectorEnv(len(cases), episode_s=duration_s, max_episode_steps=steps,
+                                **kw)
+    options = {"hs": [c.hs for c in cases], "tp": [c.tp for c in cases],
+               "wave_seed": [c.seed for c in cases],
+               "submergence_m": [c.submergence_m for c in cases]}
+    episodes = rollout(venv, controller, seed=0, options=options)
+    rate_limit = venv.cfg.rate_limit
+    out = {"label": spec.label, "kind": spec.kind, "path": spec.path,
+           "cases": [_episode_metrics(ep, skip_s, rate_limit) for ep in episodes]}
+    if trained_kwargs is not None:
+        out["trained_env_kwargs"] = {k: v for k, v in trained_kwargs.items()}
+    if keep_series is not None:
+        ep = episodes[keep_series]
+        out["series"] = {k: np.asarray(v, float).tolist() for k, v in ep.series.items()}
+    return out
+
+
+def evaluate(controllers, cases: list[Case], *, duration_s: float = 1800.0,
+             env_kwargs: dict | None = None, workers: int = 2, skip_s: float = 40.0,
+             keep_series: int | None = None, progress: bool = True) -> dict:
+    """Every controller on every case under ``env_kwargs`` (the common CMG: size, limits);
+    one worker process per controller at a time (``workers=1``: in this process)."""
+    env_kwargs = dict(env_kwargs or {})
+    jobs = list(controllers)
+    results = [None] * len(jobs)
+    bar = None
+    if progress:
+        from tqdm import tqdm
+        bar = tqdm(total=len(jobs), desc="controllers", unit="ctrl")
+    if workers <= 1 or len(jobs) == 1:
+        for j, spec in enumerate(jobs):
+            results[j] = run_controller(spec, cases, duration_s, env_kwargs, skip_s=skip_s,
+                                        keep_series=keep_series)
+            if bar:
+                bar.update()
+    else:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            futs = {pool.submit(run_controller, spec, cases, duration_s, env_kwargs,
+                                skip_s=skip_s, keep_series=keep_series): j
+                    for j, spec in enumerate(jobs)}
+            from concurrent.futures import as_completed
+            for f in as_completed(futs):
+                results[futs[f]] = f.result()
+                if bar:
+                    bar.update()
+    if bar:
+        bar.close()
+    return {"cases": [c.__dict__ for c in cases], "duration_s": duration_s, "skip_s": skip_s,
+            "env_kwargs": env_kwargs, "controllers": results}
+
+
+def summarize(res: dict) -> dict:
+    """Per controller and Tp: means over seeds of each metric; reductions of the MPM wire
+    angle (and gripper force) against locked and PD; averages over the Tp sweep."""
+    cases = [Case(**c) for c in res["cases"]]
+    tps = sorted({c.tp for c in cases})
+    table = {}
+    for ctrl in res["controllers"]:
+        per_tp = {}
+        for tp in tps:
+            idx = [i for i, c in enumerate(cases) if c.tp == tp]
+            per_tp[f"{tp:g}"] = {m: float(np.mean([ctrl["cases"][i][m] for i in idx]))
+                                 for m in METRICS}
+        table[ctrl["label"]] = per_tp
+    labels = list(table)
+    ref_locked = table.get("locked")
+    ref_pd = table.get("PD")
+    for lab in labels:
+        for tp in table[lab]:
+            row = table[lab][tp]
+            for ref_name, ref in (("locked", ref_locked), ("PD", ref_pd)):
+                if ref is not None:
+                    for m in ("mpm_wire_deg", "mpm_gripper_kN"):
+                        row[f"{m}_vs_{ref_name}"] = row[m] / ref[tp][m]
+    averages = {}
+    for lab in labels:
+        rows = table[lab].values()
+        averages[lab] = {m: float(np.mean([r[m] for r in rows])) for m in METRICS}
+        for key in ("mpm_wire_deg_vs_locked", "mpm_wire_deg_vs_PD", "mpm_gripper_kN_vs_PD",
+                    "mpm_gripper_kN_vs_locked"):
+            vals = [r[key] for r in rows if key in r]
+            if vals:
+                averages[lab][key] = float(np.mean(vals))
+                averages[lab][key.replace("deg_vs", "deg_max_vs").replace("kN_vs", "kN_max_vs")] = float(np.max(vals))
+    return {"per_tp": table, "average": averages, "tps": tps}

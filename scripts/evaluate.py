@@ -1,0 +1,217 @@
+#!/usr/bin/env python
+"""Baselines versus saved agents on identical wave trains over a sea-state grid.
+
+Default: the thesis sweep (Hs 2 m, 15 m submerged, Tp 5.0-8.0 s in 0.5 s steps) on three
+held-out wave seeds (never drawn in training), 1800 s each (``--duration 10800`` for the
+thesis' 3 hours), with locked, passive, PD and PD capped, plus every ``--agent`` run folder,
+all under the same CMG (``--spin-momentum-scale``, ``--rate-limit``; default: the physical
+CMG). Writes ``--out`` (default ``results/eval``): ``report.md`` (tables, reductions against
+locked and PD, the thesis' percentages beside ours), ``summary.json`` (deterministic: the
+same seeds reproduce it exactly), ``mpm_vs_tp.png``, ``timeseries.png``, ``spectra.png``.
+Parallel over controllers (``--workers``, default 2), with a progress bar.
+
+    python scripts/evaluate.py --agent agents/trained/ppo_thesis_cmg
+    python scripts/evaluate.py --spin-momentum-scale 3 --agent agents/trained/ppo_3x_cmg
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from agents.evaluation import (BASELINES, ControllerSpec, THESIS_TPS, evaluate,  # noqa: E402
+                               sea_state_grid, summarize)
+
+# the thesis' own reductions of the MPM wire angle against locked (table 4.2 / section 4.3),
+# linear CMG, unlimited: best and average over its sweep; for the report's comparison
+THESIS_REDUCTIONS = {"PD": (74, 48), "PD capped": (None, 15)}
+
+
+def _fmt(x, nd=2):
+    return "–" if x is None or not np.isfinite(x) else f"{x:.{nd}f}"
+
+
+def write_report(res: dict, summ: dict, out: Path, elapsed_s: float | None = None) -> str:
+    per_tp, avg, tps = summ["per_tp"], summ["average"], summ["tps"]
+    labels = list(per_tp)
+    ek = res["env_kwargs"]
+    lines = ["# Baselines versus agents", "",
+             f"Hs {res['cases'][0]['hs']:g} m, submergence {res['cases'][0]['submergence_m']:g} m, "
+             f"{len({c['seed'] for c in res['cases']})} wave seeds per Tp (held out from training: "
+             f"{sorted({c['seed'] for c in res['cases']})}), {res['duration_s']:g} s per run, "
+             f"the first {res['skip_s']:g} s left out. CMG: spin momentum x"
+             f"{ek.get('spin_momentum_scale', 1.0):g}, rate limit "
+             f"{ek.get('rate_limit') or 0.3:g} rad/s, end stops +-{ek.get('end_stop_deg', 60):g} deg "
+             "(the physical limits unless stated). Every controller sees the same wave trains.", ""]
+    lines += ["## MPM crane-wire angle (deg) per Tp", "",
+              "| controller | " + " | ".join(f"Tp {t:g}" for t in tps) + " | mean | vs locked | vs PD |",
+              "|---" * (len(tps) + 4) + "|"]
+    for lab in labels:
+        row = [per_tp[lab][f"{t:g}"]["mpm_wire_deg"] for t in tps]
+        a = avg[lab]
+        lines.append(f"| {lab} | " + " | ".join(_fmt(v) for v in row)
+                     + f" | {_fmt(a['mpm_wire_deg'])} | {_fmt(a.get('mpm_wire_deg_vs_locked'), 3)}"
+                     f" | {_fmt(a.get('mpm_wire_deg_vs_PD'), 3)} |")
+    lines += ["", "*vs locked / vs PD: the mean over Tp of the per-Tp ratio of MPM wire angles.*", ""]
+    lines += ["## Other responses (means over the sweep)", "",
+              "| controller | MPM gripper (kN) | gripper vs PD | MPM pile (deg) | rms rate (rad/s) "
+              "| max rate | at rate limit | at end stop | rms moment (kNm) |",
+              "|---|---|---|---|---|---|---|---|---|"]
+    for lab in labels:
+        a = avg[lab]
+        lines.append(f"| {lab} | {_fmt(a['mpm_gripper_kN'], 0)} | {_fmt(a.get('mpm_gripper_kN_vs_PD'), 3)}"
+                     f" | {_fmt(a['mpm_pile_deg'])} | {_fmt(a['rms_rate_rad_s'], 3)}"
+                     f" | {_fmt(a['max_rate_rad_s'], 3)} | {a['time_at_rate_limit']:.0%}"
+                     f" | {a['time_at_end_stop']:.0%} | {_fmt(a['rms_moment_kNm'], 0)} |")
+    lines += ["", "## Reductions of the MPM wire angle against locked", "",
+              "| controller | best | average | thesis (linear CMG, no limits): best / average |",
+              "|---|---|---|---|"]
+    for lab in labels:
+        r = [1 - per_tp[lab][f"{t:g}"].get("mpm_wire_deg_vs_locked", np.nan) for t in tps]
+        th = THESIS_REDUCTIONS.get(lab)
+        ths = "–" if th is None else " / ".join("–" if v is None else f"{v} %" for v in th)
+        lines.append(f"| {lab} | {100 * max(r):.0f} % | {100 * np.mean(r):.0f} % | {ths} |")
+    lines += ["", "The thesis' percentages are for its linear CMG without rate limit, end stops or "
+              "sin(phi): an upper bound, not a machine (SPEC §3). Ours are under the limits above.", ""]
+    for name, cap in (("mpm_vs_tp.png", "MPM wire angle against Tp"),
+                      ("timeseries.png", "time-series excerpt (first case shown)"),
+                      ("spectra.png", "response spectra of the wire angle")):
+        lines.append(f"![{cap}]({name})")
+        lines.append("")
+    if elapsed_s is not None:
+        lines.append(f"Run time: {elapsed_s:.0f} s.")
+    text = "\n".join(lines) + "\n"
+    (out / "report.md").write_text(text)
+    return text
+
+
+def plots(res: dict, summ: dict, out: Path, series_case: int) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from gyro_env.stats import spectral_density
+
+    tps = summ["tps"]
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4))
+    for lab, rows in summ["per_tp"].items():
+        ax[0].plot(tps, [rows[f"{t:g}"]["mpm_wire_deg"] for t in tps], "o-", label=lab)
+        ax[1].plot(tps, [rows[f"{t:g}"]["mpm_gripper_kN"] for t in tps], "o-", label=lab)
+    ax[0].set_ylabel("MPM wire angle (deg)")
+    ax[1].set_ylabel("MPM gripper force (kN)")
+    for a in ax:
+        a.set_xlabel("Tp (s)")
+        a.grid(alpha=0.3)
+    ax[0].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / "mpm_vs_tp.png", dpi=110)
+    plt.close(fig)
+
+    case = res["cases"][series_case]
+    fig, ax = plt.subplots(3, 1, figsize=(10, 7), sharex=True)
+    dt = 0.1
+    for c in res["controllers"]:
+        s = c.get("series")
+        if not s:
+            continue
+        t = np.arange(len(s["wire_angle_deg"])) * dt
+        sl = slice(int(300 / dt), int(420 / dt))
+        ax[0].plot(t[sl], np.asarray(s["wire_angle_deg"])[sl], lw=1, label=c["label"])
+        ax[1].plot(t[sl], np.asarray(s["gimbal_angle_deg"])[sl], lw=1, label=c["label"])
+        ax[2].plot(t[sl], np.asarray(s["cmg_moment_kNm"])[sl], lw=1, label=c["label"])
+    ax[0].set_ylabel("wire angle (deg)")
+    ax[1].set_ylabel("gimbal offset (deg)")
+    ax[2].set_ylabel("CMG moment (kNm)")
+    ax[2].set_xlabel("time (s)")
+    ax[0].legend(fontsize=8, ncol=3)
+    fig.suptitle(f"Hs {case['hs']:g} m, Tp {case['tp']:g} s, seed {case['seed']}", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(out / "timeseries.png", dpi=110)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for c in res["controllers"]:
+        s = c.get("series")
+        if not s:
+            continue
+        x = np.asarray(s["wire_angle_deg"])[int(res["skip_s"] / dt):]
+        f, p = spectral_density(x, dt)
+        ax.semilogy(f, p, lw=1, label=c["label"])
+    ax.set_xlim(0, 0.5)
+    ax.set_xlabel("frequency (Hz)")
+    ax.set_ylabel("PSD of wire angle (deg²/Hz)")
+    ax.set_title(f"Hs {case['hs']:g} m, Tp {case['tp']:g} s, seed {case['seed']}", fontsize=10)
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / "spectra.png", dpi=110)
+    plt.close(fig)
+
+
+def parse(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--agent", action="append", default=[], metavar="RUN_DIR",
+                    help="a run folder from scripts/train.py (repeatable)")
+    ap.add_argument("--baselines", default="locked,passive,PD,PD capped",
+                    help="comma-separated subset of: locked, passive, PD, PD capped")
+    ap.add_argument("--tp", type=float, nargs="+", default=list(THESIS_TPS))
+    ap.add_argument("--hs", type=float, default=2.0)
+    ap.add_argument("--submergence", type=float, default=15.0)
+    ap.add_argument("--seeds", type=int, default=3, help="wave seeds per Tp")
+    ap.add_argument("--duration", type=float, default=1800.0, help="seconds per run")
+    ap.add_argument("--spin-momentum-scale", type=float, default=1.0)
+    ap.add_argument("--rate-limit", type=float, default=None, help="rad/s (default: 0.3)")
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--bound", action="store_true", help="add the clairvoyant bound rows")
+    ap.add_argument("--out", default="results/eval")
+    return ap.parse_args(argv)
+
+
+def main(argv=None) -> dict:
+    args = parse(argv)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    by_label = {b.label: b for b in BASELINES}
+    specs = []
+    for name in [s.strip() for s in args.baselines.split(",") if s.strip()]:
+        if name not in by_label:
+            raise SystemExit(f"unknown baseline {name!r}; choose from {list(by_label)}")
+        specs.append(by_label[name])
+    for path in args.agent:
+        p = Path(path)
+        if not p.exists():
+            raise SystemExit(f"no agent at {p}")
+        specs.append(ControllerSpec("agent", p.name, str(p)))
+    cases = sea_state_grid(args.tp, hs=args.hs, n_seeds=args.seeds,
+                           submergence_m=args.submergence)
+    env_kwargs = {"spin_momentum_scale": args.spin_momentum_scale}
+    if args.rate_limit is not None:
+        env_kwargs["rate_limit"] = args.rate_limit
+    show = min(range(len(cases)), key=lambda i: abs(cases[i].tp - 6.5))
+    t0 = time.perf_counter()
+    res = evaluate(specs, cases, duration_s=args.duration, env_kwargs=env_kwargs,
+                   workers=args.workers, keep_series=show)
+    summ = summarize(res)
+    elapsed = time.perf_counter() - t0
+    series = {c["label"]: c.pop("series", None) for c in res["controllers"]}
+    summary = {"settings": {k: res[k] for k in ("cases", "duration_s", "skip_s", "env_kwargs")},
+               "controllers": res["controllers"], "per_tp": summ["per_tp"],
+               "average": summ["average"]}
+    (out / "summary.json").write_text(json.dumps(summary, indent=1, sort_keys=True))
+    for c in res["controllers"]:
+        c["series"] = series[c["label"]]
+    plots(res, summ, out, show)
+    text = write_report(res, summ, out, elapsed)
+    print(text)
+    print(f"wrote {out}/report.md, summary.json and 3 PNGs in {elapsed:.0f} s")
+    return summary
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,98 @@
+"""Training, saving, reloading and evaluating agents; the evaluation report's reproducibility."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "scripts"))
+
+import evaluate as evaluate_script  # noqa: E402
+import train as train_script  # noqa: E402
+from agents.evaluation import BASELINES, ControllerSpec, evaluate, sea_state_grid, summarize  # noqa: E402
+from agents.sb3 import load_agent  # noqa: E402
+
+
+@pytest.mark.parametrize("algo", ["ppo", "sac"])
+def test_tiny_training_saves_reloads_and_evaluates(algo, tmp_path):
+    """A few hundred steps of PPO and SAC through scripts/train.py (the YAML, the native
+    vector env, normalization, callbacks, run folder), then reload and evaluate."""
+    overrides = {"ppo": ["--timesteps", "512", "--n-envs", "4"],
+                 "sac": ["--timesteps", "300", "--n-envs", "2"]}[algo]
+    extra = '{"learning_starts": 100}' if algo == "sac" else None
+    out = tmp_path / algo
+    argv = ["--algo", algo, "--out", str(out), "--eval-every", "256", "--no-progress",
+            "--env-kwargs", '{"episode_s": 20.0}'] + overrides
+    if extra:
+        hp = train_script.load_hyperparams(ROOT / "agents" / "hyperparams" / "sac.yml")
+        hp.update(json.loads(extra), buffer_size=1000)
+        conf = tmp_path / "sac.yml"
+        import yaml
+        conf.write_text(yaml.safe_dump({train_script.ENV_ID: hp}))
+        argv += ["--conf-file", str(conf)]
+    train_script.main(argv)
+    for f in ("model.zip", "vecnormalize.pkl", "config.yaml", "command.txt",
+              "learning_curve.png", "evaluations.npz", "training.json"):
+        assert (out / f).exists(), f
+    agent = load_agent(out)
+    obs = np.zeros((3, 15), np.float32)          # wave sensor + 4 preview horizons: 15 entries
+    action, _ = agent.predict(obs)
+    assert action.shape == (3, 1)
+    cases = sea_state_grid((6.5,), n_seeds=2)
+    res = evaluate([BASELINES[2], ControllerSpec("agent", algo, str(out))], cases,
+                   duration_s=60.0, workers=1, progress=False)
+    agent_res = res["controllers"][1]
+    assert agent_res["trained_env_kwargs"]["wave_sensor"] is True
+    assert all(np.isfinite(c["mpm_wire_deg"]) for c in agent_res["cases"])
+
+
+def test_evaluation_reproduces_summary_exactly(tmp_path):
+    args = ["--tp", "5.0", "8.0", "--seeds", "2", "--duration", "120", "--workers", "2",
+            "--baselines", "locked,passive,PD"]
+    a = evaluate_script.main(args + ["--out", str(tmp_path / "a")])
+    b = evaluate_script.main(args + ["--out", str(tmp_path / "b")])
+    ja = (tmp_path / "a" / "summary.json").read_text()
+    assert ja == (tmp_path / "b" / "summary.json").read_text()
+    for f in ("report.md", "mpm_vs_tp.png", "timeseries.png", "spectra.png"):
+        assert (tmp_path / "a" / f).exists()
+    avg = a["average"]
+    assert avg["PD"]["mpm_wire_deg_vs_locked"] < 1.0
+    assert avg["locked"]["time_at_rate_limit"] == 0.0
+
+
+def test_summary_reductions_are_ratios_of_the_per_tp_means():
+    cases = sea_state_grid((6.0,), n_seeds=2)
+    res = evaluate(BASELINES[:3], cases, duration_s=100.0, workers=1, progress=False)
+    s = summarize(res)
+    pd = np.mean([c["mpm_wire_deg"] for c in res["controllers"][2]["cases"]])
+    locked = np.mean([c["mpm_wire_deg"] for c in res["controllers"][0]["cases"]])
+    assert s["per_tp"]["PD"]["6"]["mpm_wire_deg_vs_locked"] == pytest.approx(pd / locked)
+
+
+def test_hyperparameter_files_parse_like_rl_zoo():
+    for algo in ("ppo", "sac"):
+        hp = train_script.load_hyperparams(ROOT / "agents" / "hyperparams" / f"{algo}.yml")
+        run, kwargs = train_script.resolve(hp, {})
+        assert run["n_envs"] >= 1 and run["n_timesteps"] > 0
+        assert isinstance(run["policy_kwargs"], dict)
+        assert run["normalize"]["norm_obs"] is True
+        from gyro_env.env import engine_config
+        engine_config(**{k: v for k, v in run["env_kwargs"].items()
+                         if k not in ("hs_range", "submergence_range")})
+
+
+def test_rl_zoo_reads_our_yaml(tmp_path):
+    """RL Zoo's own train.py trains from agents/hyperparams/ppo.yml (skipped without it)."""
+    pytest.importorskip("rl_zoo3")
+    cmd = [sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo", "--gym-packages", "gyro_env",
+           "--env", "gyro_env/MonopileCMG-v0", "--conf-file", str(ROOT / "agents/hyperparams/ppo.yml"),
+           "-n", "256", "--n-eval-envs", "1", "--eval-freq", "-1", "-f", str(tmp_path),
+           "--hyperparams", "n_envs:2", "n_steps:128", "batch_size:128", "--seed", "0",
+           "--vec-env", "dummy", "--log-interval", "-1"]
+    r = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT, timeout=300)
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert list(tmp_path.rglob("*.zip"))
