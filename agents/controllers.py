@@ -68,7 +68,7 @@ class PDController(Controller):
     kd: float
     end_stop_rad: float = math.pi / 3
     rate_limit: float = 0.3
-    max_torque_Nm: float = 5e4
+    max_torque_Nm: float = 4e5
     name: str = "PD"
 
     def __post_init__(self) -> None:

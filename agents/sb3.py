@@ -115,7 +115,8 @@ class Agent:
         return f"Agent({self.name!r}, {self.path!r})"
 
 
-OBS_KWARGS = ("gimbal_only_obs", "wave_sensor", "wave_preview_s")
+# the agent's interface: its observation layout and its action scaling
+OBS_KWARGS = ("gimbal_only_obs", "wave_sensor", "wave_preview_s", "max_torque_Nm")
 
 
 def load_agent(path, name: str | None = None, device: str = "cpu") -> Agent:

@@ -39,7 +39,7 @@ from .hydro import HydroConfig, strips
 from .params import SystemParams
 from .waves import irregular_waves, tp_range
 
-__all__ = ["Engine", "EngineConfig", "EpisodeSpec", "draw_episode", "OBS_BASE", "obs_names",
+__all__ = ["Engine", "EngineConfig", "EpisodeSpec", "draw_episode", "episode_train", "OBS_BASE", "obs_names",
            "TRAINING_SEEDS", "HELD_OUT_SEED_BASE",
            "WIRE_SCALE_RAD", "GRIPPER_SCALE_N", "ANCHOR_EVERY", "PARALLEL_FROM"]
 
@@ -121,6 +121,13 @@ def draw_episode(rng: np.random.Generator, hs_range: tuple[float, float],
     return EpisodeSpec(hs, tp, wave_seed, sub)
 
 
+def episode_train(cfg: "EngineConfig", spec: EpisodeSpec):
+    """The wave train of an episode: the same for the env, the evaluation and the bound."""
+    return irregular_waves(spec.hs, spec.tp, np.random.default_rng(spec.wave_seed),
+                           n_components=cfg.n_components, depth=cfg.params.water_depth_m,
+                           ramp_s=cfg.ramp_s)
+
+
 @dataclass(frozen=True)
 class EngineConfig:
     """Fixed settings of an engine (validated by the environment that builds it)."""
@@ -130,7 +137,7 @@ class EngineConfig:
     hydro: HydroConfig = field(default_factory=HydroConfig)
     dt: float = 0.05
     n_sub: int = 2
-    max_torque_Nm: float = 5e4
+    max_torque_Nm: float = 4e5
     max_steps: int = 3000
     wire_limit_rad: float = math.radians(10.0)
     reward_weights: tuple = (1.0, 0.5, 0.05, 0.0)
@@ -524,9 +531,7 @@ class Engine:
 
     def _load_row(self, i: int, spec: EpisodeSpec) -> None:
         cfg = self.cfg
-        train = irregular_waves(spec.hs, spec.tp, np.random.default_rng(spec.wave_seed),
-                                n_components=cfg.n_components, depth=cfg.params.water_depth_m,
-                                ramp_s=cfg.ramp_s)
+        train = episode_train(cfg, spec)
         self.trains[i] = train
         self.specs[i] = spec
         self.amp[i] = train.amplitude

@@ -23,7 +23,7 @@ RENDER_FPS = 10
 def engine_config(*, params: SystemParams | None = None, cmg_model: str = "nonlinear",
                   cmg_mode: str = "active", rate_limit: float | None = None,
                   end_stop_deg: float = DEFAULT_END_STOP_DEG, moment_cap_Nm: float = math.inf,
-                  spin_momentum_scale: float = 1.0, max_torque_Nm: float = 5e4,
+                  spin_momentum_scale: float = 1.0, max_torque_Nm: float = 4e5,
                   control_dt: float = 0.1, dt: float = 0.05, episode_s: float = 300.0,
                   wire_angle_limit_deg: float = 10.0, reward_weights=(1.0, 0.5, 0.05, 0.0),
                   gimbal_only_obs: bool = False, wave_sensor: bool = False,
@@ -103,8 +103,11 @@ class MonopileCMGEnv(gym.Env):
 
     ## Action Space
     ``Box(-1, 1, (1,), float32)``: the gimbal torque as a fraction of ``max_torque_Nm``
-    (default 5e4 N m, several times the PD's typical torque and about the gyroscopic torque
-    ``H_s thetadot`` of a 0.7 deg/s pile motion), held over the control step. Finite values
+    (default 4e5 N m), held over the control step. The drive is modelled as rate-limited,
+    not torque-limited (SPEC §3), so the scale must let a controller hold any gimbal rate
+    against the gyroscopic reaction ``H_s thetadot sin(phi)`` -- 6.7e4 N m per deg/s of pile
+    rate; the clairvoyant bound's moment history needs 6e4 N m typically and 3.6e5 N m at
+    most in a 2 m sea. (The PD's torques stay below 1.3e4 N m.) Finite values
     outside the box saturate like an actuator (counted in ``info["n_action_saturated"]``);
     NaN or inf raise ``ValueError``.
 

@@ -281,7 +281,7 @@ def test_controllers_predict_single_and_batched():
     obs[:, 4] = [0.5, 0.0, -0.5]
     a, state = pd.predict(obs)
     assert a.shape == (3, 1) and state is None
-    np.testing.assert_allclose(a[:, 0], np.array([-1, 0, 1]) * 1e4 * np.pi / 6 / 5e4, rtol=1e-6)
+    np.testing.assert_allclose(a[:, 0], np.array([-1, 0, 1]) * 1e4 * np.pi / 6 / 4e5, rtol=1e-6)
     assert pd.predict(obs[0])[0].shape == (1,)
     with pytest.raises(ValueError, match="kp"):
         PDController(kp=float("nan"), kd=0.0)
