@@ -25,7 +25,7 @@ from gyro_env import stats
 from gyro_env.core import HELD_OUT_SEED_BASE
 
 __all__ = ["ControllerSpec", "BASELINES", "Case", "sea_state_grid", "evaluate", "summarize",
-           "THESIS_TPS", "run_controller", "METRICS"]
+           "THESIS_TPS", "run_controller", "run_bound", "METRICS", "BOUND_LABEL"]
 
 THESIS_TPS = (5.0, 5.5, 6.0, 6.5, 7.0, 7.5, 8.0)
 THESIS_CAP_NM = 1158e3
@@ -141,38 +141,74 @@ def run_controller(spec: ControllerSpec, cases: list[Case], duration_s: float,
     return out
 
 
+BOUND_LABEL = "bound"
+_BOUND_KWARGS = ("spin_momentum_scale", "rate_limit", "end_stop_deg", "moment_cap_Nm")
+
+
+def run_bound(case: Case, duration_s: float, env_kwargs: dict, skip_s: float = 40.0) -> dict:
+    """The clairvoyant bound (:mod:`gyro_env.bound`) for one case under the common CMG."""
+    from gyro_env.bound import clairvoyant_bound
+    kw = {k: v for k, v in env_kwargs.items() if k in _BOUND_KWARGS and v is not None}
+    b = clairvoyant_bound(hs=case.hs, tp=case.tp, seed=case.seed,
+                          submergence_m=case.submergence_m, duration_s=duration_s,
+                          skip_s=skip_s, **kw)
+    mom = np.asarray(b.resim["cmg_moment_kNm"])[int(round(skip_s / 0.1)):]
+    out = {m: math.nan for m in METRICS}
+    out.update(mpm_wire_deg=b.mpm_resim_deg, mpm_wire_linear_deg=b.mpm_linear_deg,
+               mpm_gripper_kN=b.mpm("gripper_force_kN"), mpm_pile_deg=b.mpm("pile_angle_deg"),
+               rms_moment_kNm=float(np.sqrt(np.mean(mom ** 2))),
+               iterations=b.meta["iterations"], terminated=False,
+               length_steps=int(round(duration_s / 0.1)))
+    return out
+
+
+def _task(kind, payload, cases, duration_s, env_kwargs, skip_s, keep_series):
+    if kind == "ctrl":
+        return run_controller(payload, cases, duration_s, env_kwargs, skip_s=skip_s,
+                              keep_series=keep_series)
+    return run_bound(cases[payload], duration_s, env_kwargs, skip_s)
+
+
 def evaluate(controllers, cases: list[Case], *, duration_s: float = 1800.0,
              env_kwargs: dict | None = None, workers: int = 2, skip_s: float = 40.0,
-             keep_series: int | None = None, progress: bool = True) -> dict:
+             keep_series: int | None = None, progress: bool = True, bound: bool = False
+             ) -> dict:
     """Every controller on every case under ``env_kwargs`` (the common CMG: size, limits);
-    one worker process per controller at a time (``workers=1``: in this process)."""
+    with ``bound``, also the clairvoyant bound per case (a controller row labelled
+    ``"bound"``). Tasks (one per controller, one per bound case) run on ``workers``
+    processes (``workers=1``: in this process)."""
     env_kwargs = dict(env_kwargs or {})
-    jobs = list(controllers)
-    results = [None] * len(jobs)
+    tasks = [("ctrl", spec) for spec in controllers]
+    if bound:
+        tasks += [("bound", i) for i in range(len(cases))]
+    results = [None] * len(tasks)
     bar = None
     if progress:
         from tqdm import tqdm
-        bar = tqdm(total=len(jobs), desc="controllers", unit="ctrl")
-    if workers <= 1 or len(jobs) == 1:
-        for j, spec in enumerate(jobs):
-            results[j] = run_controller(spec, cases, duration_s, env_kwargs, skip_s=skip_s,
-                                        keep_series=keep_series)
+        bar = tqdm(total=len(tasks), desc="controllers and bounds", unit="task")
+    args = (cases, duration_s, env_kwargs, skip_s, keep_series)
+    if workers <= 1 or len(tasks) == 1:
+        for j, (kind, payload) in enumerate(tasks):
+            results[j] = _task(kind, payload, *args)
             if bar:
                 bar.update()
     else:
+        from concurrent.futures import as_completed
         with ProcessPoolExecutor(max_workers=workers) as pool:
-            futs = {pool.submit(run_controller, spec, cases, duration_s, env_kwargs,
-                                skip_s=skip_s, keep_series=keep_series): j
-                    for j, spec in enumerate(jobs)}
-            from concurrent.futures import as_completed
+            futs = {pool.submit(_task, kind, payload, *args): j
+                    for j, (kind, payload) in enumerate(tasks)}
             for f in as_completed(futs):
                 results[futs[f]] = f.result()
                 if bar:
                     bar.update()
     if bar:
         bar.close()
+    ctrl = [r for (kind, _), r in zip(tasks, results) if kind == "ctrl"]
+    if bound:
+        ctrl.append({"label": BOUND_LABEL, "kind": "bound", "path": None,
+                     "cases": [r for (kind, _), r in zip(tasks, results) if kind == "bound"]})
     return {"cases": [c.__dict__ for c in cases], "duration_s": duration_s, "skip_s": skip_s,
-            "env_kwargs": env_kwargs, "controllers": results}
+            "env_kwargs": env_kwargs, "controllers": ctrl}
 
 
 def summarize(res: dict) -> dict:
@@ -187,6 +223,9 @@ def summarize(res: dict) -> dict:
             idx = [i for i, c in enumerate(cases) if c.tp == tp]
             per_tp[f"{tp:g}"] = {m: float(np.mean([ctrl["cases"][i][m] for i in idx]))
                                  for m in METRICS}
+            if "mpm_wire_linear_deg" in ctrl["cases"][idx[0]]:
+                per_tp[f"{tp:g}"]["mpm_wire_linear_deg"] = float(
+                    np.mean([ctrl["cases"][i]["mpm_wire_linear_deg"] for i in idx]))
         table[ctrl["label"]] = per_tp
     labels = list(table)
     ref_locked = table.get("locked")
@@ -198,12 +237,19 @@ def summarize(res: dict) -> dict:
                 if ref is not None:
                     for m in ("mpm_wire_deg", "mpm_gripper_kN"):
                         row[f"{m}_vs_{ref_name}"] = row[m] / ref[tp][m]
+    ref_bound = table.get(BOUND_LABEL)
+    if ref_locked is not None and ref_bound is not None:
+        for lab in labels:
+            for tp in table[lab]:
+                lo, bo = ref_locked[tp]["mpm_wire_deg"], ref_bound[tp]["mpm_wire_deg"]
+                table[lab][tp]["position_locked_to_bound"] = \
+                    (lo - table[lab][tp]["mpm_wire_deg"]) / (lo - bo)
     averages = {}
     for lab in labels:
         rows = table[lab].values()
         averages[lab] = {m: float(np.mean([r[m] for r in rows])) for m in METRICS}
         for key in ("mpm_wire_deg_vs_locked", "mpm_wire_deg_vs_PD", "mpm_gripper_kN_vs_PD",
-                    "mpm_gripper_kN_vs_locked"):
+                    "mpm_gripper_kN_vs_locked", "position_locked_to_bound"):
             vals = [r[key] for r in rows if key in r]
             if vals:
                 averages[lab][key] = float(np.mean(vals))

@@ -110,9 +110,10 @@ def draw_episode(rng: np.random.Generator, hs_range: tuple[float, float],
         raise ValueError(f"hs must be within (0, 10] m; got {hs!r}")
     lo, hi = tp_range(hs)
     tp = float(options.get("tp", lo + u_tp * (hi - lo)))
-    if not (0.5 * lo <= tp <= 2.0 * hi):
-        raise ValueError(f"tp must be within [{0.5 * lo:.2f}, {2 * hi:.2f}] s for hs={hs:g}; "
-                         f"got {tp!r}")
+    # a fixed Tp may lie outside the DNV range (a workability search holds Tp and varies Hs)
+    # but not in breaking-steep seas (below half the range's lower end) nor beyond 30 s
+    if not (0.5 * lo <= tp <= 30.0):
+        raise ValueError(f"tp must be within [{0.5 * lo:.2f}, 30] s for hs={hs:g}; got {tp!r}")
     wave_seed = int(options.get("wave_seed", seed))
     if wave_seed < 0:
         raise ValueError(f"wave_seed must be >= 0; got {wave_seed!r}")

@@ -34,6 +34,10 @@ from agents.evaluation import (BASELINES, ControllerSpec, THESIS_TPS, evaluate, 
 THESIS_REDUCTIONS = {"PD": (74, 48), "PD capped": (None, 15)}
 
 
+def _pct(x):
+    return "–" if x is None or not np.isfinite(x) else f"{x:.0%}"
+
+
 def _fmt(x, nd=2):
     return "–" if x is None or not np.isfinite(x) else f"{x:.{nd}f}"
 
@@ -68,8 +72,23 @@ def write_report(res: dict, summ: dict, out: Path, elapsed_s: float | None = Non
         a = avg[lab]
         lines.append(f"| {lab} | {_fmt(a['mpm_gripper_kN'], 0)} | {_fmt(a.get('mpm_gripper_kN_vs_PD'), 3)}"
                      f" | {_fmt(a['mpm_pile_deg'])} | {_fmt(a['rms_rate_rad_s'], 3)}"
-                     f" | {_fmt(a['max_rate_rad_s'], 3)} | {a['time_at_rate_limit']:.0%}"
-                     f" | {a['time_at_end_stop']:.0%} | {_fmt(a['rms_moment_kNm'], 0)} |")
+                     f" | {_fmt(a['max_rate_rad_s'], 3)} | {_pct(a['time_at_rate_limit'])}"
+                     f" | {_pct(a['time_at_end_stop'])} | {_fmt(a['rms_moment_kNm'], 0)} |")
+    if "bound" in per_tp:
+        lines += ["", "## Between the locked CMG (0 %) and the clairvoyant bound (100 %)", "",
+                  "The bound is the best any controller could do with this CMG and these limits "
+                  "(gyro_env/bound.py): the moment history that knows the waves in advance, "
+                  "re-simulated in the nonlinear simulator.", "",
+                  "| controller | " + " | ".join(f"Tp {t:g}" for t in tps) + " | mean |",
+                  "|---" * (len(tps) + 2) + "|"]
+        for lab in labels:
+            row = [per_tp[lab][f"{t:g}"].get("position_locked_to_bound", np.nan) for t in tps]
+            lines.append(f"| {lab} | " + " | ".join(f"{100 * v:.0f} %" for v in row)
+                         + f" | {100 * np.mean(row):.0f} % |")
+        lin = [per_tp["bound"][f"{t:g}"].get("mpm_wire_linear_deg", np.nan) for t in tps]
+        res_ = [per_tp["bound"][f"{t:g}"]["mpm_wire_deg"] for t in tps]
+        lines += ["", "Bound, linear prediction vs re-simulated MPM wire angle (deg): "
+                  + ", ".join(f"Tp {t:g}: {a:.2f} / {b:.2f}" for t, a, b in zip(tps, lin, res_)) + "."]
     lines += ["", "## Reductions of the MPM wire angle against locked", "",
               "| controller | best | average | thesis (linear CMG, no limits): best / average |",
               "|---|---|---|---|"]
@@ -168,7 +187,8 @@ def parse(argv=None):
     ap.add_argument("--spin-momentum-scale", type=float, default=1.0)
     ap.add_argument("--rate-limit", type=float, default=None, help="rad/s (default: 0.3)")
     ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--bound", action="store_true", help="add the clairvoyant bound rows")
+    ap.add_argument("--bound", action="store_true",
+                    help="add the clairvoyant bound (gyro_env.bound) per case: ~20 s each")
     ap.add_argument("--out", default="results/eval")
     return ap.parse_args(argv)
 
@@ -196,7 +216,7 @@ def main(argv=None) -> dict:
     show = min(range(len(cases)), key=lambda i: abs(cases[i].tp - 6.5))
     t0 = time.perf_counter()
     res = evaluate(specs, cases, duration_s=args.duration, env_kwargs=env_kwargs,
-                   workers=args.workers, keep_series=show)
+                   workers=args.workers, keep_series=show, bound=args.bound)
     summ = summarize(res)
     elapsed = time.perf_counter() - t0
     series = {c["label"]: c.pop("series", None) for c in res["controllers"]}

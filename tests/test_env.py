@@ -173,7 +173,7 @@ def test_bad_actions_and_arguments():
     with pytest.raises(ValueError, match="unknown reset options"):
         env.reset(options={"Hs": 2.0})
     with pytest.raises(ValueError, match="tp"):
-        env.reset(options={"hs": 2.0, "tp": 30.0})
+        env.reset(options={"hs": 2.0, "tp": 40.0})
     with pytest.raises(RuntimeError, match="reset"):
         MonopileCMGEnv().step(np.zeros(1))
 

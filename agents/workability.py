@@ -1,0 +1,210 @@
+"""Workability: the largest Hs each controller and CMG keep within a response limit.
+
+For each peak period Tp and controller, the workable Hs is the largest significant wave
+height whose MPM crane-wire angle stays below ``limit_deg`` (default 2 deg; optionally
+also an MPM gripper-force limit). It is found by a bracketing root search on Hs (the
+Illinois variant of regula falsi: it keeps a sign change at every step, like bisection,
+and converges superlinearly on these smooth, monotone responses), run for every
+(Tp, wave seed) at once in one vector environment: each seed gets its own root, so the
+answer's spread over seeds is reported beside its mean. The same wave seeds serve every
+Hs, Tp and controller (a seed fixes the components' phases and frequencies within the
+spectrum; Hs scales them).
+
+:func:`workability` is the library function behind ``scripts/workability.py``; it runs
+one task per (controller, CMG design, submergence) on local worker processes or, with
+``backend="ray"``, as Ray tasks -- the same function, so the same seeds give the same
+table either way.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from gyro_env.core import HELD_OUT_SEED_BASE
+
+from .evaluation import Case, ControllerSpec, _build
+
+__all__ = ["WorkabilityTask", "solve_task", "workability", "ring_for_scale", "DEFAULT_TPS"]
+
+DEFAULT_TPS = (5.0, 5.5, 6.0, 6.5, 7.0, 7.5, 8.0)   # the DNV range for Hs about 2 m
+
+
+@dataclass(frozen=True)
+class WorkabilityTask:
+    """One root search: a controller under one CMG design at one submergence, all Tp."""
+
+    controller: ControllerSpec
+    tps: tuple
+    n_seeds: int = 3
+    duration_s: float = 1200.0
+    limit_deg: float = 2.0
+    gripper_limit_kN: float | None = None
+    submergence_m: float = 15.0
+    spin_momentum_scale: float = 1.0
+    rate_limit: float | None = None
+    hs_bracket: tuple = (0.05, 8.0)
+    tol_m: float = 0.01
+    max_iter: int = 14
+    seed_base: int = HELD_OUT_SEED_BASE
+
+    @property
+    def key(self) -> tuple:
+        return (self.controller.label, self.spin_momentum_scale, self.rate_limit,
+                self.submergence_m)
+
+
+def _responses(task: WorkabilityTask, hs: np.ndarray, controller, env_kwargs) -> np.ndarray:
+    """Normalized excess ``max(MPM wire / limit, MPM gripper / limit) - 1`` per sub-env."""
+    from gyro_env.vector import MonopileCMGVectorEnv
+
+    from .episodes import rollout
+    tps = np.repeat(np.asarray(task.tps, float), task.n_seeds)
+    seeds = np.tile(task.seed_base + np.arange(task.n_seeds), len(task.tps))
+    steps = int(round(task.duration_s / 0.1))
+    venv = MonopileCMGVectorEnv(len(hs), episode_s=task.duration_s, max_episode_steps=steps,
+                                **env_kwargs)
+    opts = {"hs": hs.tolist(), "tp": tps.tolist(), "wave_seed": seeds.tolist(),
+            "submergence_m": task.submergence_m}
+    eps = rollout(venv, controller, seed=0, options=opts)
+    out = np.empty(len(hs))
+    for i, ep in enumerate(eps):
+        if ep.terminated:                   # past the env's 10 deg safety limit: unworkable
+            out[i] = max(10.0 / task.limit_deg, 2.0) - 1.0
+            continue
+        r = ep.mpm("wire_angle_deg") / task.limit_deg
+        if task.gripper_limit_kN is not None:
+            r = max(r, ep.mpm("gripper_force_kN") / task.gripper_limit_kN)
+        out[i] = r - 1.0
+    return out
+
+
+def solve_task(task: WorkabilityTask) -> dict:
+    """Workable Hs per (Tp, seed) for one task, by a vectorized Illinois root search."""
+    import torch
+    torch.set_num_threads(1)
+    env_kwargs = {"spin_momentum_scale": task.spin_momentum_scale}
+    if task.rate_limit is not None:
+        env_kwargs["rate_limit"] = task.rate_limit
+    controller, kw, _ = _build(task.controller, env_kwargs)
+    n = len(task.tps) * task.n_seeds
+    tps = np.repeat(np.asarray(task.tps, float), task.n_seeds)
+    a = np.full(n, float(task.hs_bracket[0]))
+    # the upper end: the bracket's, or the steepest sea the env accepts at this Tp
+    # (Tp >= sqrt(13 Hs) / 2, the DNV range's lower end halved)
+    b = np.minimum(float(task.hs_bracket[1]), 0.999 * (2.0 * tps) ** 2 / 13.0)
+    fa = _responses(task, a, controller, kw)
+    fb = _responses(task, b, controller, kw)
+    root = np.full(n, np.nan)
+    below = fa > 0                                  # unworkable even at the smallest Hs
+    above = fb < 0                                  # workable up to the largest Hs
+    root[below] = task.hs_bracket[0]
+    root[above] = b[above]
+    active = ~(below | above)
+    last = np.zeros(n, int)                         # which end moved last: -1 a, +1 b
+    evals = 2
+    for _ in range(task.max_iter):
+        active &= (b - a) > task.tol_m
+        if not active.any():
+            break
+        c = b - fb * (b - a) / (fb - fa)            # regula falsi (fa < 0 < fb)
+        c = np.clip(c, a + 0.02 * (b - a), b - 0.02 * (b - a))
+        fc = _responses(task, np.where(active, c, a), controller, kw)
+        evals += 1
+        move_a = active & (fc < 0)                  # root in [c, b]
+        move_b = active & (fc >= 0)                 # root in [a, c]
+        fb = np.where(move_a & (last == -1), 0.5 * fb, fb)   # Illinois: the end kept
+        fa = np.where(move_b & (last == 1), 0.5 * fa, fa)    # twice has its value halved
+        a, fa = np.where(move_a, c, a), np.where(move_a, fc, fa)
+        b, fb = np.where(move_b, c, b), np.where(move_b, fc, fb)
+        last = np.where(move_a, -1, np.where(move_b, 1, last))
+    fin = ~(below | above)
+    root[fin] = (b - fb * (b - a) / (fb - fa))[fin]
+    per = root.reshape(len(task.tps), task.n_seeds)
+    return {"task": _task_dict(task), "label": task.controller.label,
+            "hs_limit_per_seed": per.tolist(),
+            "hs_limit_mean": per.mean(axis=1).tolist(),
+            "hs_limit_std": per.std(axis=1, ddof=1).tolist() if task.n_seeds > 1
+            else [0.0] * len(task.tps),
+            "censored_low": below.reshape(per.shape).any(axis=1).tolist(),
+            "censored_high": above.reshape(per.shape).any(axis=1).tolist(),
+            "evaluations": evals}
+
+
+def _task_dict(task: WorkabilityTask) -> dict:
+    d = asdict(task)
+    d["controller"] = asdict(task.controller)
+    d["tps"] = list(task.tps)
+    d["hs_bracket"] = list(task.hs_bracket)
+    return d
+
+
+def workability(tasks: list[WorkabilityTask], *, backend: str = "local", workers: int = 2,
+                ray_address: str | None = None, progress: bool = True) -> list[dict]:
+    """Solve the tasks on local worker processes (``backend="local"``) or Ray
+    (``backend="ray"``; ``ray.init(address=ray_address)`` when given, a local Ray
+    otherwise); results in task order, identical for both backends."""
+    bar = None
+    if progress:
+        from tqdm import tqdm
+        bar = tqdm(total=len(tasks), desc=f"workability ({backend})", unit="task")
+    results: list = [None] * len(tasks)
+    if backend == "ray":
+        try:
+            import ray
+        except ImportError as e:
+            raise RuntimeError('the Ray backend needs ray: pip install -e ".[ray]"') from e
+        started = False
+        if not ray.is_initialized():
+            ray.init(address=ray_address, num_cpus=None if ray_address else workers,
+                     include_dashboard=False, log_to_driver=False)
+            started = True
+        remote = ray.remote(num_cpus=1)(solve_task)
+        refs = {remote.remote(t): j for j, t in enumerate(tasks)}
+        pending = list(refs)
+        while pending:
+            done, pending = ray.wait(pending, num_returns=1)
+            for r in done:
+                results[refs[r]] = ray.get(r)
+                if bar:
+                    bar.update()
+        if started:
+            ray.shutdown()
+    elif backend == "local":
+        if workers <= 1:
+            for j, t in enumerate(tasks):
+                results[j] = solve_task(t)
+                if bar:
+                    bar.update()
+        else:
+            from concurrent.futures import ProcessPoolExecutor, as_completed
+            with ProcessPoolExecutor(max_workers=workers) as pool:
+                futs = {pool.submit(solve_task, t): j for j, t in enumerate(tasks)}
+                for f in as_completed(futs):
+                    results[futs[f]] = f.result()
+                    if bar:
+                        bar.update()
+    else:
+        raise ValueError(f"backend must be 'local' or 'ray'; got {backend!r}")
+    if bar:
+        bar.close()
+    return results
+
+
+def ring_for_scale(scale: float, params=None) -> dict:
+    """What a spin-momentum scale means for the ring: the same ring spun faster (rpm and rim
+    speed) or, at the same rpm, a geometrically similar ring (all dimensions x
+    ``scale^(1/5)``: ``I_z ~ rho L^5``), with its mass."""
+    from gyro_env.params import SystemParams, cmg_ring
+    p = params or SystemParams()
+    m, _, iz = cmg_ring(p)
+    f = scale ** 0.2
+    return {"scale": scale, "spin_momentum_kNms": p.spin_momentum * scale * 1e-3,
+            "same_ring_rpm": p.spin_rpm * scale,
+            "same_ring_rim_speed_m_s": p.spin_rpm * scale * 2 * math.pi / 60 * p.cmg_outer_radius_m,
+            "scaled_ring_outer_radius_m": p.cmg_outer_radius_m * f,
+            "scaled_ring_thickness_m": p.cmg_thickness_m * f,
+            "scaled_ring_mass_t": m * f ** 3 * 1e-3,
+            "max_moment_kNm": p.spin_momentum * scale * p.nutation_rate_limit * 1e-3}

@@ -1,0 +1,247 @@
+#!/usr/bin/env python
+"""Workability and CMG sizing: the largest workable Hs per Tp for each controller and CMG.
+
+Default: the thesis CMG, locked / passive / PD, Tp 5.0-8.0 s (the DNV range for Hs about
+2 m), 15 m submergence, MPM crane-wire angle limit 2.0 deg, 3 held-out wave seeds of
+1200 s each; a bracketing root search on Hs per (Tp, seed) (agents/workability.py).
+Writes ``--out`` (default ``results/workability``): ``workability.md`` (the table, the
+gain in workable Hs against locked, the spread over seeds), ``workability.png`` (the
+diagram: Hs limit against Tp per controller) and ``workability.json``; the run time is
+printed. ``--sizing`` adds the CMG design axis (spin-momentum scales ``--scales``,
+nutation-rate limits ``--rate-limits``) for PD and passive: ``sizing.png`` (mean workable
+Hs against spin momentum) and the momentum needed for ``--target-gain``, with the ring's
+mass and dimensions beside each size. ``--backend ray`` runs the tasks on Ray
+(``--ray-address`` for a cluster, a local Ray otherwise); the same seeds give the same table.
+
+    python scripts/workability.py                      # the default table (a few minutes)
+    python scripts/workability.py --sizing --scales 0.5 1 2 3 5
+    python scripts/workability.py --submergence 5 15 25 --limit 3.0 --gripper-limit 6000
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from agents.evaluation import BASELINES, ControllerSpec  # noqa: E402
+from agents.workability import DEFAULT_TPS, WorkabilityTask, ring_for_scale, workability  # noqa: E402
+
+
+def parse(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--controllers", default="locked,passive,PD",
+                    help="comma-separated baselines: locked, passive, PD, PD capped")
+    ap.add_argument("--agent", action="append", default=[], metavar="RUN_DIR")
+    ap.add_argument("--tp", type=float, nargs="+", default=list(DEFAULT_TPS))
+    ap.add_argument("--limit", type=float, default=2.0, help="MPM wire-angle limit, deg")
+    ap.add_argument("--gripper-limit", type=float, default=None, help="MPM gripper-force limit, kN")
+    ap.add_argument("--seeds", type=int, default=3)
+    ap.add_argument("--duration", type=float, default=1200.0)
+    ap.add_argument("--submergence", type=float, nargs="+", default=[15.0])
+    ap.add_argument("--sizing", action="store_true", help="add the CMG design axis (PD, passive)")
+    ap.add_argument("--scales", type=float, nargs="+", default=[0.5, 1.0, 2.0, 3.0, 5.0])
+    ap.add_argument("--rate-limits", type=float, nargs="+", default=[0.3])
+    ap.add_argument("--target-gain", type=float, default=0.25,
+                    help="sizing: workable-Hs gain over locked to size the CMG for")
+    ap.add_argument("--backend", choices=["local", "ray"], default="local")
+    ap.add_argument("--ray-address", default=None)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--out", default="results/workability")
+    return ap.parse_args(argv)
+
+
+def _specs(args) -> list[ControllerSpec]:
+    by = {b.label: b for b in BASELINES}
+    out = []
+    for name in [s.strip() for s in args.controllers.split(",") if s.strip()]:
+        if name not in by:
+            raise SystemExit(f"unknown controller {name!r}; choose from {list(by)}")
+        out.append(by[name])
+    out += [ControllerSpec("agent", Path(p).name, str(p)) for p in args.agent]
+    return out
+
+
+def build_tasks(args) -> list[WorkabilityTask]:
+    common = dict(tps=tuple(args.tp), n_seeds=args.seeds, duration_s=args.duration,
+                  limit_deg=args.limit, gripper_limit_kN=args.gripper_limit)
+    tasks = [WorkabilityTask(spec, submergence_m=sub, **common)
+             for sub in args.submergence for spec in _specs(args)]
+    if args.sizing:
+        by = {b.label: b for b in BASELINES}
+        for rate in args.rate_limits:
+            for scale in args.scales:
+                for name in ("passive", "PD"):
+                    t = WorkabilityTask(by[name], submergence_m=args.submergence[0],
+                                        spin_momentum_scale=scale, rate_limit=rate, **common)
+                    if t.key not in {x.key for x in tasks} and not (scale == 1.0 and rate == 0.3):
+                        tasks.append(t)
+    return tasks
+
+
+def table(results, tps, submergence) -> list[str]:
+    lines = []
+    for sub in submergence:
+        rows = [r for r in results if r["task"]["submergence_m"] == sub
+                and r["task"]["spin_momentum_scale"] == 1.0 and r["task"]["rate_limit"] is None]
+        locked = next((r for r in rows if r["label"] == "locked"), None)
+        lines += [f"### Submergence {sub:g} m: workable Hs (m), mean ± std over seeds", "",
+                  "| controller | " + " | ".join(f"Tp {t:g}" for t in tps) + " | mean | gain vs locked |",
+                  "|---" * (len(tps) + 3) + "|"]
+        for r in rows:
+            cells = []
+            for j in range(len(tps)):
+                s = f"{r['hs_limit_mean'][j]:.2f} ± {r['hs_limit_std'][j]:.2f}"
+                if r["censored_low"][j]:
+                    s = "≤ " + s
+                if r["censored_high"][j]:
+                    s = "≥ " + s
+                cells.append(s)
+            mean = float(np.mean(r["hs_limit_mean"]))
+            gain = "–" if locked is None else \
+                f"{100 * (np.mean(np.array(r['hs_limit_mean']) / np.array(locked['hs_limit_mean'])) - 1):+.0f} %"
+            lines.append(f"| {r['label']} | " + " | ".join(cells) + f" | {mean:.2f} | {gain} |")
+        lines.append("")
+    return lines
+
+
+def diagram(results, tps, out: Path, limit: float) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for r in results:
+        if r["task"]["spin_momentum_scale"] != 1.0 or r["task"]["rate_limit"] is not None:
+            continue
+        lab = r["label"] + ("" if len({x["task"]["submergence_m"] for x in results}) == 1
+                            else f", {r['task']['submergence_m']:g} m")
+        ax.errorbar(tps, r["hs_limit_mean"], yerr=r["hs_limit_std"], marker="o", capsize=3,
+                    label=lab)
+    ax.set_xlabel("peak period Tp (s)")
+    ax.set_ylabel("workable Hs (m)")
+    ax.set_title(f"Workability: MPM crane-wire angle <= {limit:g} deg "
+                 "(below each line: workable)", fontsize=10)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / "workability.png", dpi=110)
+    plt.close(fig)
+
+
+def sizing(results, args, out: Path) -> list[str]:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    sub = args.submergence[0]
+    locked = next(r for r in results if r["label"] == "locked"
+                  and r["task"]["submergence_m"] == sub and r["task"]["spin_momentum_scale"] == 1.0)
+    base = float(np.mean(locked["hs_limit_mean"]))
+    lines = ["## CMG sizing", "",
+             f"Mean workable Hs over Tp {', '.join(f'{t:g}' for t in args.tp)} s against the spin "
+             f"momentum (locked CMG: {base:.2f} m). Ring: the thesis ring spun faster, or at "
+             "2000 rpm a geometrically similar ring (dimensions x scale^(1/5)).", "",
+             "| scale | H_s (kNms) | max moment (kNm) | rate limit (rad/s) | passive Hs (m) | PD Hs (m) "
+             "| PD gain vs locked | same ring: rpm, rim speed | scaled ring: outer radius, thickness, mass |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    need = {}
+    for rate in args.rate_limits:
+        curves = {}
+        for name in ("passive", "PD"):
+            pts = []
+            for r in results:
+                tk = r["task"]
+                rl = tk["rate_limit"] if tk["rate_limit"] is not None else 0.3
+                if r["label"] == name and tk["submergence_m"] == sub and abs(rl - rate) < 1e-12:
+                    pts.append((tk["spin_momentum_scale"], float(np.mean(r["hs_limit_mean"]))))
+            pts.sort()
+            curves[name] = pts
+            ring = [ring_for_scale(s) for s, _ in pts]
+            ax.plot([g["spin_momentum_kNms"] for g in ring], [h for _, h in pts], "o-",
+                    label=f"{name}, rate limit {rate:g} rad/s")
+        ax_pts = dict(curves["PD"])
+        for s, h_p in curves["passive"]:
+            g = ring_for_scale(s)
+            h_pd = ax_pts.get(s, float("nan"))
+            lines.append(f"| {s:g} | {g['spin_momentum_kNms']:.0f} | {g['max_moment_kNm'] * rate / 0.3:.0f} "
+                         f"| {rate:g} | {h_p:.2f} | {h_pd:.2f} | {100 * (h_pd / base - 1):+.0f} % "
+                         f"| {g['same_ring_rpm']:.0f} rpm, {g['same_ring_rim_speed_m_s']:.0f} m/s "
+                         f"| {g['scaled_ring_outer_radius_m']:.2f} m, {g['scaled_ring_thickness_m']:.2f} m, "
+                         f"{g['scaled_ring_mass_t']:.1f} t |")
+        # the momentum for the target gain, by interpolation along the PD curve
+        s_arr = np.array([s for s, _ in curves["PD"]])
+        g_arr = np.array([h for _, h in curves["PD"]]) / base - 1
+        ok = np.flatnonzero(g_arr >= args.target_gain)
+        if ok.size and ok[0] > 0:
+            j = ok[0]
+            s_need = np.interp(args.target_gain, g_arr[j - 1:j + 1], s_arr[j - 1:j + 1])
+            need[rate] = s_need
+        elif ok.size:
+            need[rate] = float(s_arr[ok[0]])
+        else:
+            need[rate] = None
+    ax.axhline(base, color="k", ls="--", lw=1, label="locked")
+    ax.axhline(base * (1 + args.target_gain), color="grey", ls=":", lw=1,
+               label=f"locked +{100 * args.target_gain:.0f} %")
+    ax.set_xscale("log")
+    ax.set_xlabel("spin momentum H_s (kNms)")
+    ax.set_ylabel("mean workable Hs (m)")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / "sizing.png", dpi=110)
+    plt.close(fig)
+    lines.append("")
+    for rate, s in need.items():
+        if s is None:
+            lines.append(f"At {rate:g} rad/s no size in the sweep reaches +{100 * args.target_gain:.0f} % "
+                         "workable Hs with the PD.")
+        else:
+            g = ring_for_scale(s)
+            lines.append(f"For +{100 * args.target_gain:.0f} % workable Hs with the PD at {rate:g} rad/s: "
+                         f"about {s:.1f} x the thesis' spin momentum ({g['spin_momentum_kNms']:.0f} kNms; "
+                         f"the same ring at {g['same_ring_rpm']:.0f} rpm, or a {g['scaled_ring_mass_t']:.1f} t "
+                         f"ring of {g['scaled_ring_outer_radius_m']:.2f} m outer radius at 2000 rpm).")
+    lines.append("")
+    lines.append("![sizing](sizing.png)")
+    return lines
+
+
+def main(argv=None) -> list[dict]:
+    args = parse(argv)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    tasks = build_tasks(args)
+    t0 = time.perf_counter()
+    results = workability(tasks, backend=args.backend, workers=args.workers,
+                          ray_address=args.ray_address)
+    elapsed = time.perf_counter() - t0
+    lines = ["# Workability", "",
+             f"Largest Hs whose MPM crane-wire angle stays below {args.limit:g} deg"
+             + (f" and MPM gripper force below {args.gripper_limit:g} kN" if args.gripper_limit else "")
+             + f"; {args.seeds} held-out wave seeds x {args.duration:g} s per Hs; root search per seed "
+             "(Illinois regula falsi on Hs); the CMG under the physical limits. '≥': workable up to "
+             "the steepest sea searched; '≤': not workable even at the smallest.", ""]
+    lines += table(results, args.tp, args.submergence)
+    lines += ["![workability diagram](workability.png)", ""]
+    diagram(results, args.tp, out, args.limit)
+    if args.sizing:
+        lines += sizing(results, args, out)
+    lines += ["", f"Run time: {elapsed:.0f} s on {args.workers} workers ({args.backend})."]
+    text = "\n".join(lines) + "\n"
+    (out / "workability.md").write_text(text)
+    (out / "workability.json").write_text(json.dumps({"settings": vars(args), "results": results},
+                                                     indent=1, sort_keys=True))
+    print(text)
+    print(f"workability: {len(tasks)} tasks in {elapsed:.0f} s -> {out}")
+    return results
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,61 @@
+"""Workability: the root search, its scaling for the locked CMG, and the backends."""
+
+import numpy as np
+import pytest
+
+from agents.evaluation import BASELINES, Case, ControllerSpec, run_controller
+from agents.workability import WorkabilityTask, ring_for_scale, solve_task, workability
+
+LOCKED = BASELINES[0]
+
+
+def test_root_is_where_the_mpm_meets_the_limit():
+    task = WorkabilityTask(LOCKED, (6.0,), n_seeds=1, duration_s=400.0, limit_deg=1.5)
+    r = solve_task(task)
+    hs = r["hs_limit_per_seed"][0][0]
+    res = run_controller(LOCKED, [Case(hs, 6.0, task.seed_base)], 400.0, {})
+    assert res["cases"][0]["mpm_wire_deg"] == pytest.approx(1.5, rel=0.01)
+
+
+def test_locked_workable_hs_scales_with_the_limit():
+    """The locked CMG is linear but for the drag: doubling the limit roughly doubles the
+    workable Hs. Tested at Tp 10 and 12 s, where the DNV gamma stays 1 over the Hs found
+    (elsewhere gamma, and so the spectrum's shape, changes with Hs). The drag is the pile's
+    only damping and grows with the motion, so the ratio comes out a little above 2
+    (measured 2.22)."""
+    tps = (10.0, 12.0)
+    one = solve_task(WorkabilityTask(LOCKED, tps, n_seeds=2, duration_s=400.0, limit_deg=0.5))
+    two = solve_task(WorkabilityTask(LOCKED, tps, n_seeds=2, duration_s=400.0, limit_deg=1.0))
+    ratio = np.array(two["hs_limit_mean"]) / np.array(one["hs_limit_mean"])
+    assert np.all((ratio > 1.9) & (ratio < 2.4)), ratio
+    assert not any(one["censored_low"] + one["censored_high"])
+
+
+def test_pd_makes_more_sea_workable_than_locked():
+    tasks = [WorkabilityTask(s, (7.0,), n_seeds=1, duration_s=400.0) for s in (LOCKED, BASELINES[2])]
+    locked, pd = workability(tasks, workers=2, progress=False)
+    assert pd["hs_limit_mean"][0] > 1.5 * locked["hs_limit_mean"][0]
+
+
+def test_ray_and_local_backends_give_identical_tables():
+    try:
+        import ray  # noqa: F401
+    except ImportError:
+        pytest.skip('Ray is not installed (pip install -e ".[ray]"): the Ray backend is untested here')
+    tasks = [WorkabilityTask(s, (6.0, 7.5), n_seeds=1, duration_s=200.0, max_iter=4)
+             for s in (LOCKED, BASELINES[1])]
+    local = workability(tasks, backend="local", workers=2, progress=False)
+    on_ray = workability(tasks, backend="ray", workers=2, progress=False)
+    assert [r["hs_limit_per_seed"] for r in local] == [r["hs_limit_per_seed"] for r in on_ray]
+
+
+def test_ring_sizes():
+    g = ring_for_scale(3.0)
+    assert g["same_ring_rpm"] == pytest.approx(6000.0)
+    assert g["max_moment_kNm"] == pytest.approx(3 * 1158, rel=0.01)
+    assert g["scaled_ring_mass_t"] == pytest.approx(ring_for_scale(1.0)["scaled_ring_mass_t"] * 3 ** 0.6)
+
+
+def test_bad_backend():
+    with pytest.raises(ValueError, match="backend"):
+        workability([], backend="dask")
