@@ -134,8 +134,10 @@ def load_agent(path, name: str | None = None, device: str = "cpu") -> Agent:
     if not model_file.exists():
         raise FileNotFoundError(f"no model at {model_file}")
     cfg = {}
-    if (folder / "config.yaml").exists():
-        cfg = yaml.safe_load((folder / "config.yaml").read_text()) or {}
+    for f in (folder / "config.yaml", folder.parent / "config.yaml"):   # a run or its best/
+        if f.exists():
+            cfg = yaml.safe_load(f.read_text()) or {}
+            break
     algo = str(cfg.get("algo", "ppo")).lower()
     cls = {"ppo": PPO, "sac": SAC}.get(algo)
     if cls is None:
