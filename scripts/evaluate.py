@@ -54,6 +54,12 @@ def write_report(res: dict, summ: dict, out: Path, elapsed_s: float | None = Non
              f"{ek.get('spin_momentum_scale', 1.0):g}, rate limit "
              f"{ek.get('rate_limit') or 0.3:g} rad/s, end stops +-{ek.get('end_stop_deg', 60):g} deg "
              "(the physical limits unless stated). Every controller sees the same wave trains.", ""]
+    for c in res["controllers"]:
+        tk = c.get("trained_env_kwargs") or {}
+        s_tr = float(tk.get("spin_momentum_scale", 1.0))
+        if c.get("kind") == "agent" and s_tr != float(ek.get("spin_momentum_scale", 1.0)):
+            lines += [f"**Note:** agent {c['label']} was trained with spin momentum x{s_tr:g}; "
+                      "here it runs a different CMG.", ""]
     lines += ["## MPM crane-wire angle (deg) per Tp", "",
               "| controller | " + " | ".join(f"Tp {t:g}" for t in tps) + " | mean | vs locked | vs PD |",
               "|---" * (len(tps) + 4) + "|"]

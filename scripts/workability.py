@@ -14,7 +14,7 @@ mass and dimensions beside each size. ``--backend ray`` runs the tasks on Ray
 (``--ray-address`` for a cluster, a local Ray otherwise); the same seeds give the same table.
 
     python scripts/workability.py                      # the default table (a few minutes)
-    python scripts/workability.py --sizing --scales 0.5 1 2 3 5
+    python scripts/workability.py --sizing --scales 0.25 0.5 1 2 3 5
     python scripts/workability.py --submergence 5 15 25 --limit 3.0 --gripper-limit 6000
 """
 
@@ -46,9 +46,9 @@ def parse(argv=None):
     ap.add_argument("--duration", type=float, default=1200.0)
     ap.add_argument("--submergence", type=float, nargs="+", default=[15.0])
     ap.add_argument("--sizing", action="store_true", help="add the CMG design axis (PD, passive)")
-    ap.add_argument("--scales", type=float, nargs="+", default=[0.5, 1.0, 2.0, 3.0, 5.0])
+    ap.add_argument("--scales", type=float, nargs="+", default=[0.25, 0.5, 1.0, 2.0, 3.0, 5.0])
     ap.add_argument("--rate-limits", type=float, nargs="+", default=[0.3])
-    ap.add_argument("--target-gain", type=float, default=0.25,
+    ap.add_argument("--target-gain", type=float, default=1.0,
                     help="sizing: workable-Hs gain over locked to size the CMG for")
     ap.add_argument("--backend", choices=["local", "ray"], default="local")
     ap.add_argument("--ray-address", default=None)
@@ -92,7 +92,7 @@ def table(results, tps, submergence) -> list[str]:
                 and r["task"]["spin_momentum_scale"] == 1.0 and r["task"]["rate_limit"] is None]
         locked = next((r for r in rows if r["label"] == "locked"), None)
         lines += [f"### Submergence {sub:g} m: workable Hs (m), mean ± std over seeds", "",
-                  "| controller | " + " | ".join(f"Tp {t:g}" for t in tps) + " | mean | gain vs locked |",
+                  "| controller | " + " | ".join(f"Tp {t:g}" for t in tps) + " | mean | mean vs locked |",
                   "|---" * (len(tps) + 3) + "|"]
         for r in rows:
             cells = []
@@ -105,7 +105,7 @@ def table(results, tps, submergence) -> list[str]:
                 cells.append(s)
             mean = float(np.mean(r["hs_limit_mean"]))
             gain = "–" if locked is None else \
-                f"{100 * (np.mean(np.array(r['hs_limit_mean']) / np.array(locked['hs_limit_mean'])) - 1):+.0f} %"
+                f"{100 * (mean / np.mean(locked['hs_limit_mean']) - 1):+.0f} %"
             lines.append(f"| {r['label']} | " + " | ".join(cells) + f" | {mean:.2f} | {gain} |")
         lines.append("")
     return lines
@@ -147,7 +147,7 @@ def sizing(results, args, out: Path) -> list[str]:
              f"momentum (locked CMG: {base:.2f} m). Ring: the thesis ring spun faster, or at "
              "2000 rpm a geometrically similar ring (dimensions x scale^(1/5)).", "",
              "| scale | H_s (kNms) | max moment (kNm) | rate limit (rad/s) | passive Hs (m) | PD Hs (m) "
-             "| PD gain vs locked | same ring: rpm, rim speed | scaled ring: outer radius, thickness, mass |",
+             "| PD vs locked | same ring: rpm, rim speed | scaled ring: outer radius, thickness, mass |",
              "|---|---|---|---|---|---|---|---|---|"]
     fig, ax = plt.subplots(figsize=(7, 4.5))
     need = {}
@@ -180,10 +180,9 @@ def sizing(results, args, out: Path) -> list[str]:
         ok = np.flatnonzero(g_arr >= args.target_gain)
         if ok.size and ok[0] > 0:
             j = ok[0]
-            s_need = np.interp(args.target_gain, g_arr[j - 1:j + 1], s_arr[j - 1:j + 1])
-            need[rate] = s_need
+            need[rate] = float(np.interp(args.target_gain, g_arr[j - 1:j + 1], s_arr[j - 1:j + 1]))
         elif ok.size:
-            need[rate] = float(s_arr[ok[0]])
+            need[rate] = -float(s_arr[0])              # reached at the smallest size swept
         else:
             need[rate] = None
     ax.axhline(base, color="k", ls="--", lw=1, label="locked")
@@ -202,6 +201,9 @@ def sizing(results, args, out: Path) -> list[str]:
         if s is None:
             lines.append(f"At {rate:g} rad/s no size in the sweep reaches +{100 * args.target_gain:.0f} % "
                          "workable Hs with the PD.")
+        elif s < 0:
+            lines.append(f"At {rate:g} rad/s already the smallest size swept ({-s:g} x) gives "
+                         f"+{100 * args.target_gain:.0f} % workable Hs with the PD.")
         else:
             g = ring_for_scale(s)
             lines.append(f"For +{100 * args.target_gain:.0f} % workable Hs with the PD at {rate:g} rad/s: "
