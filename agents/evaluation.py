@@ -25,7 +25,8 @@ from gyro_env import stats
 from gyro_env.core import HELD_OUT_SEED_BASE
 
 __all__ = ["ControllerSpec", "BASELINES", "Case", "sea_state_grid", "evaluate", "summarize",
-           "THESIS_TPS", "run_controller", "run_bound", "METRICS", "BOUND_LABEL"]
+           "THESIS_TPS", "run_controller", "run_bound", "METRICS", "BOUND_LABEL",
+           "controller_specs"]
 
 THESIS_TPS = (5.0, 5.5, 6.0, 6.5, 7.0, 7.5, 8.0)
 THESIS_CAP_NM = 1158e3
@@ -53,6 +54,24 @@ BASELINES = (ControllerSpec("locked", "locked"), ControllerSpec("passive", "pass
              ControllerSpec("pd", "PD"), ControllerSpec("pd_capped", "PD capped"))
 
 
+def controller_specs(baselines: str, agents=()) -> list[ControllerSpec]:
+    """Specs from a comma-separated list of baseline labels (``"locked,passive,PD"``) and
+    agent run folders; ``SystemExit`` naming the bad one otherwise (for the scripts)."""
+    from pathlib import Path
+    by_label = {b.label: b for b in BASELINES}
+    specs = []
+    for name in [s.strip() for s in baselines.split(",") if s.strip()]:
+        if name not in by_label:
+            raise SystemExit(f"unknown baseline {name!r}; choose from {list(by_label)}")
+        specs.append(by_label[name])
+    for path in agents:
+        p = Path(path)
+        if not p.exists():
+            raise SystemExit(f"no agent at {p}")
+        specs.append(ControllerSpec("agent", p.name, str(p)))
+    return specs
+
+
 @dataclass(frozen=True)
 class Case:
     hs: float
@@ -70,7 +89,7 @@ def sea_state_grid(tps=THESIS_TPS, *, hs: float = 2.0, n_seeds: int = 3,
             for tp in tps for k in range(n_seeds)]
 
 
-def _episode_metrics(ep, skip_s: float, rate_limit: float) -> dict:
+def _episode_metrics(ep, skip_s: float) -> dict:
     s = ep.series
     k0 = int(round(skip_s / ep.dt))
     rate = np.asarray(s["gimbal_rate_rad_s"][k0:], float)
@@ -130,9 +149,8 @@ def run_controller(spec: ControllerSpec, cases: list[Case], duration_s: float,
                "wave_seed": [c.seed for c in cases],
                "submergence_m": [c.submergence_m for c in cases]}
     episodes = rollout(venv, controller, seed=0, options=options)
-    rate_limit = venv.cfg.rate_limit
     out = {"label": spec.label, "kind": spec.kind, "path": spec.path,
-           "cases": [_episode_metrics(ep, skip_s, rate_limit) for ep in episodes]}
+           "cases": [_episode_metrics(ep, skip_s) for ep in episodes]}
     if trained_kwargs is not None:
         out["trained_env_kwargs"] = {k: v for k, v in trained_kwargs.items()}
     if keep_series is not None:

@@ -29,6 +29,7 @@ with the known disturbance), for the tests.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass, field
@@ -40,8 +41,8 @@ from scipy.linalg import expm
 
 from . import stats
 from .core import EngineConfig, EpisodeSpec, episode_train
-from .dynamics import (CMGConfig, HALF_PI, P_HS, P_IXY, P_IZ, P_LCG, make_plant, outputs,
-                       rk4_into)
+from .dynamics import (CMGConfig, HALF_PI, P_HS, P_IXY, P_IZ, P_LCG, equilibrium_state,
+                       make_plant, outputs, rk4_into)
 from .hydro import HydroConfig, morison_loads
 from .linear import linear_model_of
 from .params import SystemParams, check_number
@@ -102,7 +103,6 @@ def pile_model(plant, dt: float, damping: np.ndarray | None = None):
     blk[:n, n:] = bb
     e = expm(blk * dt)
     ad, bd = e[:n, :n], e[:n, n:]
-    from .dynamics import equilibrium_state
     s0 = equilibrium_state(plant)
     c = np.zeros(n)
     for j, i in enumerate(IDX):
@@ -272,7 +272,6 @@ def clairvoyant_bound(*, hs: float, tp: float, seed: int, submergence_m: float =
                     ("spin_momentum_scale", spin_momentum_scale)):
         check_number(name, v, finite=True)
     t_start = time.perf_counter()
-    import dataclasses
     base = params or SystemParams()
     par = dataclasses.replace(base, spin_rpm=base.spin_rpm * spin_momentum_scale)
     cmg = CMGConfig(mode="active", rate_limit=rate_limit, end_stop_deg=end_stop_deg,
@@ -328,7 +327,7 @@ def clairvoyant_bound(*, hs: float, tp: float, seed: int, submergence_m: float =
             break
         mpm_prev = mpm_lin
     rec = np.full((N + 1, 5), np.nan)
-    done = _resim_loop(_equilibrium(plant), plant.vector, dt, n_sub, m * MNM, tab_u, tab_a,
+    done = _resim_loop(equilibrium_state(plant), plant.vector, dt, n_sub, m * MNM, tab_u, tab_a,
                        st.s_m, st.inertia_coef, st.drag_coef, rec)
     if done < N:
         raise FloatingPointError(f"the re-simulation became non-finite at {done * control_dt} s")
@@ -345,7 +344,3 @@ def clairvoyant_bound(*, hs: float, tp: float, seed: int, submergence_m: float =
     return BoundResult(np.arange(N + 1) * control_dt, m * MNM * 1e-3, np.degrees(g), wire,
                        mpm_lin, resim, mpm_resim, history, meta)
 
-
-def _equilibrium(plant):
-    from .dynamics import equilibrium_state
-    return equilibrium_state(plant)

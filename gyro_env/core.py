@@ -278,22 +278,18 @@ def _observe(s, p, wire, fg, sub, eta, etad, pre, pim, pvr, pvi, t, preview, ram
              gimbal_only, wave_sensor, obs):
     rate = p[P_RATE]
     stop = p[P_STOP] if math.isfinite(p[P_STOP]) else math.pi / 3
-    obs[0] = s[2] / 0.03490658503988659        # 2 deg
-    obs[1] = s[6] / 0.017453292519943295       # 1 deg/s
+    obs[0] = s[2] / WIRE_SCALE_RAD             # the tilt shares the wire's 2 deg scale
+    obs[1] = s[6] / RATE_SCALE_RAD_S
     obs[2] = s[0]
     obs[3] = s[4] / 0.5
     obs[4] = (s[3] - HALF_PI) / stop
     obs[5] = s[7] / rate
-    obs[6] = wire / 0.03490658503988659
-    obs[7] = fg / 5e6
-    obs[8] = sub / 30.0
+    obs[6] = wire / WIRE_SCALE_RAD
+    obs[7] = fg / GRIPPER_SCALE_N
+    obs[8] = sub / SUBMERGENCE_SCALE_M
     if gimbal_only:
-        obs[0] = 0.0
-        obs[1] = 0.0
-        obs[2] = 0.0
-        obs[3] = 0.0
-        obs[6] = 0.0
-        obs[7] = 0.0
+        for q in PILE_ONLY:
+            obs[q] = 0.0
     j = 9
     if wave_sensor:
         obs[9] = eta
@@ -324,8 +320,8 @@ def _finish(i, s, p, a, finite, k, sub, raw_eta, pre, pim, amp, omega, pvr, pvi,
     eta_out[i, 1] = etad
     _observe(s, p, wire, fg, sub, eta, etad, pre, pim, pvr, pvi, t, preview, scal[2],
              iscal[1] != 0, iscal[2] != 0, obs[i])
-    w = wire / 0.03490658503988659
-    f = fg / 5e6
+    w = wire / WIRE_SCALE_RAD
+    f = fg / GRIPPER_SCALE_N
     g = s[7] / p[P_RATE]
     terms[i, 0] = weights[0] * w * w
     terms[i, 1] = weights[1] * f * f
@@ -475,7 +471,6 @@ class Engine:
         self.terminated = np.zeros(n, np.bool_)
         self.outs = np.zeros((n, 4))
         self.eta = np.zeros((n, 2))
-        self.specs: list[EpisodeSpec | None] = [None] * n
         self.sea = np.zeros((n, 3))              # hs, tp, wave seed per episode
         self.trains = [None] * n
         self.plants = [None] * n
@@ -534,7 +529,6 @@ class Engine:
         cfg = self.cfg
         train = episode_train(cfg, spec)
         self.trains[i] = train
-        self.specs[i] = spec
         self.amp[i] = train.amplitude
         self.omega[i] = train.omega
         self.phase[i] = train.phase
@@ -600,7 +594,7 @@ class Engine:
         """The single environment's ``info`` for episode ``i`` (plain Python numbers)."""
         s = self.state[i]
         wire, fg, ten, mc = self.outs[i]
-        spec = self.specs[i]
+        hs, tp, seed = self.sea[i]
         cfg = self.cfg
         t = self.terms[i]
         return {"time_s": self.time_s(i), "wire_angle_deg": math.degrees(wire),
@@ -608,7 +602,7 @@ class Engine:
                 "gimbal_angle_deg": math.degrees(s[3] - HALF_PI),
                 "gimbal_rate_rad_s": float(s[7]), "cmg_moment_kNm": mc * 1e-3,
                 "wire_tension_kN": ten * 1e-3, "surface_elevation_m": float(self.eta[i, 0]),
-                "hs_m": spec.hs, "tp_s": spec.tp, "wave_seed": spec.wave_seed,
+                "hs_m": float(hs), "tp_s": float(tp), "wave_seed": int(seed),
                 "submergence_m": float(self.sub[i]),
                 "reward_terms": {"wire": float(t[0]), "gripper": float(t[1]),
                                  "rate": float(t[2]), "torque": float(t[3])},

@@ -26,7 +26,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from agents.evaluation import (BASELINES, ControllerSpec, THESIS_TPS, evaluate,  # noqa: E402
+from agents.evaluation import (THESIS_TPS, controller_specs, evaluate,  # noqa: E402
                                sea_state_grid, summarize)
 
 # the thesis' own reductions of the MPM wire angle against locked (table 4.2 / section 4.3),
@@ -203,17 +203,7 @@ def main(argv=None) -> dict:
     args = parse(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    by_label = {b.label: b for b in BASELINES}
-    specs = []
-    for name in [s.strip() for s in args.baselines.split(",") if s.strip()]:
-        if name not in by_label:
-            raise SystemExit(f"unknown baseline {name!r}; choose from {list(by_label)}")
-        specs.append(by_label[name])
-    for path in args.agent:
-        p = Path(path)
-        if not p.exists():
-            raise SystemExit(f"no agent at {p}")
-        specs.append(ControllerSpec("agent", p.name, str(p)))
+    specs = controller_specs(args.baselines, args.agent)
     cases = sea_state_grid(args.tp, hs=args.hs, n_seeds=args.seeds,
                            submergence_m=args.submergence)
     env_kwargs = {"spin_momentum_scale": args.spin_momentum_scale}

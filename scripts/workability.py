@@ -30,7 +30,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from agents.evaluation import BASELINES, ControllerSpec  # noqa: E402
+from agents.evaluation import BASELINES, controller_specs  # noqa: E402
 from agents.workability import DEFAULT_TPS, WorkabilityTask, ring_for_scale, workability  # noqa: E402
 
 
@@ -57,22 +57,12 @@ def parse(argv=None):
     return ap.parse_args(argv)
 
 
-def _specs(args) -> list[ControllerSpec]:
-    by = {b.label: b for b in BASELINES}
-    out = []
-    for name in [s.strip() for s in args.controllers.split(",") if s.strip()]:
-        if name not in by:
-            raise SystemExit(f"unknown controller {name!r}; choose from {list(by)}")
-        out.append(by[name])
-    out += [ControllerSpec("agent", Path(p).name, str(p)) for p in args.agent]
-    return out
-
-
 def build_tasks(args) -> list[WorkabilityTask]:
     common = dict(tps=tuple(args.tp), n_seeds=args.seeds, duration_s=args.duration,
                   limit_deg=args.limit, gripper_limit_kN=args.gripper_limit)
     tasks = [WorkabilityTask(spec, submergence_m=sub, **common)
-             for sub in args.submergence for spec in _specs(args)]
+             for sub in args.submergence
+             for spec in controller_specs(args.controllers, args.agent)]
     if args.sizing:
         by = {b.label: b for b in BASELINES}
         for rate in args.rate_limits:
