@@ -3,7 +3,7 @@
 ``predict(obs, state=None, episode_start=None, deterministic=True) -> (action, state)``,
 ``obs`` one observation ``(n_obs,)`` or a batch ``(n, n_obs)``, ``action`` of shape
 ``(1,)`` or ``(n, 1)`` in the env's action units (torque / ``max_torque_Nm``). Trained SB3
-models have this method already (:func:`agents.sb3.load_agent` adds the normalization);
+models have this method already (:func:`gyro_env.agents.sb3.load_agent` adds the normalization);
 the baselines here implement it from the observation alone:
 
 * :class:`PDController` -- the thesis' gimbal PD ``M_phi = K_p (pi/2 - phi) - K_d phidot``
@@ -60,8 +60,10 @@ class ZeroTorque(Controller):
 class PDController(Controller):
     """``M_phi = kp (pi/2 - phi) - kd phidot`` (N m/rad, N m s/rad) as an env action.
 
-    ``end_stop_rad``, ``rate_limit`` and ``max_torque_Nm`` undo the observation's scaling and
-    the action's; take them from the env with :meth:`for_env` / :meth:`thesis`.
+    ``end_stop_rad``, ``rate_limit`` (the observation's rate scale: the env's rate limit, or
+    the drive's nominal 0.3 rad/s where the limit is infinite) and ``max_torque_Nm`` undo the
+    observation's scaling and the action's; take them from the env with :meth:`for_env` /
+    :meth:`thesis`.
     """
 
     kp: float
@@ -86,7 +88,7 @@ class PDController(Controller):
     def for_env(cls, env, kp: float, kd: float, name: str = "PD") -> "PDController":
         """Given gains, with the scales of ``env`` (a single or vector env, or its config)."""
         cfg = _config(env)
-        return cls(kp, kd, cfg.end_stop_rad, cfg.rate_limit, cfg.max_torque_Nm, name)
+        return cls(kp, kd, cfg.end_stop_rad, cfg.rate_scale, cfg.max_torque_Nm, name)
 
     @classmethod
     def thesis(cls, env, *, submergence_m: float = 15.0, crossover_hz: float = 0.3,

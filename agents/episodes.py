@@ -57,6 +57,7 @@ def run_episode(env, controller, *, seed: int | None = None, options: dict | Non
                 max_steps: int | None = None, deterministic: bool = True) -> Episode:
     """One episode of ``controller`` (anything with an SB3-style ``predict``) in ``env``."""
     obs, info = env.reset(seed=seed, options=options)
+    meta = {k: info[k] for k in ("hs_m", "tp_s", "wave_seed", "submergence_m")}
     rec = {k: [info[k]] for k in SERIES}
     rewards = []
     state, start = None, np.ones(1, bool)
@@ -72,7 +73,7 @@ def run_episode(env, controller, *, seed: int | None = None, options: dict | Non
             rec[k].append(info[k])
         n += 1
     u = env.unwrapped
-    meta = {k: info[k] for k in ("hs_m", "tp_s", "wave_seed", "submergence_m")}
+    meta["final_submergence_m"] = info["submergence_m"]
     return Episode({k: np.asarray(v) for k, v in rec.items()}, np.asarray(rewards),
                    u.cfg.control_dt, bool(terminated), bool(truncated), meta)
 
@@ -85,6 +86,12 @@ def rollout(venv, controller, *, seed: int | None = None, options: dict | None =
     n_env = venv.num_envs
     steps = n_steps or venv.cfg.max_steps
     obs, info = venv.reset(seed=seed, options=options)
+    # the sea state as each episode started (a sub-env that ends early is autoreset, and
+    # the info then describes its next episode)
+    meta0 = {"hs_m": info["hs_m"].copy(), "tp_s": info["tp_s"].copy(),
+             "wave_seed": np.asarray(info["wave_seed"]).copy(),
+             "submergence_m": info["submergence_m"].copy()}
+    final_sub = info["submergence_m"].copy()
     rec = {k: np.zeros((steps + 1, n_env)) for k in SERIES}
     for k in SERIES:
         rec[k][0] = info[k]
@@ -95,8 +102,8 @@ def rollout(venv, controller, *, seed: int | None = None, options: dict | None =
     state, start = None, np.ones(n_env, bool)
     it = range(steps)
     if progress:
-        from tqdm import tqdm
-        it = tqdm(it, desc="rollout", unit="step", leave=False)
+        from gyro_env._optional import progress_bar
+        it = progress_bar(it, desc="rollout", unit="step", leave=False)
     for j in it:
         action, state = controller.predict(obs, state=state, episode_start=start)
         start = np.zeros(n_env, bool)
@@ -105,6 +112,7 @@ def rollout(venv, controller, *, seed: int | None = None, options: dict | None =
         for k in SERIES:
             rec[k][j + 1] = info[k]
         done = alive & (te | tr)
+        final_sub[alive] = info["submergence_m"][alive]
         ended |= alive & te
         length[done] = j + 1
         alive &= ~done
@@ -117,9 +125,10 @@ def rollout(venv, controller, *, seed: int | None = None, options: dict | None =
         ser = {k: rec[k][: m + 1, i].copy() for k in SERIES}
         for k in ("at_rate_limit", "at_end_stop"):
             ser[k] = ser[k].astype(bool)
-        meta = {"hs_m": float(info["hs_m"][i]), "tp_s": float(info["tp_s"][i]),
-                "wave_seed": int(info["wave_seed"][i]),
-                "submergence_m": float(info["submergence_m"][i])}
+        meta = {"hs_m": float(meta0["hs_m"][i]), "tp_s": float(meta0["tp_s"][i]),
+                "wave_seed": int(meta0["wave_seed"][i]),
+                "submergence_m": float(meta0["submergence_m"][i]),
+                "final_submergence_m": float(final_sub[i])}
         out.append(Episode(ser, rewards[:m, i].copy(), dt, bool(ended[i]),
                            bool(not ended[i] and m == venv.cfg.max_steps), meta))
     return out

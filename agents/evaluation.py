@@ -16,13 +16,14 @@ per-Tp means over seeds and the reductions against locked and PD.
 from __future__ import annotations
 
 import math
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from gyro_env import stats
 from gyro_env.core import HELD_OUT_SEED_BASE
+
+from ._pool import map_tasks
 
 __all__ = ["ControllerSpec", "BASELINES", "Case", "sea_state_grid", "evaluate", "summarize",
            "THESIS_TPS", "run_controller", "run_bound", "METRICS", "BOUND_LABEL",
@@ -56,19 +57,25 @@ BASELINES = (ControllerSpec("locked", "locked"), ControllerSpec("passive", "pass
 
 def controller_specs(baselines: str, agents=()) -> list[ControllerSpec]:
     """Specs from a comma-separated list of baseline labels (``"locked,passive,PD"``) and
-    agent run folders; ``SystemExit`` naming the bad one otherwise (for the scripts)."""
-    from pathlib import Path
+    agents (shipped names or folders); a ``ValueError`` naming a bad one, or if there is
+    nothing to run. Each agent is loaded here once, so that a missing or corrupt agent fails
+    before any simulation."""
+    from .saved import agent_folder, load_agent
     by_label = {b.label: b for b in BASELINES}
     specs = []
-    for name in [s.strip() for s in baselines.split(",") if s.strip()]:
+    for name in [s.strip() for s in str(baselines).split(",") if s.strip()]:
         if name not in by_label:
-            raise SystemExit(f"unknown baseline {name!r}; choose from {list(by_label)}")
+            raise ValueError(f"unknown baseline {name!r}; choose from {list(by_label)}")
         specs.append(by_label[name])
     for path in agents:
-        p = Path(path)
-        if not p.exists():
-            raise SystemExit(f"no agent at {p}")
-        specs.append(ControllerSpec("agent", p.name, str(p)))
+        folder = agent_folder(path)
+        load_agent(folder)                      # fails fast on a bad agent folder
+        specs.append(ControllerSpec("agent", folder.name, str(folder)))
+    labels = [s.label for s in specs]
+    if not specs:
+        raise ValueError("nothing to evaluate: give baselines and/or agents")
+    if len(set(labels)) != len(labels):
+        raise ValueError(f"controller labels must be unique; got {labels}")
     return specs
 
 
@@ -89,6 +96,17 @@ def sea_state_grid(tps=THESIS_TPS, *, hs: float = 2.0, n_seeds: int = 3,
             for tp in tps for k in range(n_seeds)]
 
 
+def check_cases(cases: list[Case], env_kwargs: dict | None = None) -> None:
+    """Raise ``ValueError`` for the first case the environment would refuse (sea state,
+    submergence, seed), before anything is simulated."""
+    from gyro_env.env import MonopileCMGEnv
+    env = MonopileCMGEnv(**_engine_kwargs(dict(env_kwargs or {})))
+    for c in dict.fromkeys(cases):
+        env.check_options({"hs": c.hs, "tp": c.tp, "wave_seed": c.seed,
+                           "submergence_m": c.submergence_m})
+    env.close()
+
+
 def _episode_metrics(ep, skip_s: float) -> dict:
     s = ep.series
     k0 = int(round(skip_s / ep.dt))
@@ -107,7 +125,7 @@ def _episode_metrics(ep, skip_s: float) -> dict:
 
 def _build(spec: ControllerSpec, env_kwargs: dict):
     """(controller, env kwargs for it) for a spec under the common CMG settings."""
-    from agents.controllers import PDController, ZeroTorque
+    from gyro_env.agents.controllers import PDController, ZeroTorque
     kw = dict(env_kwargs)
     if spec.kind == "locked":
         kw["cmg_mode"] = "locked"
@@ -119,7 +137,9 @@ def _build(spec: ControllerSpec, env_kwargs: dict):
             kw["moment_cap_Nm"] = THESIS_CAP_NM
         from gyro_env.env import engine_config
         return PDController.thesis(engine_config(**_engine_kwargs(kw))), kw, None
-    from agents.sb3 import OBS_KWARGS, load_agent
+    import torch
+    from gyro_env.agents.saved import OBS_KWARGS, load_agent
+    torch.set_num_threads(1)                   # one core per worker process
     agent = load_agent(spec.path, name=spec.label)
     for k in OBS_KWARGS:                       # the agent's own observation layout
         if k in agent.env_kwargs:
@@ -136,11 +156,9 @@ def run_controller(spec: ControllerSpec, cases: list[Case], duration_s: float,
                    ) -> dict:
     """Run one controller on all cases (one vector env); returns metrics per case and, for
     case index ``keep_series``, its time series (for plots)."""
-    import torch
-    from agents.episodes import rollout
+    from gyro_env.agents.episodes import rollout
     from gyro_env.vector import MonopileCMGVectorEnv
 
-    torch.set_num_threads(1)
     controller, kw, trained_kwargs = _build(spec, env_kwargs)
     steps = int(round(duration_s / 0.1))
     venv = MonopileCMGVectorEnv(len(cases), episode_s=duration_s, max_episode_steps=steps,
@@ -199,28 +217,17 @@ def evaluate(controllers, cases: list[Case], *, duration_s: float = 1800.0,
     tasks = [("ctrl", spec) for spec in controllers]
     if bound:
         tasks += [("bound", i) for i in range(len(cases))]
-    results = [None] * len(tasks)
     bar = None
     if progress:
-        from tqdm import tqdm
-        bar = tqdm(total=len(tasks), desc="controllers and bounds", unit="task")
+        from gyro_env._optional import progress_bar
+        bar = progress_bar(total=len(tasks), desc="controllers and bounds", unit="task")
     args = (cases, duration_s, env_kwargs, skip_s, keep_series)
-    if workers <= 1 or len(tasks) == 1:
-        for j, (kind, payload) in enumerate(tasks):
-            results[j] = _task(kind, payload, *args)
-            if bar:
-                bar.update()
-    else:
-        from concurrent.futures import as_completed
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            futs = {pool.submit(_task, kind, payload, *args): j
-                    for j, (kind, payload) in enumerate(tasks)}
-            for f in as_completed(futs):
-                results[futs[f]] = f.result()
-                if bar:
-                    bar.update()
-    if bar:
-        bar.close()
+    try:
+        results = map_tasks(_task, [(kind, payload, *args) for kind, payload in tasks],
+                            workers=workers, bar=bar)
+    finally:
+        if bar:
+            bar.close()
     ctrl = [r for (kind, _), r in zip(tasks, results) if kind == "ctrl"]
     if bound:
         ctrl.append({"label": BOUND_LABEL, "kind": "bound", "path": None,
@@ -271,5 +278,6 @@ def summarize(res: dict) -> dict:
             vals = [r[key] for r in rows if key in r]
             if vals:
                 averages[lab][key] = float(np.mean(vals))
-                averages[lab][key.replace("deg_vs", "deg_max_vs").replace("kN_vs", "kN_max_vs")] = float(np.max(vals))
+                if "_vs_" in key:           # the worst Tp beside the mean, for the ratios
+                    averages[lab][key.replace("_vs_", "_max_vs_")] = float(np.max(vals))
     return {"per_tp": table, "average": averages, "tps": tps}

@@ -1,4 +1,4 @@
-"""Stable-Baselines3 helpers: the vector-env adapter and loading saved agents.
+"""Stable-Baselines3 helpers: the vector-env adapter (saved agents: :mod:`gyro_env.agents.saved`).
 
 SB3 has no adapter for Gymnasium's native vector environments: :class:`SB3VecEnv` presents
 :class:`gyro_env.vector.MonopileCMGVectorEnv` (in same-step autoreset) as an SB3
@@ -13,11 +13,14 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from stable_baselines3.common.vec_env.base_vec_env import VecEnv
 
+from gyro_env._optional import require
 from gyro_env.vector import MonopileCMGVectorEnv
 
-__all__ = ["SB3VecEnv", "make_sb3_vec_env", "Agent", "load_agent", "OBS_KWARGS"]
+require("stable_baselines3", "the SB3 adapter")
+from stable_baselines3.common.vec_env.base_vec_env import VecEnv  # noqa: E402
+
+__all__ = ["SB3VecEnv", "make_sb3_vec_env"]
 
 
 class SB3VecEnv(VecEnv):
@@ -89,63 +92,3 @@ def make_sb3_vec_env(num_envs: int = 8, *, monitor: bool = True, **env_kwargs) -
     from stable_baselines3.common.vec_env import VecMonitor
     venv = SB3VecEnv(num_envs, **env_kwargs)
     return VecMonitor(venv) if monitor else venv
-
-
-class Agent:
-    """A trained SB3 model with its observation normalization, behind the controllers'
-    ``predict`` interface; ``env_kwargs`` are the environment settings it was trained with
-    (its observation layout must be reproduced to run it)."""
-
-    def __init__(self, model, obs_normalizer=None, env_kwargs: dict | None = None,
-                 name: str = "agent", path: str | None = None):
-        self.model = model
-        self.obs_normalizer = obs_normalizer
-        self.env_kwargs = dict(env_kwargs or {})
-        self.name = name
-        self.path = path
-
-    def predict(self, obs, state=None, episode_start=None, deterministic: bool = True):
-        o = np.asarray(obs, dtype=np.float32)
-        if self.obs_normalizer is not None:
-            o = self.obs_normalizer.normalize_obs(o).astype(np.float32)
-        return self.model.predict(o, state=state, episode_start=episode_start,
-                                  deterministic=deterministic)
-
-    def __repr__(self) -> str:
-        return f"Agent({self.name!r}, {self.path!r})"
-
-
-# the agent's interface: its observation layout and its action scaling
-OBS_KWARGS = ("gimbal_only_obs", "wave_sensor", "wave_preview_s", "max_torque_Nm")
-
-
-def load_agent(path, name: str | None = None, device: str = "cpu") -> Agent:
-    """Load a run folder written by ``scripts/train.py`` (``model.zip``, ``vecnormalize.pkl``
-    if trained with normalization, ``config.yaml``), or a bare ``model.zip``."""
-    import pickle
-    from pathlib import Path
-
-    import yaml
-    from stable_baselines3 import PPO, SAC
-
-    p = Path(path)
-    folder = p if p.is_dir() else p.parent
-    model_file = p / "model.zip" if p.is_dir() else p
-    if not model_file.exists():
-        raise FileNotFoundError(f"no model at {model_file}")
-    cfg = {}
-    for f in (folder / "config.yaml", folder.parent / "config.yaml"):   # a run or its best/
-        if f.exists():
-            cfg = yaml.safe_load(f.read_text()) or {}
-            break
-    algo = str(cfg.get("algo", "ppo")).lower()
-    cls = {"ppo": PPO, "sac": SAC}.get(algo)
-    if cls is None:
-        raise ValueError(f"unknown algo {algo!r} in {folder / 'config.yaml'}")
-    model = cls.load(str(model_file), device=device)
-    norm = None
-    if (folder / "vecnormalize.pkl").exists():
-        with open(folder / "vecnormalize.pkl", "rb") as fh:
-            norm = pickle.load(fh)
-        norm.training = False
-    return Agent(model, norm, cfg.get("env_kwargs", {}), name or folder.name, str(folder))

@@ -83,8 +83,6 @@ def _responses(task: WorkabilityTask, hs: np.ndarray, controller, env_kwargs) ->
 
 def solve_task(task: WorkabilityTask) -> dict:
     """Workable Hs per (Tp, seed) for one task, by a vectorized Illinois root search."""
-    import torch
-    torch.set_num_threads(1)
     env_kwargs = {"spin_momentum_scale": task.spin_momentum_scale}
     if task.rate_limit is not None:
         env_kwargs["rate_limit"] = task.rate_limit
@@ -148,16 +146,15 @@ def workability(tasks: list[WorkabilityTask], *, backend: str = "local", workers
     otherwise); results in task order, identical for both backends."""
     bar = None
     if progress:
-        from tqdm import tqdm
-        bar = tqdm(total=len(tasks), desc=f"workability ({backend})", unit="task")
+        from gyro_env._optional import progress_bar
+        bar = progress_bar(total=len(tasks), desc=f"workability ({backend})", unit="task")
     results: list = [None] * len(tasks)
     if backend == "ray":
-        try:
-            import ray
-        except ImportError as e:
-            raise RuntimeError('the Ray backend needs ray: pip install -e ".[ray]"') from e
+        from gyro_env._optional import require
+        ray = require("ray", "the Ray backend")
         started = False
         if not ray.is_initialized():
+            check_ray_address(ray_address)
             ray.init(address=ray_address, num_cpus=None if ray_address else workers,
                      include_dashboard=False, log_to_driver=False)
             started = True
@@ -173,24 +170,37 @@ def workability(tasks: list[WorkabilityTask], *, backend: str = "local", workers
         if started:
             ray.shutdown()
     elif backend == "local":
-        if workers <= 1:
-            for j, t in enumerate(tasks):
-                results[j] = solve_task(t)
-                if bar:
-                    bar.update()
-        else:
-            from concurrent.futures import ProcessPoolExecutor, as_completed
-            with ProcessPoolExecutor(max_workers=workers) as pool:
-                futs = {pool.submit(solve_task, t): j for j, t in enumerate(tasks)}
-                for f in as_completed(futs):
-                    results[futs[f]] = f.result()
-                    if bar:
-                        bar.update()
+        from ._pool import map_tasks
+        try:
+            results = map_tasks(solve_task, [(t,) for t in tasks], workers=workers, bar=bar)
+        finally:
+            if bar:
+                bar.close()
+                bar = None
     else:
         raise ValueError(f"backend must be 'local' or 'ray'; got {backend!r}")
     if bar:
         bar.close()
     return results
+
+
+def check_ray_address(address: str | None, timeout_s: float = 10.0) -> None:
+    """Fail within ``timeout_s`` with a clear message if a Ray head at ``address``
+    (``host:port`` or ``ray://host:port``; ``None``/``"auto"``/``"local"``: nothing to check)
+    does not answer; ``ray.init`` itself can wait indefinitely for one."""
+    import socket
+    if address in (None, "", "auto", "local"):
+        return
+    hostport = address.split("://", 1)[-1]
+    host, sep, port = hostport.rpartition(":")
+    if not sep or not port.isdigit() or not host:
+        raise ValueError(f"ray address {address!r}: expected host:port or ray://host:port")
+    try:
+        with socket.create_connection((host.strip("[]"), int(port)), timeout=timeout_s):
+            pass
+    except OSError as exc:
+        raise ConnectionError(f"no Ray head answers at {address} within {timeout_s:g} s "
+                              f"({exc.strerror or exc})") from None
 
 
 def ring_for_scale(scale: float, params=None) -> dict:

@@ -12,9 +12,10 @@ def _register() -> None:
     from gymnasium.envs.registration import register, registry
     for env_id in ("MonopileCMG-v0", "gyro_env/MonopileCMG-v0"):
         if env_id not in registry:
+            # no max_episode_steps: the env truncates itself after episode_s (a TimeLimit
+            # wrapper would cut episode_s=1200 at 300 s, and make_vec would pass it on)
             register(id=env_id, entry_point="gyro_env.env:MonopileCMGEnv",
-                     vector_entry_point="gyro_env.vector:MonopileCMGVectorEnv",
-                     max_episode_steps=3000)
+                     vector_entry_point="gyro_env.vector:MonopileCMGVectorEnv")
 
 
 _register()

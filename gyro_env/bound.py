@@ -152,7 +152,8 @@ def _qp(ad, bm, w, c, x0, g0, hs, dt, m_bound, stop, reg):
     hi = np.concatenate([m_bound, np.full(N + 1, stop)])
     # clarabel: A z + s = b, s in {0}^n_eq x R+^n_ineq (interior point: robust for this
     # long, lightly damped chain, where first-order splitting methods stall)
-    import clarabel
+    from gyro_env._optional import require
+    clarabel = require("clarabel", "the clairvoyant bound")
     A = sp.vstack([aeq, aineq, -aineq], format="csc")
     b = np.concatenate([beq, hi, -lo])
     cones = [clarabel.ZeroConeT(aeq.shape[0]), clarabel.NonnegativeConeT(2 * aineq.shape[0])]

@@ -28,15 +28,16 @@ rate limit)^2 + w_torque a^2)``.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
 from numba import njit, prange
 
-from .dynamics import (CMGConfig, HALF_PI, N_P, P_RATE, P_STOP, advance, equilibrium_state,
-                       make_plant, outputs)
+from .dynamics import (CMGConfig, HALF_PI, N_P, P_L0, P_L0DOT, P_LCG, P_STOP, advance,
+                       equilibrium_state, make_plant, outputs)
 from .hydro import HydroConfig, strips
-from .params import SystemParams
+from .params import SystemParams, check_number, check_seed, check_sequence, wire_length_for
 from .waves import irregular_waves, tp_range
 
 __all__ = ["Engine", "EngineConfig", "EpisodeSpec", "draw_episode", "episode_train", "OBS_BASE", "obs_names",
@@ -50,7 +51,8 @@ WIRE_SCALE_RAD = math.radians(2.0)
 RATE_SCALE_RAD_S = math.radians(1.0)
 GRIPPER_SCALE_N = 5e6
 SUBMERGENCE_SCALE_M = 30.0
-PUBLIC_ROWS = ("state", "k", "sub", "sea", "obs", "reward", "terms", "terminated", "outs", "eta")
+PUBLIC_ROWS = ("state", "k", "sub", "sea", "seed", "obs", "reward", "terms", "terminated", "outs",
+               "eta")
 ANCHOR_EVERY = 64                       # control steps between exact phasor re-anchoring
 PARALLEL_FROM = 64                      # prange pays from about this many episodes
 RESET_OPTIONS = ("hs", "tp", "wave_seed", "submergence_m")
@@ -74,10 +76,7 @@ class EpisodeSpec:
 
 
 def _range(name: str, v, lo: float, hi: float) -> tuple[float, float]:
-    try:
-        a, b = float(v[0]), float(v[1])
-    except (TypeError, IndexError, ValueError):
-        raise ValueError(f"{name} must be a (low, high) pair; got {v!r}") from None
+    a, b = check_sequence(name, v, length=2, what=" (low, high)")
     if not (math.isfinite(a) and math.isfinite(b) and lo <= a <= b <= hi):
         raise ValueError(f"{name} must satisfy {lo:g} <= low <= high <= {hi:g}; got {v!r}")
     return a, b
@@ -87,21 +86,42 @@ TRAINING_SEEDS = (0, 2 ** 30)            # wave seeds drawn at reset; evaluation
 HELD_OUT_SEED_BASE = 2 ** 30             # first wave seed never drawn in training
 
 
+def check_reset_options(options) -> dict:
+    """The reset ``options`` checked for kind: a mapping with keys from
+    :data:`RESET_OPTIONS`, ``hs``/``tp``/``submergence_m`` finite real numbers, ``wave_seed``
+    an integer in ``[0, 2^63)`` (ranges are checked by :func:`draw_episode`)."""
+    if options is None:
+        return {}
+    if not isinstance(options, Mapping):
+        raise TypeError(f"options must be a dict such as {{'hs': 2.0, 'tp': 7.5}}; "
+                        f"got {options!r}")
+    unknown = set(options) - set(RESET_OPTIONS)
+    if unknown:
+        raise ValueError(f"unknown reset options {sorted(map(str, unknown))}; "
+                         f"known: {list(RESET_OPTIONS)}")
+    out = {}
+    for key, value in options.items():
+        if key == "wave_seed":
+            out[key] = check_seed("reset option wave_seed", value)
+        else:
+            if isinstance(value, (bool, np.bool_)) or not isinstance(
+                    value, (int, float, np.integer, np.floating)):
+                raise TypeError(f"reset option {key} must be a real number; got {value!r}")
+            out[key] = check_number(f"reset option {key}", value, low=-math.inf,
+                                    finite=True)
+    return out
+
+
 def draw_episode(rng: np.random.Generator, hs_range: tuple[float, float],
                  submergence_range: tuple[float, float], options: dict | None = None,
-                 seed_range: tuple[int, int] = TRAINING_SEEDS) -> EpisodeSpec:
+                 seed_range: tuple[int, int] = TRAINING_SEEDS,
+                 max_submergence: float = math.inf) -> EpisodeSpec:
     """Draw Hs, Tp (uniform in the DNV range for that Hs), a wave seed (from ``seed_range``,
     by default ``[0, 2^30)``: the seeds from :data:`HELD_OUT_SEED_BASE` on are never drawn,
     which keeps evaluation sea states out of training) and the submergence; ``options``
     (keys :data:`RESET_OPTIONS`) fix any of them. The draws are made in a fixed order
     whatever is fixed, so fixing one leaves the others' values unchanged."""
-    options = dict(options or {})
-    unknown = set(options) - set(RESET_OPTIONS)
-    if unknown:
-        raise ValueError(f"unknown reset options {sorted(unknown)}; known: {list(RESET_OPTIONS)}")
-    for key, value in options.items():
-        if not isinstance(value, (int, float, np.integer, np.floating)) or not math.isfinite(value):
-            raise ValueError(f"reset option {key} must be a finite number; got {value!r}")
+    options = check_reset_options(options)
     u_hs, u_tp = rng.random(), rng.random()
     seed = int(rng.integers(seed_range[0], seed_range[1]))
     u_sub = rng.random()
@@ -113,12 +133,14 @@ def draw_episode(rng: np.random.Generator, hs_range: tuple[float, float],
     # a fixed Tp may lie outside the DNV range (a workability search holds Tp and varies Hs)
     # but not in breaking-steep seas (below half the range's lower end) nor beyond 30 s
     if not (0.5 * lo <= tp <= 30.0):
-        raise ValueError(f"tp must be within [{0.5 * lo:.2f}, 30] s for hs={hs:g}; got {tp!r}")
-    wave_seed = int(options.get("wave_seed", seed))
-    if wave_seed < 0:
-        raise ValueError(f"wave_seed must be >= 0; got {wave_seed!r}")
+        raise ValueError(f"tp must be within [{0.5 * lo:.2f}, 30] s for hs={hs:g} (steeper "
+                         f"seas break); got {tp!r}")
+    wave_seed = options.get("wave_seed", seed)
     s_lo, s_hi = submergence_range
     sub = float(options.get("submergence_m", s_lo + u_sub * (s_hi - s_lo)))
+    if not 0.0 <= sub <= max_submergence:
+        raise ValueError(f"submergence_m must be within [0, {max_submergence:g}] m (the "
+                         f"deepest the pile can go: params.max_submergence_m); got {sub!r}")
     return EpisodeSpec(hs, tp, wave_seed, sub)
 
 
@@ -149,8 +171,10 @@ class EngineConfig:
     ramp_s: float = 20.0
     lowering_speed_m_s: float = 0.0
     lowering_to_m: float = 30.0
-    lowering_update_s: float = 1.0
+    lowering_accel_m_s2: float = 0.1
+    lowering_update_m: float = 0.05
     reward_baseline: str | None = None
+    pd_gains: tuple | None = None
 
     @property
     def control_dt(self) -> float:
@@ -163,6 +187,13 @@ class EngineConfig:
     @property
     def rate_limit(self) -> float:
         return self.cmg.rate_limit or self.params.nutation_rate_limit
+
+    @property
+    def rate_scale(self) -> float:
+        """The gimbal rate's scale in the observation and reward: the rate limit, or the
+        drive's nominal limit (``params.nutation_rate_limit``) where there is none."""
+        r = self.rate_limit
+        return r if math.isfinite(r) else self.params.nutation_rate_limit
 
     @property
     def end_stop_rad(self) -> float:
@@ -275,8 +306,7 @@ def _elevation_rate(pre, pim, amp, omega, ramp, dramp):
 
 @njit(cache=True)
 def _observe(s, p, wire, fg, sub, eta, etad, pre, pim, pvr, pvi, t, preview, ramp_s,
-             gimbal_only, wave_sensor, obs):
-    rate = p[P_RATE]
+             gimbal_only, wave_sensor, rate, obs):
     stop = p[P_STOP] if math.isfinite(p[P_STOP]) else math.pi / 3
     obs[0] = s[2] / WIRE_SCALE_RAD             # the tilt shares the wire's 2 deg scale
     obs[1] = s[6] / RATE_SCALE_RAD_S
@@ -319,10 +349,10 @@ def _finish(i, s, p, a, finite, k, sub, raw_eta, pre, pim, amp, omega, pvr, pvi,
     eta_out[i, 0] = eta
     eta_out[i, 1] = etad
     _observe(s, p, wire, fg, sub, eta, etad, pre, pim, pvr, pvi, t, preview, scal[2],
-             iscal[1] != 0, iscal[2] != 0, obs[i])
+             iscal[1] != 0, iscal[2] != 0, scal[4], obs[i])
     w = wire / WIRE_SCALE_RAD
     f = fg / GRIPPER_SCALE_N
-    g = s[7] / p[P_RATE]
+    g = s[7] / scal[4]
     terms[i, 0] = weights[0] * w * w
     terms[i, 1] = weights[1] * f * f
     terms[i, 2] = weights[2] * g * g
@@ -408,21 +438,72 @@ def _observe_one(i, state, pvec, pre, pim, amp, omega, wk, cu, raw, k, sub, pvr,
 # ---------------------------------------------------------------------------------------
 
 
+def pd_action(state: np.ndarray, gains: tuple, max_torque_Nm: float) -> np.ndarray:
+    """The gimbal PD ``M_phi = K_p (pi/2 - phi) - K_d phidot`` on states ``(n, 8)``, as env
+    actions (torque / ``max_torque_Nm``): the reward baseline's shadow controller."""
+    kp, kd = gains
+    return (kp * (HALF_PI - state[:, 3]) - kd * state[:, 7]) / max_torque_Nm
+
+
+def winch_payout(t: np.ndarray, distance: np.ndarray, speed: np.ndarray,
+                 t_acc: np.ndarray) -> np.ndarray:
+    """Wire paid out (m) at times ``t`` (s) since the lowering began, for a winch that
+    reaches ``speed`` with a raised-cosine speed ramp of ``t_acc`` s (peak acceleration
+    ``pi speed / (2 t_acc)``), cruises, and slows down the same way to stop after
+    ``distance`` m. Element-wise over episodes; zero distance pays out nothing."""
+    t = np.asarray(t, float)
+    out = np.zeros_like(t)
+    go = distance > 0.0
+    if not np.any(go):
+        return out
+    v, ta, d, tt = speed[go], t_acc[go], distance[go], t[go]
+    t_total = d / v + ta                           # 2 ta + cruise
+    ramp = lambda u: 0.5 * v * (u - ta / np.pi * np.sin(np.pi * np.clip(u, 0, ta) / ta))  # noqa: E731
+    uu = np.clip(tt, 0.0, None)
+    res = np.where(uu < ta, ramp(np.minimum(uu, ta)), 0.5 * v * ta + v * (uu - ta))
+    back = t_total - uu
+    res = np.where(back < ta, d - ramp(np.clip(back, 0.0, ta)), res)
+    out[go] = np.where(uu >= t_total, d, np.minimum(res, d))
+    return out
+
+
+def winch_profile(distance: float, speed: float, accel: float) -> tuple[float, float]:
+    """``(cruise speed, ramp time)`` of :func:`winch_payout` for a lowering of ``distance`` m
+    at ``speed`` m/s with peak acceleration ``accel`` m/s^2 (a short lowering never reaches
+    ``speed``: its peak speed is ``sqrt(2 accel distance / pi)``)."""
+    if distance <= 0.0 or speed <= 0.0:
+        return 0.0, 0.0
+    t_acc = math.pi * speed / (2.0 * accel)
+    if distance < speed * t_acc:
+        speed = math.sqrt(2.0 * accel * distance / math.pi)
+        t_acc = math.pi * speed / (2.0 * accel)
+    return speed, t_acc
+
+
 class Engine:
     """``n`` episodes of the environment in flat arrays, stepped by one compiled call.
 
     ``load(i, spec)`` starts episode ``i`` (static equilibrium at rest, waves ramping up);
-    ``step(actions)`` advances the episodes marked ``active``; the results are left in
-    ``obs``, ``reward``, ``terms`` (the four weighted reward terms), ``terminated``,
-    ``outs`` (wire angle rad, gripper force N, tension N, CMG moment N m) and ``eta``
-    (elevation m, its rate m/s).
+    everything that can fail is computed before anything is changed, so a refused spec
+    leaves the engine as it was. ``step(actions)`` advances the episodes marked ``active``;
+    the results are left in ``obs``, ``reward``, ``terms`` (the four weighted reward terms),
+    ``terminated``, ``outs`` (wire angle rad, gripper force N, tension N, CMG moment N m)
+    and ``eta`` (elevation m, its rate m/s).
 
     ``cfg.reward_baseline = "pd"`` runs a shadow episode beside each one -- the same sea
-    state and wave train, the thesis PD at the controls -- and rewards the difference:
-    ``reward = r(agent) - r(PD shadow)`` (the shadow's in ``baseline_reward``). The shadow
-    does not depend on the agent's actions, so the optimal policy is unchanged, but the
-    wave-driven part of the reward, the same in both, largely cancels: common random
-    numbers, a variance reduction for learning a few per cent better than the PD.
+    state and wave train, the PD of ``cfg.pd_gains`` at the controls -- and rewards the
+    difference: ``reward = r(agent) - r(PD shadow)`` (the shadow's in ``baseline_reward``).
+    The shadow does not depend on the agent's actions, so the optimal policy is unchanged,
+    but the wave-driven part of the reward, the same in both, largely cancels: common
+    random numbers, a variance reduction for learning a few per cent better than the PD.
+
+    Lowering (``cfg.lowering_speed_m_s > 0``): the winch pays the wire out from the
+    episode's start to ``cfg.lowering_to_m`` (:func:`winch_payout`: a raised-cosine speed
+    ramp with peak acceleration ``cfg.lowering_accel_m_s2`` at both ends). The unstretched
+    wire length grows continuously inside the integrator (``P_L0DOT``); the hydrodynamic
+    masses, the centre of the horizontal mass, the buoyancy and the Morison strips follow
+    the nominal submergence in steps of ``cfg.lowering_update_m``, the state re-expressed
+    about the new reference point so that the pile itself does not move.
     """
 
     def __init__(self, cfg: EngineConfig, n: int):
@@ -430,6 +511,8 @@ class Engine:
         self.n = int(n)
         # with a PD reward baseline, rows n..2n-1 are the shadow episodes
         self.m = n = self.n * (2 if cfg.reward_baseline == "pd" else 1)
+        if cfg.reward_baseline == "pd" and cfg.pd_gains is None:
+            raise ValueError("a PD reward baseline needs cfg.pd_gains (kp, kd)")
         ns = cfg.hydro.n_strips
         nc = cfg.n_components
         nh = len(cfg.preview_s)
@@ -461,9 +544,12 @@ class Engine:
         self.k = np.zeros(n, np.int64)
         self.sub = np.zeros(n)
         self.sub0 = np.zeros(n)
+        # lowering per episode: target submergence, wire to pay out, cruise speed, ramp time
+        self.low = np.zeros((n, 4))
         self.preview = np.asarray(cfg.preview_s, f8)
         self.weights = np.asarray(cfg.reward_weights, f8)
-        self.scal = np.array([cfg.dt, cfg.max_torque_Nm, cfg.ramp_s, cfg.wire_limit_rad])
+        self.scal = np.array([cfg.dt, cfg.max_torque_Nm, cfg.ramp_s, cfg.wire_limit_rad,
+                              cfg.rate_scale])
         self.iscal = np.array([cfg.n_sub, cfg.gimbal_only_obs, cfg.wave_sensor], np.int64)
         self.obs = np.zeros((n, cfg.n_obs))
         self.reward = np.zeros(n)
@@ -471,7 +557,8 @@ class Engine:
         self.terminated = np.zeros(n, np.bool_)
         self.outs = np.zeros((n, 4))
         self.eta = np.zeros((n, 2))
-        self.sea = np.zeros((n, 3))              # hs, tp, wave seed per episode
+        self.sea = np.zeros((n, 2))              # hs, tp per episode
+        self.seed = np.zeros(n, np.int64)        # wave seed per episode (exact)
         self.trains = [None] * n
         self.plants = [None] * n
         self._all = np.ones(n, np.bool_)
@@ -479,55 +566,76 @@ class Engine:
             full = getattr(self, name)          # agent's episodes for everyone else
             setattr(self, "_" + name, full)
             setattr(self, name, full[: self.n])
-        if cfg.reward_baseline == "pd":
-            from .linear import tune_pd
-            g = tune_pd(cfg.params, submergence_m=15.0)
-            self._pd = (g["kp"], g["kd"])
+        self._pd = cfg.pd_gains
         self.baseline_reward = np.zeros(self.n)
-        self._lower_every = max(1, int(round(cfg.lowering_update_s / cfg.control_dt)))
 
     # -- episode set-up (Python; once per reset) ---------------------------------------
-    def _set_submergence(self, i: int, sub: float, plant=None) -> None:
+    def _hydro_rows(self, plant, train) -> dict:
+        """Plant vector, strips and wave coefficients at the plant's submergence."""
         cfg = self.cfg
-        if plant is None:
-            plant = make_plant(cfg.params, submergence_m=sub, cmg=cfg.cmg)
-        self.pvec[i] = plant.vector
         st = strips(plant.scenario, cfg.hydro)
         m = st.s_m.size
-        self.s_m[i] = 0.0
-        self.ci[i] = 0.0
-        self.cd[i] = 0.0
-        self.s_m[i, :m] = st.s_m
-        self.ci[i, :m] = st.inertia_coef
-        self.cd[i, :m] = st.drag_coef
-        train = self.trains[i]
         radius = cfg.params.pile_diameter_m / 2.0 if cfg.hydro.diffraction else None
         depth = st.depth_m if m else np.zeros(0)
         _, wu, _, _ = train.coefficients(depth)
         gain, lag = train.diffraction(radius)
         w = train.omega
-        self.wk[i] = np.stack([w * gain * np.cos(lag), w * gain * np.sin(lag),
-                               w * w * gain * np.cos(lag), w * w * gain * np.sin(lag)])
+        wk = np.stack([w * gain * np.cos(lag), w * gain * np.sin(lag),
+                       w * w * gain * np.cos(lag), w * w * gain * np.sin(lag)])
+        return {"plant": plant, "m": m, "s_m": st.s_m, "ci": st.inertia_coef,
+                "cd": st.drag_coef, "wk": wk, "wu": wu}
+
+    def _commit_hydro(self, i: int, h: dict, sub: float) -> None:
+        m = h["m"]
+        self.pvec[i] = h["plant"].vector
+        for name, key in (("s_m", "s_m"), ("ci", "ci"), ("cd", "cd")):
+            arr = getattr(self, name)
+            arr[i] = 0.0
+            arr[i, :m] = h[key]
+        self.wk[i] = h["wk"]
         self.cu[i] = 0.0
-        self.cu[i, :, :m] = wu
+        self.cu[i, :, :m] = h["wu"]
         self._sub[i] = sub
-        self.plants[i] = plant
+        self.plants[i] = h["plant"]
+
+    def _observe_row(self, i: int) -> None:
         _observe_one(i, self._state, self.pvec, self.pre, self.pim, self.amp, self.omega,
                      self.wk, self.cu, self.raw, self._k, self._sub, self.pvr, self.pvi,
                      self.preview, self.weights, self.scal, self.iscal, self._obs, self._reward,
                      self._terms, self._terminated, self._outs, self._eta)
 
-    def load(self, i: int, spec: EpisodeSpec) -> None:
+    def prepare(self, spec: EpisodeSpec) -> dict:
+        """Everything an episode on ``spec`` needs, computed without touching the engine
+        (raises ``ValueError`` for a spec the model cannot take)."""
+        cfg = self.cfg
+        train = episode_train(cfg, spec)
+        plant = make_plant(cfg.params, submergence_m=spec.submergence_m, cmg=cfg.cmg)
+        prep = {"spec": spec, "train": train, "hydro": self._hydro_rows(plant, train),
+                "state": equilibrium_state(plant)}
+        target = max(cfg.lowering_to_m, spec.submergence_m)
+        if cfg.lowering_speed_m_s > 0.0 and target > spec.submergence_m:
+            make_plant(cfg.params, submergence_m=target, cmg=cfg.cmg)    # reachable
+            l_start, _ = wire_length_for(cfg.params, spec.submergence_m)
+            l_end, _ = wire_length_for(cfg.params, target)
+            v, ta = winch_profile(l_end - l_start, cfg.lowering_speed_m_s,
+                                  cfg.lowering_accel_m_s2)
+            prep["low"] = (target, l_end - l_start, v, ta)
+        else:
+            prep["low"] = (spec.submergence_m, 0.0, 0.0, 0.0)
+        return prep
+
+    def load(self, i: int, spec: EpisodeSpec, prep: dict | None = None) -> None:
         """Start episode ``i`` (and its PD shadow, with a reward baseline) on ``spec``."""
-        self._load_row(i, spec)
+        prep = self.prepare(spec) if prep is None else prep
+        self._load_row(i, prep)
         if self.m > self.n:
-            self._load_row(self.n + i, spec)
+            self._load_row(self.n + i, prep)
             self.baseline_reward[i] = self._reward[self.n + i]
             self._reward[i] -= self._reward[self.n + i]
 
-    def _load_row(self, i: int, spec: EpisodeSpec) -> None:
+    def _load_row(self, i: int, prep: dict) -> None:
         cfg = self.cfg
-        train = episode_train(cfg, spec)
+        spec, train = prep["spec"], prep["train"]
         self.trains[i] = train
         self.amp[i] = train.amplitude
         self.omega[i] = train.omega
@@ -541,23 +649,45 @@ class Engine:
         self._k[i] = 0
         _anchor(self.pre[i], self.pim[i], self.omega[i], self.phase[i], 0.0)
         self.sub0[i] = spec.submergence_m
-        plant = make_plant(cfg.params, submergence_m=spec.submergence_m, cmg=cfg.cmg)
-        self._state[i] = equilibrium_state(plant)
-        self._sea[i] = (spec.hs, spec.tp, spec.wave_seed)
-        self._set_submergence(i, spec.submergence_m, plant)
+        self.low[i] = prep["low"]
+        self._state[i] = prep["state"]
+        self._sea[i] = (spec.hs, spec.tp)
+        self._seed[i] = spec.wave_seed
+        self._commit_hydro(i, prep["hydro"], spec.submergence_m)
+        self._observe_row(i)
+
+    def _resubmerge(self, i: int, sub: float) -> None:
+        """Move episode ``i``'s plant to the nominal submergence ``sub`` during a lowering,
+        keeping the pile where it is (the state re-expressed about the new reference point)
+        and the wire's unstretched length and pay-out rate as integrated."""
+        cfg = self.cfg
+        plant = make_plant(cfg.params, submergence_m=sub, cmg=cfg.cmg)
+        h = self._hydro_rows(plant, self.trains[i])
+        s = self._state[i]
+        d = plant.scenario.cg_from_top_m - self.pvec[i, P_LCG]
+        st, ct = math.sin(s[2]), math.cos(s[2])
+        s[0] += d * st
+        s[1] -= d * ct
+        s[4] += d * ct * s[6]
+        s[5] += d * st * s[6]
+        l0, l0dot = self.pvec[i, P_L0], self.pvec[i, P_L0DOT]
+        self._commit_hydro(i, h, sub)
+        self.pvec[i, P_L0] = l0
+        self.pvec[i, P_L0DOT] = l0dot
 
     # -- stepping -----------------------------------------------------------------------
     def step(self, actions: np.ndarray, active: np.ndarray | None = None) -> None:
         n = self.n
         act = np.ascontiguousarray(actions, dtype=np.float64).reshape(n)
         act_mask = self._all if active is None else np.asarray(active, np.bool_)
-        if self.m > n:                   # the shadows: the thesis PD on their own state
-            kp, kd = self._pd
+        if self.m > n:                   # the shadows: the PD on their own state
             s = self._state[n:]
-            shadow = (kp * (HALF_PI - s[:, 3]) - kd * s[:, 7]) / self.cfg.max_torque_Nm
-            act = np.concatenate([act, shadow])
+            act = np.concatenate([act, pd_action(s, self._pd, self.cfg.max_torque_Nm)])
             if active is not None:
                 act_mask = np.concatenate([act_mask, act_mask])
+        lowering = self.cfg.lowering_speed_m_s > 0.0
+        if lowering:
+            self._winch(act_mask)
         kernel = _step_parallel if self.m >= PARALLEL_FROM else _step_serial
         kernel(act_mask, act, self._state, self.pvec, self.work, self.prev, self.s_m, self.ci,
                self.cd, self.pre, self.pim, self.rre, self.rim, self.amp, self.omega,
@@ -565,16 +695,33 @@ class Engine:
                self._sub, self.pvr, self.pvi, self.preview, self.weights, self.scal,
                self.iscal, self._obs, self._reward, self._terms, self._terminated, self._outs,
                self._eta)
+        if lowering:
+            self._follow(act_mask)
         if self.m > n:
             self.baseline_reward[:] = self._reward[n:]
             self._reward[:n] -= self._reward[n:]
+
+    def _winch(self, mask: np.ndarray) -> None:
+        """The pay-out rate over the coming step (exact wire length at the step's end)."""
+        h = self.cfg.control_dt
+        t = self._k * h
+        d, v, ta = self.low[:, 1], self.low[:, 2], self.low[:, 3]
+        rate = (winch_payout(t + h, d, v, ta) - winch_payout(t, d, v, ta)) / h
+        self.pvec[:, P_L0DOT] = np.where(mask, rate, 0.0)
+
+    def _follow(self, mask: np.ndarray) -> None:
+        """Plants follow the nominal submergence in steps of ``lowering_update_m``."""
         cfg = self.cfg
-        if cfg.lowering_speed_m_s > 0.0:
-            for i in np.flatnonzero(act_mask & (self._k % self._lower_every == 0)):
-                target = min(self.sub0[i] + cfg.lowering_speed_m_s * self._k[i] * cfg.control_dt,
-                             max(cfg.lowering_to_m, self.sub0[i]))
-                if target != self._sub[i]:
-                    self._set_submergence(int(i), float(target))
+        h = cfg.control_dt
+        d, v, ta = self.low[:, 1], self.low[:, 2], self.low[:, 3]
+        frac = np.divide(winch_payout(self._k * h, d, v, ta), d, out=np.zeros(self.m),
+                         where=d > 0)
+        nominal = self.sub0 + frac * (self.low[:, 0] - self.sub0)
+        due = mask & (d > 0) & ((np.abs(nominal - self._sub) >= cfg.lowering_update_m)
+                                | ((frac >= 1.0) & (self._sub != self.low[:, 0])))
+        for i in np.flatnonzero(due):
+            self._resubmerge(int(i), float(nominal[i]))
+            self._observe_row(int(i))        # the outputs at the new reference point
 
     def __getstate__(self):
         d = self.__dict__.copy()
@@ -594,7 +741,8 @@ class Engine:
         """The single environment's ``info`` for episode ``i`` (plain Python numbers)."""
         s = self.state[i]
         wire, fg, ten, mc = self.outs[i]
-        hs, tp, seed = self.sea[i]
+        hs, tp = self.sea[i]
+        seed = int(self.seed[i])
         cfg = self.cfg
         t = self.terms[i]
         return {"time_s": self.time_s(i), "wire_angle_deg": math.degrees(wire),
@@ -602,8 +750,9 @@ class Engine:
                 "gimbal_angle_deg": math.degrees(s[3] - HALF_PI),
                 "gimbal_rate_rad_s": float(s[7]), "cmg_moment_kNm": mc * 1e-3,
                 "wire_tension_kN": ten * 1e-3, "surface_elevation_m": float(self.eta[i, 0]),
-                "hs_m": float(hs), "tp_s": float(tp), "wave_seed": int(seed),
+                "hs_m": float(hs), "tp_s": float(tp), "wave_seed": seed,
                 "submergence_m": float(self.sub[i]),
+                "baseline_reward": float(self.baseline_reward[i]),
                 "reward_terms": {"wire": float(t[0]), "gripper": float(t[1]),
                                  "rate": float(t[2]), "torque": float(t[3])},
                 "at_rate_limit": bool(abs(s[7]) >= cfg.rate_limit * (1 - 1e-9)),
@@ -620,8 +769,16 @@ class Engine:
                 "gimbal_angle_deg": np.degrees(s[:, 3] - HALF_PI),
                 "gimbal_rate_rad_s": s[:, 7].copy(),
                 "cmg_moment_kNm": self.outs[:, 3] * 1e-3,
+                "wire_tension_kN": self.outs[:, 2] * 1e-3,
                 "surface_elevation_m": self.eta[:, 0].copy(),
+                "hs_m": self.sea[:, 0].copy(), "tp_s": self.sea[:, 1].copy(),
+                "wave_seed": self.seed.copy(),
                 "submergence_m": self.sub.copy(),
+                "baseline_reward": self.baseline_reward.copy(),
+                "reward_terms": {"wire": self.terms[:, 0].copy(),
+                                 "gripper": self.terms[:, 1].copy(),
+                                 "rate": self.terms[:, 2].copy(),
+                                 "torque": self.terms[:, 3].copy()},
                 "at_rate_limit": np.abs(s[:, 7]) >= cfg.rate_limit * (1 - 1e-9),
                 "at_end_stop": np.abs(s[:, 3] - HALF_PI) >= cfg.end_stop_rad * (1 - 1e-9)}
 

@@ -72,8 +72,8 @@ HALF_PI = 0.5 * math.pi
 
 # indices into the plant vector handed to the compiled code
 P_MX, P_MZ, P_I, P_IXY, P_IZ, P_HS, P_LCG, P_L0, P_KW, P_KG, P_DG, P_G, P_KB, P_C, \
-    P_A, P_E, P_MODEL, P_MODE, P_RATE, P_STOP, P_CAP, P_TMAX = range(22)
-N_P = 22
+    P_A, P_E, P_MODEL, P_MODE, P_RATE, P_STOP, P_CAP, P_TMAX, P_L0DOT = range(23)
+N_P = 23      # P_L0DOT: the winch's pay-out rate dL0/dt (m/s) over a step; 0 but in lowering
 MODEL_LINEAR, MODEL_NONLINEAR = 0.0, 1.0
 MODE_LOCKED, MODE_PASSIVE, MODE_ACTIVE = 0.0, 1.0, 2.0
 
@@ -108,7 +108,8 @@ class CMGConfig:
             v = getattr(self, name)
             if v is None and name == "rate_limit":
                 continue
-            if not isinstance(v, (int, float)) or math.isnan(v) or v <= 0:
+            if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)) \
+                    or math.isnan(v) or v <= 0:
                 raise ValueError(f"{name} must be a number in (0, inf]; got {v!r}")
         if self.end_stop_deg > 180.0 and math.isfinite(self.end_stop_deg):
             raise ValueError(f"end_stop_deg must be in (0, 180] or inf; got {self.end_stop_deg!r}")
@@ -410,15 +411,23 @@ def rk4_into(s, p, qx, qz, qth, m_phi, dt, work, out, tab_u=_NO_TABLE, tab_a=_NO
     if s_m.shape[0] > 0 and (row < 0 or row + 2 >= tab_u.shape[0] or row + 2 >= tab_a.shape[0]):
         raise IndexError("wave table too short for this step")
     k1, k2, k3, k4, tmp = work[0], work[1], work[2], work[3], work[4]
+    # a paying-out winch: the unstretched wire grows continuously, L0(t) at each stage time
+    # (left at its end-of-step value in p)
+    l0 = p[P_L0]
+    l0dot = p[P_L0DOT]
     _stage_rhs(s, p, qx, qz, qth, m_phi, tab_u, tab_a, row, s_m, ci, cd, k1)
     for i in range(8):
         tmp[i] = s[i] + 0.5 * dt * k1[i]
+    if l0dot != 0.0:
+        p[P_L0] = l0 + 0.5 * dt * l0dot
     _stage_rhs(tmp, p, qx, qz, qth, m_phi, tab_u, tab_a, row + 1, s_m, ci, cd, k2)
     for i in range(8):
         tmp[i] = s[i] + 0.5 * dt * k2[i]
     _stage_rhs(tmp, p, qx, qz, qth, m_phi, tab_u, tab_a, row + 1, s_m, ci, cd, k3)
     for i in range(8):
         tmp[i] = s[i] + dt * k3[i]
+    if l0dot != 0.0:
+        p[P_L0] = l0 + dt * l0dot
     _stage_rhs(tmp, p, qx, qz, qth, m_phi, tab_u, tab_a, row + 2, s_m, ci, cd, k4)
     for i in range(8):
         out[i] = s[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])

@@ -10,14 +10,22 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from .core import Engine, EngineConfig, draw_episode, obs_names, _range
-from .dynamics import CMGConfig, DEFAULT_END_STOP_DEG
+import copy
+
+from .core import Engine, EngineConfig, EpisodeSpec, draw_episode, obs_names, _range
+from .dynamics import CMG_MODELS, CMG_MODES, CMGConfig, DEFAULT_END_STOP_DEG
 from .hydro import HydroConfig
-from .params import SystemParams, check_number
+from .params import (SystemParams, check_bool, check_choice, check_int, check_number,
+                     check_seed, check_sequence, max_submergence_m)
 
 __all__ = ["MonopileCMGEnv", "engine_config"]
 
 RENDER_FPS = 10
+
+
+MIN_DT_S = 1e-3      # below this an episode costs > 3e5 RK4 steps per 300 s for no accuracy:
+MAX_DT_S = 0.1       # the fastest mode (heave, ~1 Hz) is resolved 1000 times over; above
+                     # 0.1 s RK4 loses the gripper mode (~0.8 Hz) and the wave band's top
 
 
 def engine_config(*, params: SystemParams | None = None, cmg_model: str = "nonlinear",
@@ -29,47 +37,72 @@ def engine_config(*, params: SystemParams | None = None, cmg_model: str = "nonli
                   gimbal_only_obs: bool = False, wave_sensor: bool = False,
                   wave_preview_s=(), n_wave_components: int = 100, ramp_s: float = 20.0,
                   hydro: HydroConfig | None = None, lowering_speed_m_s: float = 0.0,
-                  lowering_to_m: float = 30.0, max_episode_steps: int | None = None,
+                  lowering_to_m: float = 30.0, lowering_accel_m_s2: float = 0.1,
+                  max_episode_steps: int | None = None,
                   reward_baseline: str | None = None) -> EngineConfig:
     """Validate the environment's keyword arguments and build its :class:`EngineConfig`
-    (shared by the single and the vector form); bad values raise ``ValueError`` naming the
-    argument."""
-    params = params or SystemParams()
+    (shared by the single and the vector form); a bad value raises ``ValueError`` (out of
+    range) or ``TypeError`` (wrong kind) naming the argument and its valid range."""
+    params = SystemParams() if params is None else params
     if not isinstance(params, SystemParams):
-        raise ValueError(f"params must be a SystemParams; got {type(params).__name__}")
+        raise TypeError(f"params must be a SystemParams; got {type(params).__name__}")
+    check_choice("cmg_model", cmg_model, CMG_MODELS)
+    check_choice("cmg_mode", cmg_mode, CMG_MODES)
+    if rate_limit is not None:
+        check_number("rate_limit", rate_limit, what=" (rad/s; math.inf: no limit)")
+    check_number("end_stop_deg", end_stop_deg, high=math.inf,
+                 what=" (deg, at most 180; math.inf: no end stops)")
+    if math.isfinite(end_stop_deg) and end_stop_deg > 180.0:
+        raise ValueError(f"end_stop_deg must be in (0, 180] deg or math.inf; got {end_stop_deg!r}")
+    check_number("moment_cap_Nm", moment_cap_Nm, what=" (N m; math.inf: no cap)")
     for name, v in (("spin_momentum_scale", spin_momentum_scale),
-                    ("max_torque_Nm", max_torque_Nm), ("control_dt", control_dt), ("dt", dt),
-                    ("episode_s", episode_s), ("wire_angle_limit_deg", wire_angle_limit_deg)):
+                    ("max_torque_Nm", max_torque_Nm)):
         check_number(name, v, finite=True)
+    check_number("dt", dt, low=MIN_DT_S, strict=False, high=MAX_DT_S,
+                 what=f" s (below {MIN_DT_S:g} s the RK4 step only costs time: the fastest "
+                      "mode, heave at ~1 Hz, is resolved a thousand times over)")
+    check_number("control_dt", control_dt, low=dt, strict=False, high=1.0,
+                 what=" s (a multiple of dt)")
+    check_number("episode_s", episode_s, low=control_dt, strict=False, high=1e6,
+                 what=" s")
+    check_number("wire_angle_limit_deg", wire_angle_limit_deg, high=90.0)
     check_number("ramp_s", ramp_s, strict=False, finite=True)
-    check_number("lowering_speed_m_s", lowering_speed_m_s, strict=False, high=1.0)
-    check_number("lowering_to_m", lowering_to_m, strict=False, high=params.pile_length_m)
+    check_number("lowering_speed_m_s", lowering_speed_m_s, strict=False, high=1.0,
+                 what=" (the winch's pay-out speed)")
+    check_number("lowering_accel_m_s2", lowering_accel_m_s2, high=2.0,
+                 what=" (the winch's peak acceleration)")
+    check_number("lowering_to_m", lowering_to_m, strict=False, high=max_submergence_m(params),
+                 what=" (params.max_submergence_m: the pile's length, the water depth and "
+                      "the gripper allow no deeper)")
     n_sub = round(control_dt / dt)
     if n_sub < 1 or abs(n_sub * dt - control_dt) > 1e-9:
         raise ValueError(f"control_dt must be a multiple of dt={dt}; got {control_dt!r}")
-    w = tuple(float(x) for x in reward_weights)
-    if len(w) != 4 or any(not math.isfinite(x) or x < 0 for x in w):
-        raise ValueError(f"reward_weights must be 4 numbers >= 0 (wire, gripper, rate, "
-                         f"torque); got {reward_weights!r}")
-    if isinstance(n_wave_components, bool) or not isinstance(n_wave_components, (int, np.integer)) \
-            or not 1 <= n_wave_components <= 2000:
-        raise ValueError(f"n_wave_components must be an integer in [1, 2000]; "
-                         f"got {n_wave_components!r}")
-    preview = tuple(float(x) for x in wave_preview_s)
+    w = check_sequence("reward_weights", reward_weights, length=4,
+                       what=" (wire, gripper, rate, torque)")
+    if any(not math.isfinite(x) or x < 0 for x in w):
+        raise ValueError(f"reward_weights must be 4 finite numbers >= 0 (wire, gripper, "
+                         f"rate, torque); got {reward_weights!r}")
+    check_bool("gimbal_only_obs", gimbal_only_obs)
+    check_bool("wave_sensor", wave_sensor)
+    n_wave_components = check_int("n_wave_components", n_wave_components, low=1, high=2001)
+    preview = check_sequence("wave_preview_s", wave_preview_s,
+                             what=" (preview horizons in s, e.g. (1.0, 2.0))")
     if any(not (0.0 < x <= 60.0) for x in preview):
         raise ValueError(f"wave_preview_s must hold horizons in (0, 60] s; got {wave_preview_s!r}")
-    if reward_baseline not in (None, "pd"):
-        raise ValueError(f"reward_baseline must be None or 'pd'; got {reward_baseline!r}")
+    if hydro is not None and not isinstance(hydro, HydroConfig):
+        raise TypeError(f"hydro must be a HydroConfig or None; got {hydro!r}")
+    check_choice("reward_baseline", reward_baseline, (None, "pd"))
     max_steps = int(round(episode_s / control_dt))
     if max_episode_steps is not None:
-        if isinstance(max_episode_steps, bool) or int(max_episode_steps) != max_episode_steps \
-                or max_episode_steps < 1:
-            raise ValueError(f"max_episode_steps must be a positive integer; "
-                             f"got {max_episode_steps!r}")
-        max_steps = min(max_steps, int(max_episode_steps))   # as a TimeLimit on top would
+        max_steps = min(max_steps, check_int("max_episode_steps", max_episode_steps, low=1))
     params = dataclasses.replace(params, spin_rpm=params.spin_rpm * spin_momentum_scale)
     cmg = CMGConfig(model=cmg_model, mode=cmg_mode, rate_limit=rate_limit,
                     end_stop_deg=end_stop_deg, moment_cap_Nm=moment_cap_Nm)
+    gains = None
+    if reward_baseline == "pd":
+        from .linear import tune_pd
+        g = tune_pd(params, submergence_m=15.0)
+        gains = (float(g["kp"]), float(g["kd"]))
     return EngineConfig(params=params, cmg=cmg, hydro=hydro or HydroConfig(), dt=float(dt),
                         n_sub=int(n_sub), max_torque_Nm=float(max_torque_Nm),
                         max_steps=max_steps, wire_limit_rad=math.radians(wire_angle_limit_deg),
@@ -77,7 +110,9 @@ def engine_config(*, params: SystemParams | None = None, cmg_model: str = "nonli
                         wave_sensor=bool(wave_sensor), preview_s=preview,
                         n_components=int(n_wave_components), ramp_s=float(ramp_s),
                         lowering_speed_m_s=float(lowering_speed_m_s),
-                        lowering_to_m=float(lowering_to_m), reward_baseline=reward_baseline)
+                        lowering_to_m=float(lowering_to_m),
+                        lowering_accel_m_s2=float(lowering_accel_m_s2),
+                        reward_baseline=reward_baseline, pd_gains=gains)
 
 
 def observation_space(cfg: EngineConfig) -> spaces.Box:
@@ -85,6 +120,23 @@ def observation_space(cfg: EngineConfig) -> spaces.Box:
 
 
 ACTION_SPACE = spaces.Box(-1.0, 1.0, (1,), np.float32)
+
+
+def check_action(action, n: int) -> np.ndarray:
+    """Actions as ``n`` finite float64 numbers; ``TypeError`` for strings, booleans, complex
+    or object values, ``ValueError`` for the wrong count or NaN/inf."""
+    a = np.asarray(action)
+    if a.dtype.kind not in "fiu":
+        raise TypeError(f"actions must be real numbers (floats or integers); got {action!r} "
+                        f"(dtype {a.dtype})")
+    a = a.astype(np.float64).reshape(-1)
+    if a.size != n:
+        raise ValueError(f"expected {n} action value{'s' if n > 1 else ''} "
+                         f"({'one per env' if n > 1 else 'the gimbal torque'}); "
+                         f"got shape {np.shape(action)}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"actions must be finite; got {action!r}")
+    return a
 
 
 class MonopileCMGEnv(gym.Env):
@@ -144,15 +196,22 @@ class MonopileCMGEnv(gym.Env):
     Hs from ``hs_range`` (default 1-3 m), Tp uniformly within the DNV range
     ``sqrt(13 Hs) - sqrt(30 Hs)``, a wave seed and the submergence from
     ``submergence_range`` (default 5-25 m); ``options`` (``hs``, ``tp``, ``wave_seed``,
-    ``submergence_m``) fix any of them. With ``lowering_speed_m_s > 0`` the wire pays out
-    during the episode: the submergence grows at that speed (to ``lowering_to_m``) and the
-    plant (wire length, hydrodynamic masses, strips) follows every second.
+    ``submergence_m``) fix any of them. With ``lowering_speed_m_s > 0`` the winch pays the wire out during
+    the episode, down to ``lowering_to_m``: the unstretched wire grows continuously inside
+    the integrator, reaching its speed (and stopping) with a raised-cosine speed ramp of peak
+    acceleration ``lowering_accel_m_s2`` (0.1 m/s^2, a heavy-lift winch's; a speed step
+    would ring the ~1 Hz heave mode, which almost nothing damps), and the hydrodynamic
+    masses, buoyancy and strips follow the submergence in 5 cm steps. The deepest
+    submergence anywhere is ``gyro_env.params.max_submergence_m(params)`` (40 m with the
+    default 40 m water depth).
 
     ## Episode End
     Terminated when the wire angle passes ``wire_angle_limit_deg`` (default 10 deg) or the
     state is not finite (the last finite observation is returned). Truncated after
     ``episode_s`` (default 300 s = 3000 control steps of 0.1 s: long enough for ~40 wave
-    periods and the slow gimbal drift, short enough for RL).
+    periods and the slow gimbal drift, short enough for RL); the env truncates itself, so
+    ``gym.make(..., episode_s=1200)`` runs 1200 s. ``step()`` after the end raises
+    ``RuntimeError`` until ``reset()``.
 
     ## Arguments
     ``params`` (SystemParams), ``cmg_model`` ("nonlinear"/"linear"), ``cmg_mode``
@@ -162,7 +221,7 @@ class MonopileCMGEnv(gym.Env):
     ``hs_range``, ``submergence_range``, ``wire_angle_limit_deg``, ``reward_weights``,
     ``gimbal_only_obs``, ``wave_sensor``, ``wave_preview_s`` (tuple of horizons, s),
     ``n_wave_components`` (100), ``ramp_s``, ``hydro`` (HydroConfig), ``lowering_speed_m_s``,
-    ``lowering_to_m``, ``reward_baseline`` (None, "pd"), ``render_mode`` (None,
+    ``lowering_to_m``, ``lowering_accel_m_s2``, ``max_episode_steps``, ``reward_baseline`` (None, "pd"), ``render_mode`` (None,
     "rgb_array", "human").
     """
 
@@ -173,7 +232,7 @@ class MonopileCMGEnv(gym.Env):
         self.cfg = engine_config(**kwargs)
         self.hs_range = _range("hs_range", hs_range, 0.1, 10.0)
         self.submergence_range = _range("submergence_range", submergence_range, 0.0,
-                                        self.cfg.params.pile_length_m)
+                                        max_submergence_m(self.cfg.params))
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be None or one of "
                              f"{self.metadata['render_modes']}; got {render_mode!r}")
@@ -184,6 +243,7 @@ class MonopileCMGEnv(gym.Env):
         self.engine = Engine(self.cfg, 1)
         self._act = np.zeros(1)
         self._started = False
+        self._done = False
         self._renderer = None
 
     # convenient read-only views
@@ -195,11 +255,37 @@ class MonopileCMGEnv(gym.Env):
     def plant(self):
         return self.engine.plants[0]
 
+    def check_options(self, options: dict | None) -> EpisodeSpec:
+        """The episode that ``reset(options=options)`` would start when its options fix
+        everything it draws, checked (``ValueError``/``TypeError`` as reset would raise);
+        the env is not changed."""
+        rng = np.random.default_rng(0)
+        spec = draw_episode(rng, self.hs_range, self.submergence_range, options,
+                            max_submergence=max_submergence_m(self.cfg.params))
+        self.engine.prepare(spec)
+        return spec
+
     def reset(self, *, seed: int | None = None, options: dict | None = None):
-        super().reset(seed=seed)
-        spec = draw_episode(self.np_random, self.hs_range, self.submergence_range, options)
-        self.engine.load(0, spec)
+        """Start an episode. A refused reset (bad ``seed`` or ``options``) raises and leaves
+        the env exactly as it was, its random generator included."""
+        if seed is not None:
+            check_seed("seed", seed)
+        saved = (self._np_random, self._np_random_seed,
+                 None if self._np_random is None
+                 else copy.deepcopy(self._np_random.bit_generator.state))
+        try:
+            super().reset(seed=seed)
+            spec = draw_episode(self.np_random, self.hs_range, self.submergence_range,
+                                options, max_submergence=max_submergence_m(self.cfg.params))
+            prep = self.engine.prepare(spec)
+        except BaseException:
+            self._np_random, self._np_random_seed, state = saved
+            if state is not None:
+                self._np_random.bit_generator.state = state
+            raise
+        self.engine.load(0, spec, prep)
         self._started = True
+        self._done = False
         self._n_sat = 0
         info = self.engine.info(0)
         info.update(action_saturated=False, n_action_saturated=0)
@@ -210,19 +296,20 @@ class MonopileCMGEnv(gym.Env):
     def step(self, action):
         if not self._started:
             raise RuntimeError("call reset() before step()")
-        a = np.asarray(action, dtype=np.float64).reshape(-1)
-        if a.size != 1 or not math.isfinite(a[0]):
-            raise ValueError(f"action must be one finite number; got {action!r}")
+        if self._done:
+            raise RuntimeError("the episode has ended (terminated or truncated): call "
+                               "reset() before step()")
+        a = check_action(action, 1)
         saturated = bool(abs(a[0]) > 1.0)
         self._n_sat += saturated
         self._act[0] = a[0]
         eng = self.engine
         eng.step(self._act)
         info = eng.info(0)
-        info.update(action_saturated=saturated, n_action_saturated=self._n_sat,
-                    baseline_reward=float(eng.baseline_reward[0]))
+        info.update(action_saturated=saturated, n_action_saturated=self._n_sat)
         terminated = bool(eng.terminated[0])
         truncated = bool(eng.k[0] >= self.cfg.max_steps)
+        self._done = terminated or truncated
         if self.render_mode == "human":
             self.render()
         return eng.obs[0].astype(np.float32), float(eng.reward[0]), terminated, truncated, info

@@ -26,7 +26,9 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-__all__ = ["SystemParams", "Scenario", "scenario", "cmg_ring"]
+__all__ = ["SystemParams", "Scenario", "scenario", "cmg_ring", "max_submergence_m",
+           "GRIPPER_CLEARANCE_M", "wire_length_for", "check_number", "check_bool", "check_int",
+           "check_seed", "check_choice", "check_sequence", "SEED_MAX"]
 
 
 def check_number(name: str, value: float, *, low: float = 0.0, strict: bool = True,
@@ -44,6 +46,57 @@ def check_number(name: str, value: float, *, low: float = 0.0, strict: bool = Tr
         rng = f"{lo}{low:g}, {high:g}]" if math.isfinite(high) else f"{lo}{low:g}, inf)"
         raise ValueError(f"{name} must be a number in {rng}{what}; got {value!r}")
     return float(value)
+
+
+SEED_MAX = 2 ** 63          #: seeds are integers in [0, 2^63), stored and reported exactly
+
+
+def check_bool(name: str, value) -> bool:
+    """``value`` as a bool, or ``TypeError``: only ``True``/``False`` (and NumPy's) count."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise TypeError(f"{name} must be True or False; got {value!r}")
+    return bool(value)
+
+
+def check_int(name: str, value, *, low: int = 0, high: int | None = None) -> int:
+    """``value`` as an int in ``[low, high)``, or ``TypeError`` (not an integer: floats and
+    bools are refused, even 2.0) / ``ValueError`` (out of range)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise TypeError(f"{name} must be an integer; got {value!r} "
+                        f"({type(value).__name__})")
+    v = int(value)
+    if v < low or (high is not None and v >= high):
+        rng = f"[{low}, {high})" if high is not None else f">= {low}"
+        raise ValueError(f"{name} must be an integer in {rng}; got {v}")
+    return v
+
+
+def check_seed(name: str, value) -> int:
+    """A seed: a Python or NumPy integer in ``[0, 2^63)``."""
+    return check_int(name, value, low=0, high=SEED_MAX)
+
+
+def check_choice(name: str, value, choices: tuple):
+    if not isinstance(value, (str, type(None))) or value not in choices:
+        raise ValueError(f"{name} must be one of {list(choices)}; got {value!r}")
+    return value
+
+
+def check_sequence(name: str, value, *, length: int | None = None, what: str = "") -> tuple:
+    """A list, tuple or 1-D array of real numbers as a tuple of floats (``TypeError``
+    otherwise, naming ``name``)."""
+    if isinstance(value, (str, bytes)) or not isinstance(value, (list, tuple, np.ndarray)) \
+            or np.ndim(value) != 1:
+        raise TypeError(f"{name} must be a sequence of numbers{what}; got {value!r}")
+    out = []
+    for x in value:
+        if isinstance(x, (bool, np.bool_)) or not isinstance(x, (int, float, np.integer,
+                                                                  np.floating)):
+            raise TypeError(f"{name} must hold real numbers{what}; got {value!r}")
+        out.append(float(x))
+    if length is not None and len(out) != length:
+        raise ValueError(f"{name} must hold {length} numbers{what}; got {len(out)}")
+    return tuple(out)
 
 
 @dataclass(frozen=True)
@@ -97,32 +150,40 @@ class SystemParams:
             if f.type in ("bool", bool):
                 if not isinstance(v, bool):
                     raise ValueError(f"{f.name} must be True or False; got {v!r}")
-        check_number("crane_height_m", self.crane_height_m)
+        check_number("crane_height_m", self.crane_height_m, finite=True)
         check_number("gripper_height_m", self.gripper_height_m, strict=False,
-               high=self.crane_height_m, what=" (between sea level and the crane tip)")
-        check_number("gripper_stiffness", self.gripper_stiffness, strict=False)
-        check_number("pile_length_m", self.pile_length_m)
-        check_number("pile_diameter_m", self.pile_diameter_m)
-        check_number("pile_wall_m", self.pile_wall_m)
+                     high=self.crane_height_m, what=" (between sea level and the crane tip)")
+        check_number("gripper_stiffness", self.gripper_stiffness, strict=False, finite=True)
+        check_number("pile_length_m", self.pile_length_m, finite=True)
+        check_number("pile_diameter_m", self.pile_diameter_m, finite=True)
+        check_number("pile_wall_m", self.pile_wall_m, finite=True)
         if self.pile_wall_m >= self.pile_diameter_m / 2.0:
             raise ValueError(
                 f"pile_wall_m must be below the pile radius {self.pile_diameter_m / 2:g} m; "
                 f"got {self.pile_wall_m!r}")
-        check_number("steel_density", self.steel_density)
-        check_number("wire_stiffness", self.wire_stiffness)
-        check_number("water_density", self.water_density)
-        check_number("added_mass_coefficient", self.added_mass_coefficient, strict=False)
-        check_number("water_depth_m", self.water_depth_m)
-        check_number("cmg_thickness_m", self.cmg_thickness_m)
-        check_number("cmg_outer_radius_m", self.cmg_outer_radius_m)
-        check_number("cmg_inner_radius_m", self.cmg_inner_radius_m, strict=False)
+        check_number("steel_density", self.steel_density, finite=True)
+        check_number("wire_stiffness", self.wire_stiffness, finite=True)
+        check_number("water_density", self.water_density, finite=True)
+        check_number("added_mass_coefficient", self.added_mass_coefficient, strict=False,
+                     finite=True)
+        check_number("water_depth_m", self.water_depth_m, finite=True)
+        check_number("cmg_thickness_m", self.cmg_thickness_m, finite=True)
+        check_number("cmg_outer_radius_m", self.cmg_outer_radius_m, finite=True)
+        check_number("cmg_inner_radius_m", self.cmg_inner_radius_m, strict=False, finite=True)
         if self.cmg_inner_radius_m >= self.cmg_outer_radius_m:
             raise ValueError(
                 f"cmg_inner_radius_m must be below cmg_outer_radius_m "
                 f"({self.cmg_outer_radius_m:g} m); got {self.cmg_inner_radius_m!r}")
-        check_number("spin_rpm", self.spin_rpm, strict=False)
-        check_number("nutation_rate_limit", self.nutation_rate_limit)
-        check_number("gravity", self.gravity)
+        check_number("spin_rpm", self.spin_rpm, strict=False, finite=True)
+        check_number("nutation_rate_limit", self.nutation_rate_limit, finite=True)
+        check_number("gravity", self.gravity, finite=True)
+        if self.water and max_submergence_m(self) <= 0.0:
+            raise ValueError(
+                f"these parameters leave no depth to lower the pile into: its top reaches the "
+                f"gripper before its bottom reaches the sea (pile_length_m="
+                f"{self.pile_length_m:g} must exceed crane_height_m - gripper_height_m + "
+                f"{GRIPPER_CLEARANCE_M:g} m clearance - ... = "
+                f"{self.crane_height_m - self.gripper_depth_below_tip_m + GRIPPER_CLEARANCE_M:g} m)")
 
     # --- pile -------------------------------------------------------------------------
     @property
@@ -182,6 +243,32 @@ class SystemParams:
     def cmg_max_moment_Nm(self) -> float:
         """``H_s * nutation_rate_limit`` (thesis 3.119: 1157.8 kNm)."""
         return self.spin_momentum * self.nutation_rate_limit
+
+
+GRIPPER_CLEARANCE_M = 0.5     #: least distance of the pile top (hook) above the gripper
+
+
+def max_submergence_m(p: SystemParams) -> float:
+    """The deepest the pile can be lowered, m: the least of its length, the water depth
+    (its bottom stays above the sea bed) and the submergence at which its top comes within
+    :data:`GRIPPER_CLEARANCE_M` of the gripper (which must hold the pile below the top):
+    ``D_g - clearance + L - C_height``. The one source of this limit for every entry point
+    (scenario, environment ranges and options, lowering, command line). With the thesis'
+    parameters it is the water depth, 40 m (the gripper limit is 69.5 m)."""
+    top_limit = p.gripper_depth_below_tip_m - GRIPPER_CLEARANCE_M + p.pile_length_m \
+        - p.crane_height_m
+    return min(p.pile_length_m, p.water_depth_m, top_limit)
+
+
+def wire_length_for(p: SystemParams, submergence_m: float) -> tuple[float, float]:
+    """Unstretched wire length ``L0`` (m) that holds the pile at rest at ``submergence_m``,
+    and the static stretch (m), buoyancy included (thesis 3.74-3.75, with the CMG's weight).
+    Linear in the submergence: a winch paying out at ``v`` lowers the pile at
+    ``v / (1 + k_b / k_wire)``."""
+    w = (p.pile_mass_kg + p.cmg_mass_kg) * p.gravity
+    kb = p.pile_area_m2 * p.water_density * p.gravity if p.water else 0.0
+    stretch = (w - kb * submergence_m) / p.wire_stiffness
+    return submergence_m - stretch - p.pile_length_m + p.crane_height_m, stretch
 
 
 def cmg_ring(p: SystemParams) -> tuple[float, float, float]:
@@ -257,19 +344,20 @@ def scenario(p: SystemParams, *, submergence_m: float | None = None,
     if submergence_m is not None:
         if not p.water:
             raise ValueError("submergence_m needs water=True; give wire_length_m in air")
-        check_number("submergence_m", submergence_m, strict=False, high=p.pile_length_m,
-               what=" (within the pile length)")
-        stretch = (w - kb * submergence_m) / p.wire_stiffness
-        l0 = submergence_m - stretch - p.pile_length_m + p.crane_height_m
+        check_number("submergence_m", submergence_m, strict=False, high=max_submergence_m(p),
+                     what=" (the pile's length, the water depth and the gripper allow no more:"
+                          " params.max_submergence_m)")
+        l0, stretch = wire_length_for(p, submergence_m)
         check_number("wire_length_m", l0, what=" (the submergence asks for a negative wire)")
         sub = float(submergence_m)
     else:
         check_number("wire_length_m", wire_length_m)
         l0 = float(wire_length_m)
         stretch, sub = _static(p, l0)
-        if sub > p.pile_length_m:
-            raise ValueError(f"wire_length_m={wire_length_m!r} submerges the whole pile "
-                             f"({sub:.2f} m > pile_length_m={p.pile_length_m:g} m)")
+        if p.water and sub > max_submergence_m(p):
+            raise ValueError(f"wire_length_m={wire_length_m!r} submerges the pile {sub:.2f} m, "
+                             f"beyond the maximum {max_submergence_m(p):.2f} m "
+                             "(params.max_submergence_m)")
     # the pile top (hook) must stay above the gripper so that the gripper holds the pile
     top_depth = l0 + stretch                       # below the crane tip
     if top_depth >= p.gripper_depth_below_tip_m:

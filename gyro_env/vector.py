@@ -14,11 +14,12 @@ Autoreset: ``autoreset_mode="next_step"`` (Gymnasium's default: the step after a
 ends resets that sub-environment and returns its first observation with reward 0) or
 ``"same_step"`` (the finished episode's last observation and info go to
 ``info["final_obs"]`` / ``info["final_info"]`` and the new episode's first observation is
-returned at once; what Stable-Baselines3 expects, see :class:`agents.sb3.SB3VecEnv`).
+returned at once; what Stable-Baselines3 expects, see :class:`gyro_env.agents.sb3.SB3VecEnv`).
 """
 
 from __future__ import annotations
 
+import copy
 import math
 
 import numpy as np
@@ -27,8 +28,9 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from .core import Engine, draw_episode, obs_names, _range
-from .env import ACTION_SPACE, engine_config, observation_space
+from .core import Engine, check_reset_options, draw_episode, obs_names, _range
+from .env import ACTION_SPACE, check_action, engine_config, observation_space
+from .params import check_seed, max_submergence_m
 
 __all__ = ["MonopileCMGVectorEnv"]
 
@@ -60,7 +62,7 @@ class MonopileCMGVectorEnv(VectorEnv):
         self.cfg = engine_config(**kwargs)
         self.hs_range = _range("hs_range", hs_range, 0.1, 10.0)
         self.submergence_range = _range("submergence_range", submergence_range, 0.0,
-                                        self.cfg.params.pile_length_m)
+                                        max_submergence_m(self.cfg.params))
         self.num_envs = n = int(num_envs)
         self.autoreset_mode = _MODES[autoreset_mode]
         self.metadata = dict(self.metadata, autoreset_mode=self.autoreset_mode)
@@ -78,57 +80,77 @@ class MonopileCMGVectorEnv(VectorEnv):
         self._act = np.zeros(n)
 
     # -- helpers -------------------------------------------------------------------------
-    def _load(self, i: int, options: dict | None) -> None:
+    def _draw(self, i: int, options: dict | None):
         if options:
             options = {k: (v[i] if isinstance(v, (list, tuple, np.ndarray)) else v)
                        for k, v in options.items()}
-        spec = draw_episode(self._rngs[i], self.hs_range, self.submergence_range, options)
-        self.engine.load(i, spec)
+            if any(isinstance(v, np.generic) for v in options.values()):
+                options = {k: (v.item() if isinstance(v, np.generic) else v)
+                           for k, v in options.items()}
+        spec = draw_episode(self._rngs[i], self.hs_range, self.submergence_range, options,
+                            max_submergence=max_submergence_m(self.cfg.params))
+        return spec, self.engine.prepare(spec)
+
+    def _load(self, i: int, options: dict | None) -> None:
+        spec, prep = self._draw(i, options)
+        self.engine.load(i, spec, prep)
         self._n_sat[i] = 0
 
     def _infos(self, saturated: np.ndarray) -> dict:
         eng = self.engine
         info = eng.info_arrays()
-        info["hs_m"] = eng.sea[:, 0].copy()
-        info["tp_s"] = eng.sea[:, 1].copy()
-        info["wave_seed"] = eng.sea[:, 2].astype(np.int64)
-        info["reward_terms"] = {"wire": eng.terms[:, 0].copy(), "gripper": eng.terms[:, 1].copy(),
-                                "rate": eng.terms[:, 2].copy(), "torque": eng.terms[:, 3].copy()}
         info["action_saturated"] = saturated
         info["n_action_saturated"] = self._n_sat.copy()
         return info
 
     # -- VectorEnv API ---------------------------------------------------------------------
     def reset(self, *, seed: int | list[int] | None = None, options: dict | None = None):
+        """Reset all sub-environments (or those in ``options["reset_mask"]``). A refused
+        reset raises before any sub-environment changes."""
         n = self.num_envs
+        rngs = self._rngs
         if seed is not None:
-            seeds = [seed + i for i in range(n)] if isinstance(seed, (int, np.integer)) \
-                else list(seed)
-            if len(seeds) != n:
-                raise ValueError(f"seed must be an int or {n} seeds; got {len(seeds)}")
-            self._rngs = [seeding.np_random(s)[0] for s in seeds]
+            if isinstance(seed, (list, tuple, np.ndarray)):
+                seeds = [check_seed(f"seed[{i}]", s) for i, s in enumerate(seed)]
+                if len(seeds) != n:
+                    raise ValueError(f"seed must be an int or {n} seeds; got {len(seeds)}")
+            else:
+                base = check_seed("seed", seed)
+                seeds = [base + i for i in range(n)]
+            rngs = [seeding.np_random(s)[0] for s in seeds]
+        if options is not None and not isinstance(options, dict):
+            check_reset_options(options)            # raises the TypeError
         options = dict(options or {})
-        for key, v in options.items():
-            if isinstance(v, (list, tuple, np.ndarray)) and len(v) != n and key != "reset_mask":
-                raise ValueError(f"reset option {key} holds {len(v)} values for {n} envs")
         mask = options.pop("reset_mask", None)
-        idx = range(n) if mask is None else np.flatnonzero(mask)
-        for i in idx:
-            self._load(int(i), options)
-        self._needs_reset[list(idx)] = False
+        if mask is not None:
+            m = np.asarray(mask)
+            if m.dtype != np.bool_ or m.shape != (n,):
+                raise ValueError(f"reset_mask must be {n} booleans (one per env); got {mask!r}")
+            idx = np.flatnonzero(m)
+        else:
+            idx = np.arange(n)
+        for key, v in options.items():
+            if isinstance(v, (list, tuple, np.ndarray)) and len(v) != n:
+                raise ValueError(f"reset option {key} holds {len(v)} values for {n} envs")
+        # draw and prepare every episode first (on copies of the generators), then commit
+        trial = [copy.deepcopy(r) for r in rngs]
+        saved, self._rngs = self._rngs, trial
+        try:
+            drawn = {int(i): self._draw(int(i), options) for i in idx}
+        finally:
+            self._rngs = saved
+        self._rngs = trial
+        for i, (spec, prep) in drawn.items():
+            self.engine.load(i, spec, prep)
+            self._n_sat[i] = 0
+        self._needs_reset[idx] = False
         self._started = True
         return self.engine.obs.astype(np.float32), self._infos(np.zeros(n, np.bool_))
 
     def step(self, actions):
         if not self._started:
             raise RuntimeError("call reset() before step()")
-        a = np.asarray(actions, dtype=np.float64).reshape(-1)
-        if a.size != self.num_envs:
-            raise ValueError(f"actions must hold {self.num_envs} numbers (one per env); "
-                             f"got shape {np.shape(actions)}")
-        if not np.all(np.isfinite(a)):
-            raise ValueError(f"actions must be finite; got non-finite values at "
-                             f"{np.flatnonzero(~np.isfinite(a)).tolist()}")
+        a = check_action(actions, self.num_envs)
         eng = self.engine
         saturated = np.abs(a) > 1.0
         self._n_sat += saturated

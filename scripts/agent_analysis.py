@@ -9,25 +9,22 @@ using the sensor), and prints per controller: MPM wire angle, time at the rate l
 99th percentile of the gimbal offset, and the correlation of the CMG moment with the pile's
 tilt and tilt rate (a moment against the rate is damping; against the tilt, stiffness).
 
-    python scripts/agent_analysis.py agents/trained/ppo_thesis_cmg
+    monopile-cmg agent-analysis ppo_thesis_cmg
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import sys
-from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from agents.controllers import PDController  # noqa: E402
-from agents.episodes import rollout  # noqa: E402
-from agents.evaluation import sea_state_grid  # noqa: E402
-from agents.sb3 import OBS_KWARGS, load_agent  # noqa: E402
-from gyro_env.vector import MonopileCMGVectorEnv  # noqa: E402
+from gyro_env import cli
+from gyro_env.agents.controllers import PDController
+from gyro_env.agents.episodes import rollout
+from gyro_env.agents.evaluation import sea_state_grid
+from gyro_env.agents.saved import OBS_KWARGS, load_agent
+from gyro_env.vector import MonopileCMGVectorEnv
 
 
 class Blind:
@@ -57,10 +54,10 @@ def stats_of(eps) -> dict:
 
 
 def main(argv=None) -> dict:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("agent")
-    ap.add_argument("--duration", type=float, default=1800.0)
-    ap.add_argument("--spin-momentum-scale", type=float, default=1.0)
+    ap = argparse.ArgumentParser(prog="monopile-cmg agent-analysis", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("agent", help="a shipped agent's name or an agent folder")
+    ap.add_argument("--duration", type=cli.positive_float, default=1800.0)
+    ap.add_argument("--spin-momentum-scale", type=cli.positive_float, default=1.0)
     ap.add_argument("--json", default=None)
     args = ap.parse_args(argv)
     agent = load_agent(args.agent)
@@ -89,9 +86,10 @@ def main(argv=None) -> dict:
               f"corr(M, tilt) {np.round(r['corr_moment_tilt'], 2)}  corr(M, tilt rate) "
               f"{np.round(r['corr_moment_tilt_rate'], 2)}")
     if args.json:
+        from pathlib import Path
         Path(args.json).write_text(json.dumps(res, indent=1))
     return res
 
 
 if __name__ == "__main__":
-    main()
+    cli.script_main(main)

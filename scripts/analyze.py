@@ -44,7 +44,7 @@ def frequency_sweep(wire_lengths: np.ndarray) -> dict:
 
 
 def main(argv=None) -> dict:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(prog="monopile-cmg analyze", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", type=Path, default=Path("results/analysis"))
     ap.add_argument("--submergence", type=float, default=15.0, help="tuning case, m")
     ap.add_argument("--crossover-hz", type=float, default=0.3)
@@ -136,4 +136,5 @@ def _plots(out: Path, sweep: dict, pd: dict) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    from gyro_env import cli
+    cli.script_main(main)

@@ -113,7 +113,7 @@ def bench_env(n_single: int = 20_000, n_envs: int = 1024) -> dict:
 
 
 def main(argv=None) -> dict:
-    ap = argparse.ArgumentParser(description=__doc__)
+    ap = argparse.ArgumentParser(prog="monopile-cmg benchmark", description=__doc__)
     ap.add_argument("--json", default=None)
     ap.add_argument("--only", choices=["env"], default=None)
     args = ap.parse_args(argv)
@@ -149,4 +149,5 @@ def _save(path, res) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    from gyro_env import cli
+    cli.script_main(main)

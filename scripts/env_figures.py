@@ -16,15 +16,15 @@ import gymnasium as gym
 import numpy as np
 
 import gyro_env  # noqa: F401
-from agents.controllers import PDController, ZeroTorque
-from agents.episodes import run_episode
+from gyro_env.agents.controllers import PDController, ZeroTorque
+from gyro_env.agents.episodes import run_episode
 
 FIXED = {"hs": 2.0, "tp": 7.5, "wave_seed": 1, "submergence_m": 15.0}
 
 
 def main(argv=None) -> dict:
-    ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--out", default="docs/img")
+    ap = argparse.ArgumentParser(prog="monopile-cmg env-figures", description=__doc__)
+    ap.add_argument("--out", default="results/env_figures")
     args = ap.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -83,4 +83,5 @@ def main(argv=None) -> dict:
 
 
 if __name__ == "__main__":
-    main()
+    from gyro_env import cli
+    cli.script_main(main)

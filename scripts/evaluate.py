@@ -10,8 +10,8 @@ locked and PD, the thesis' percentages beside ours), ``summary.json`` (determini
 same seeds reproduce it exactly), ``mpm_vs_tp.png``, ``timeseries.png``, ``spectra.png``.
 Parallel over controllers (``--workers``, default 2), with a progress bar.
 
-    python scripts/evaluate.py --agent agents/trained/ppo_thesis_cmg
-    python scripts/evaluate.py --spin-momentum-scale 3 --agent agents/trained/ppo_3x_cmg
+    monopile-cmg evaluate --agent ppo_thesis_cmg
+    monopile-cmg evaluate --spin-momentum-scale 3 --agent ppo_3x_cmg
 """
 
 from __future__ import annotations
@@ -24,10 +24,10 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from agents.evaluation import (THESIS_TPS, controller_specs, evaluate,  # noqa: E402
-                               sea_state_grid, summarize)
+from gyro_env import cli
+from gyro_env.agents.evaluation import (THESIS_TPS, check_cases, controller_specs, evaluate,
+                                        sea_state_grid, summarize)
+from gyro_env.core import HELD_OUT_SEED_BASE
 
 # the thesis' own reductions of the MPM wire angle against locked (table 4.2 / section 4.3),
 # linear CMG, unlimited: best and average over its sweep; for the report's comparison
@@ -118,7 +118,8 @@ def write_report(res: dict, summ: dict, out: Path, elapsed_s: float | None = Non
 
 
 def plots(res: dict, summ: dict, out: Path, series_case: int) -> None:
-    import matplotlib
+    from gyro_env._optional import require
+    matplotlib = require("matplotlib", "the evaluation plots")
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from gyro_env.stats import spectral_density
@@ -180,54 +181,84 @@ def plots(res: dict, summ: dict, out: Path, series_case: int) -> None:
 
 
 def parse(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--agent", action="append", default=[], metavar="RUN_DIR",
-                    help="a run folder from scripts/train.py (repeatable)")
+    ap = argparse.ArgumentParser(prog="monopile-cmg evaluate", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--agent", action="append", default=[], metavar="AGENT",
+                    help="a shipped agent's name (monopile-cmg agents) or an agent folder "
+                         "(repeatable)")
     ap.add_argument("--baselines", default="locked,passive,PD,PD capped",
                     help="comma-separated subset of: locked, passive, PD, PD capped")
-    ap.add_argument("--tp", type=float, nargs="+", default=list(THESIS_TPS))
-    ap.add_argument("--hs", type=float, default=2.0)
-    ap.add_argument("--submergence", type=float, default=15.0)
-    ap.add_argument("--seeds", type=int, default=3, help="wave seeds per Tp")
-    ap.add_argument("--duration", type=float, default=1800.0, help="seconds per run")
-    ap.add_argument("--spin-momentum-scale", type=float, default=1.0)
-    ap.add_argument("--rate-limit", type=float, default=None, help="rad/s (default: 0.3)")
-    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--tp", type=cli.positive_float, nargs="+", default=list(THESIS_TPS),
+                    help="peak periods, s")
+    ap.add_argument("--hs", type=cli.positive_float, default=2.0, help="significant wave height, m")
+    ap.add_argument("--submergence", type=cli.nonnegative_float, default=15.0, help="m")
+    ap.add_argument("--seeds", type=cli.positive_int, default=3, help="wave seeds per Tp")
+    ap.add_argument("--seed-base", type=cli.nonnegative_int, default=HELD_OUT_SEED_BASE,
+                    help="first wave seed (default 2^30: never drawn in training); the seeds "
+                         "are seed-base, seed-base + 1, ...")
+    ap.add_argument("--duration", type=cli.positive_float, default=1800.0,
+                    help=f"seconds per run (at least {MIN_DURATION_S:g})")
+    ap.add_argument("--spin-momentum-scale", type=cli.positive_float, default=1.0)
+    ap.add_argument("--rate-limit", type=cli.positive_float, default=None,
+                    help="rad/s (default: 0.3)")
+    ap.add_argument("--workers", type=cli.positive_int, default=2)
     ap.add_argument("--bound", action="store_true",
                     help="add the clairvoyant bound (gyro_env.bound) per case: ~20 s each")
     ap.add_argument("--out", default="results/eval")
-    return ap.parse_args(argv)
+    args = ap.parse_args(argv)
+    if args.duration < MIN_DURATION_S:
+        ap.error(f"--duration must be at least {MIN_DURATION_S:g} s (the first {SKIP_S:g} s "
+                 "are left out of the statistics)")
+    return args
+
+
+MIN_DURATION_S = 100.0
+SKIP_S = 40.0
+
+
+def prepare(args):
+    """Everything checked before any simulation: controllers (agents loaded), sea states
+    (each case accepted by the environment), CMG settings, the bound's solver."""
+    specs = controller_specs(args.baselines, args.agent)
+    cases = sea_state_grid(args.tp, hs=args.hs, n_seeds=args.seeds,
+                           submergence_m=args.submergence, seed_base=args.seed_base)
+    env_kwargs = {"spin_momentum_scale": args.spin_momentum_scale}
+    if args.rate_limit is not None:
+        env_kwargs["rate_limit"] = args.rate_limit
+    check_cases(cases, env_kwargs)
+    if args.bound:
+        from gyro_env._optional import require
+        require("clarabel", "--bound")
+    return specs, cases, env_kwargs
 
 
 def main(argv=None) -> dict:
     args = parse(argv)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    specs = controller_specs(args.baselines, args.agent)
-    cases = sea_state_grid(args.tp, hs=args.hs, n_seeds=args.seeds,
-                           submergence_m=args.submergence)
-    env_kwargs = {"spin_momentum_scale": args.spin_momentum_scale}
-    if args.rate_limit is not None:
-        env_kwargs["rate_limit"] = args.rate_limit
+    specs, cases, env_kwargs = prepare(args)
     show = min(range(len(cases)), key=lambda i: abs(cases[i].tp - 6.5))
-    t0 = time.perf_counter()
-    res = evaluate(specs, cases, duration_s=args.duration, env_kwargs=env_kwargs,
-                   workers=args.workers, keep_series=show, bound=args.bound)
-    summ = summarize(res)
-    elapsed = time.perf_counter() - t0
-    series = {c["label"]: c.pop("series", None) for c in res["controllers"]}
-    summary = {"settings": {k: res[k] for k in ("cases", "duration_s", "skip_s", "env_kwargs")},
-               "controllers": res["controllers"], "per_tp": summ["per_tp"],
-               "average": summ["average"]}
-    (out / "summary.json").write_text(json.dumps(summary, indent=1, sort_keys=True))
-    for c in res["controllers"]:
-        c["series"] = series[c["label"]]
-    plots(res, summ, out, show)
-    text = write_report(res, summ, out, elapsed)
+    with cli.atomic_output_dir(args.out) as out:
+        t0 = time.perf_counter()
+        res = evaluate(specs, cases, duration_s=args.duration, env_kwargs=env_kwargs,
+                       workers=args.workers, keep_series=show, bound=args.bound,
+                       skip_s=SKIP_S)
+        summ = summarize(res)
+        elapsed = time.perf_counter() - t0
+        series = {c["label"]: c.pop("series", None) for c in res["controllers"]}
+        summary = {"settings": {k: res[k] for k in ("cases", "duration_s", "skip_s", "env_kwargs")},
+                   "controllers": res["controllers"], "per_tp": summ["per_tp"],
+                   "average": summ["average"]}
+        (out / "summary.json").write_text(json.dumps(summary, indent=1, sort_keys=True))
+        for c in res["controllers"]:
+            c["series"] = series[c["label"]]
+        try:
+            plots(res, summ, out, show)
+        except ImportError as exc:
+            print(f"plots skipped: {exc}", file=sys.stderr)
+        text = write_report(res, summ, out, elapsed)
     print(text)
-    print(f"wrote {out}/report.md, summary.json and 3 PNGs in {elapsed:.0f} s")
+    print(f"wrote {args.out}/report.md, summary.json and the plots in {elapsed:.0f} s")
     return summary
 
 
 if __name__ == "__main__":
-    main()
+    cli.script_main(main)

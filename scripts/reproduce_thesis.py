@@ -21,11 +21,11 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
-from tqdm import tqdm
 
 from gyro_env import CMGConfig, SystemParams, make_plant
 from gyro_env.simulation import Controller, run
 from gyro_env import stats, waves
+from gyro_env._optional import progress_bar
 
 QUANTITIES = {"theta_deg": "pile angle [deg]", "wire_angle_deg": "crane-wire angle [deg]",
               "gripper_force_kN": "gripper force [kN]"}
@@ -71,7 +71,7 @@ def _task(args):
 
 
 def main(argv=None) -> dict:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(prog="monopile-cmg reproduce-thesis", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", type=Path, default=Path("results/thesis"))
     ap.add_argument("--hs", type=float, default=2.0)
     ap.add_argument("--tp", type=float, nargs="+", default=list(np.arange(5.0, 8.01, 0.5)))
@@ -87,7 +87,7 @@ def main(argv=None) -> dict:
              for tp in args.tp for seed in range(args.seeds)]
     raw = {}
     with ProcessPoolExecutor(max_workers=args.workers) as ex:
-        for tp, seed, out in tqdm(ex.map(_task, tasks), total=len(tasks), desc="sea states",
+        for tp, seed, out in progress_bar(ex.map(_task, tasks), total=len(tasks), desc="sea states",
                                   unit="run"):
             raw[(tp, seed)] = out
     tps = [float(tp) for tp in args.tp]
@@ -184,4 +184,5 @@ def plots(res: dict, out: Path) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    from gyro_env import cli
+    cli.script_main(main)

@@ -28,33 +28,44 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from agents.evaluation import BASELINES, controller_specs  # noqa: E402
-from agents.workability import DEFAULT_TPS, WorkabilityTask, ring_for_scale, workability  # noqa: E402
+from gyro_env import cli
+from gyro_env.agents.evaluation import BASELINES, check_cases, controller_specs, Case
+from gyro_env.agents.workability import (DEFAULT_TPS, WorkabilityTask, check_ray_address,
+                                         ring_for_scale, workability)
 
 
 def parse(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(prog="monopile-cmg workability", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--controllers", default="locked,passive,PD",
                     help="comma-separated baselines: locked, passive, PD, PD capped")
-    ap.add_argument("--agent", action="append", default=[], metavar="RUN_DIR")
-    ap.add_argument("--tp", type=float, nargs="+", default=list(DEFAULT_TPS))
-    ap.add_argument("--limit", type=float, default=2.0, help="MPM wire-angle limit, deg")
-    ap.add_argument("--gripper-limit", type=float, default=None, help="MPM gripper-force limit, kN")
-    ap.add_argument("--seeds", type=int, default=3)
-    ap.add_argument("--duration", type=float, default=1200.0)
-    ap.add_argument("--submergence", type=float, nargs="+", default=[15.0])
+    ap.add_argument("--agent", action="append", default=[], metavar="AGENT",
+                    help="a shipped agent's name or an agent folder (repeatable)")
+    ap.add_argument("--tp", type=cli.positive_float, nargs="+", default=list(DEFAULT_TPS))
+    ap.add_argument("--limit", type=cli.positive_float, default=2.0,
+                    help="MPM wire-angle limit, deg")
+    ap.add_argument("--gripper-limit", type=cli.positive_float, default=None,
+                    help="MPM gripper-force limit, kN")
+    ap.add_argument("--seeds", type=cli.positive_int, default=3)
+    ap.add_argument("--duration", type=cli.positive_float, default=1200.0)
+    ap.add_argument("--submergence", type=cli.nonnegative_float, nargs="+", default=[15.0])
     ap.add_argument("--sizing", action="store_true", help="add the CMG design axis (PD, passive)")
-    ap.add_argument("--scales", type=float, nargs="+", default=[0.25, 0.5, 1.0, 2.0, 3.0, 5.0])
-    ap.add_argument("--rate-limits", type=float, nargs="+", default=[0.3])
-    ap.add_argument("--target-gain", type=float, default=1.0,
+    ap.add_argument("--scales", type=cli.positive_float, nargs="+",
+                    default=[0.25, 0.5, 1.0, 2.0, 3.0, 5.0])
+    ap.add_argument("--rate-limits", type=cli.positive_float, nargs="+", default=[0.3])
+    ap.add_argument("--target-gain", type=cli.positive_float, default=1.0,
                     help="sizing: workable-Hs gain over locked to size the CMG for")
     ap.add_argument("--backend", choices=["local", "ray"], default="local")
-    ap.add_argument("--ray-address", default=None)
-    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--ray-address", default=None,
+                    help="host:port of a Ray head (checked within 10 s)")
+    ap.add_argument("--workers", type=cli.positive_int, default=2)
     ap.add_argument("--out", default="results/workability")
-    return ap.parse_args(argv)
+    args = ap.parse_args(argv)
+    if args.duration < 100.0:
+        ap.error("--duration must be at least 100 s")
+    if args.ray_address and args.backend != "ray":
+        ap.error("--ray-address needs --backend ray")
+    return args
 
 
 def build_tasks(args) -> list[WorkabilityTask]:
@@ -102,7 +113,8 @@ def table(results, tps, submergence) -> list[str]:
 
 
 def diagram(results, tps, out: Path, limit: float) -> None:
-    import matplotlib
+    from gyro_env._optional import require
+    matplotlib = require("matplotlib", "the workability plots")
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(7, 4.5))
@@ -125,7 +137,8 @@ def diagram(results, tps, out: Path, limit: float) -> None:
 
 
 def sizing(results, args, out: Path) -> list[str]:
-    import matplotlib
+    from gyro_env._optional import require
+    matplotlib = require("matplotlib", "the workability plots")
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     sub = args.submergence[0]
@@ -207,9 +220,20 @@ def sizing(results, args, out: Path) -> list[str]:
 
 def main(argv=None) -> list[dict]:
     args = parse(argv)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
     tasks = build_tasks(args)
+    # Tp and submergence as the env will see them (Hs varies in the search; 0.1 m: its least)
+    check_cases([Case(0.1, tp, 0, sub) for tp in args.tp for sub in args.submergence])
+    if args.backend == "ray":
+        from gyro_env._optional import require
+        require("ray", "--backend ray")
+        check_ray_address(args.ray_address)
+    with cli.atomic_output_dir(args.out) as out:
+        results = _run(args, tasks, out)
+    print(f"workability: {len(tasks)} tasks -> {args.out}")
+    return results
+
+
+def _run(args, tasks, out: Path) -> list[dict]:
     t0 = time.perf_counter()
     results = workability(tasks, backend=args.backend, workers=args.workers,
                           ray_address=args.ray_address)
@@ -231,9 +255,8 @@ def main(argv=None) -> list[dict]:
     (out / "workability.json").write_text(json.dumps({"settings": vars(args), "results": results},
                                                      indent=1, sort_keys=True))
     print(text)
-    print(f"workability: {len(tasks)} tasks in {elapsed:.0f} s -> {out}")
     return results
 
 
 if __name__ == "__main__":
-    main()
+    cli.script_main(main)

@@ -52,7 +52,7 @@ def test_bounds_and_end_stops_hold():
 
 
 def _pd_mpm(hs, tp, seed, duration):
-    from agents.evaluation import Case, ControllerSpec, run_controller
+    from gyro_env.agents.evaluation import Case, ControllerSpec, run_controller
     out = {}
     for kind in ("locked", "passive", "pd"):
         r = run_controller(ControllerSpec(kind, kind), [Case(hs, tp, seed)], duration, {})
@@ -65,7 +65,7 @@ def test_in_a_small_sea_the_bound_beats_the_unsaturated_pd():
     saturates), and the bound -- which could copy the PD -- does better, in its linear
     prediction and re-simulated. (The gimbal saturates from a pile tilt of about
     ``0.3 I_xy / H_s`` = 0.04 deg on, so only a very small sea leaves the PD unsaturated.)"""
-    from agents.evaluation import Case, ControllerSpec, run_controller
+    from gyro_env.agents.evaluation import Case, ControllerSpec, run_controller
     r = run_controller(ControllerSpec("pd", "PD"), [Case(0.08, 3.0, 3)], 600.0, {})
     pd = r["cases"][0]
     assert pd["time_at_rate_limit"] == 0.0 and pd["max_rate_rad_s"] < 0.3

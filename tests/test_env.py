@@ -11,8 +11,8 @@ from gymnasium.utils.env_checker import check_env
 from hypothesis import given, settings, strategies as st
 
 import gyro_env  # noqa: F401  (registers the ids)
-from agents.controllers import PDController, ZeroTorque
-from agents.episodes import run_episode
+from gyro_env.agents.controllers import PDController, ZeroTorque
+from gyro_env.agents.episodes import run_episode
 from gyro_env.env import MonopileCMGEnv
 
 FIXED = {"hs": 2.0, "tp": 7.5, "wave_seed": 1, "submergence_m": 15.0}
@@ -23,7 +23,7 @@ def test_gymnasium_and_sb3_check_env():
     check_env(env.unwrapped, skip_render_check=True)
     from stable_baselines3.common.env_checker import check_env as sb3_check
     sb3_check(MonopileCMGEnv(), warn=True)
-    assert env.spec.max_episode_steps == 3000
+    assert env.spec.max_episode_steps is None      # the env truncates itself (episode_s)
     sb3_check(MonopileCMGEnv(wave_sensor=True, wave_preview_s=(2.0, 4.0)), warn=True)
 
 
@@ -120,7 +120,7 @@ def test_vector_env_same_step_autoreset_and_options_per_env():
 
 def test_sb3_adapter_trains_and_reports_terminal_observations():
     from stable_baselines3 import PPO
-    from agents.sb3 import SB3VecEnv, make_sb3_vec_env
+    from gyro_env.agents.sb3 import SB3VecEnv, make_sb3_vec_env
     raw = SB3VecEnv(2, episode_s=0.5)
     raw.seed(3)
     raw.reset()

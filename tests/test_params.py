@@ -77,7 +77,8 @@ def test_bad_parameters_raise_naming_the_parameter(field, value, match):
 
 
 @pytest.mark.parametrize("kw,match", [
-    ({"submergence_m": -1.0}, r"submergence_m must be a number in \[0, 80\]"),
+    ({"submergence_m": -1.0}, r"submergence_m must be a number in \[0, 40\]"),
+    ({"submergence_m": 41.0}, r"\[0, 40\].*max_submergence_m"),    # the sea bed, 40 m
     ({"submergence_m": 81.0}, "submergence_m"),
     ({"submergence_m": math.nan}, "submergence_m"),
     ({"wire_length_m": 10.0}, "wire_length_m"),
@@ -87,6 +88,20 @@ def test_bad_parameters_raise_naming_the_parameter(field, value, match):
 def test_bad_scenarios_raise(kw, match):
     with pytest.raises(ValueError, match=match):
         scenario(SystemParams(), **kw)
+
+
+def test_max_submergence_is_the_least_of_length_water_depth_and_gripper():
+    from gyro_env.params import GRIPPER_CLEARANCE_M, max_submergence_m
+    p = SystemParams()
+    assert max_submergence_m(p) == 40.0                           # the water depth
+    deep = dataclasses.replace(p, water_depth_m=200.0)
+    top = p.gripper_depth_below_tip_m - GRIPPER_CLEARANCE_M + p.pile_length_m - p.crane_height_m
+    assert max_submergence_m(deep) == pytest.approx(top) == pytest.approx(69.5)
+    scenario(deep, submergence_m=69.4)                            # just inside: fine
+    with pytest.raises(ValueError, match="max_submergence_m"):
+        scenario(deep, submergence_m=69.6)
+    with pytest.raises(ValueError, match="no depth to lower"):
+        dataclasses.replace(p, pile_length_m=9.0)                 # top at the gripper at once
 
 
 def test_submergence_in_air_is_an_error():

@@ -8,13 +8,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "scripts"))
-
-import evaluate as evaluate_script  # noqa: E402
-import train as train_script  # noqa: E402
-from agents.evaluation import BASELINES, ControllerSpec, evaluate, sea_state_grid, summarize  # noqa: E402
-from agents.sb3 import load_agent  # noqa: E402
+from gyro_env.agents import training
+from gyro_env.agents.evaluation import (BASELINES, ControllerSpec, evaluate, sea_state_grid,
+                                        summarize)
+from gyro_env.agents.saved import UnsafeAgentError, load_agent
+from gyro_env.scripts import evaluate as evaluate_script
+from gyro_env.scripts import train as train_script
 
 
 @pytest.mark.parametrize("algo", ["ppo", "sac"])
@@ -28,23 +27,30 @@ def test_tiny_training_saves_reloads_and_evaluates(algo, tmp_path):
     argv = ["--algo", algo, "--out", str(out), "--eval-every", "256", "--no-progress",
             "--env-kwargs", '{"episode_s": 20.0}'] + overrides
     if extra:
-        hp = train_script.load_hyperparams(ROOT / "agents" / "hyperparams" / "sac.yml")
+        hp = training.load_hyperparams(training.hyperparams_file("sac"))
         hp.update(json.loads(extra), buffer_size=1000)
         conf = tmp_path / "sac.yml"
         import yaml
-        conf.write_text(yaml.safe_dump({train_script.ENV_ID: hp}))
+        conf.write_text(yaml.safe_dump({training.ENV_ID: hp}))
         argv += ["--conf-file", str(conf)]
     train_script.main(argv)
-    for f in ("model.zip", "vecnormalize.pkl", "config.yaml", "command.txt",
-              "learning_curve.png", "evaluations.npz", "training.json"):
+    for f in ("agent.json", "policy.safetensors", "config.yaml", "command.txt",
+              "learning_curve.png", "evaluations.npz", "training.json", "best/agent.json"):
         assert (out / f).exists(), f
+    assert not list(out.glob("*.pkl")) and not (out / "model.zip").exists()
+    info = json.loads((out / "training.json").read_text())
+    # the steps SB3 executed (PPO rounds up to whole rollouts), not the requested number
+    assert info["executed_timesteps"] >= info["requested_timesteps"]
+    assert info["fps"] == pytest.approx(info["executed_timesteps"] / info["elapsed_s"])
+    assert not list(tmp_path.glob(".*partial*"))          # written as a whole
     agent = load_agent(out)
+    assert agent.obs_normalizer is not None
     obs = np.zeros((3, 15), np.float32)          # wave sensor + 4 preview horizons: 15 entries
     action, _ = agent.predict(obs)
     assert action.shape == (3, 1)
     cases = sea_state_grid((6.5,), n_seeds=2)
     res = evaluate([BASELINES[2], ControllerSpec("agent", algo, str(out))], cases,
-                   duration_s=60.0, workers=1, progress=False)
+                   duration_s=100.0, workers=1, progress=False)
     agent_res = res["controllers"][1]
     assert agent_res["trained_env_kwargs"]["wave_sensor"] is True
     assert all(np.isfinite(c["mpm_wire_deg"]) for c in agent_res["cases"])
@@ -75,8 +81,8 @@ def test_summary_reductions_are_ratios_of_the_per_tp_means():
 
 def test_hyperparameter_files_parse_like_rl_zoo():
     for algo in ("ppo", "sac"):
-        hp = train_script.load_hyperparams(ROOT / "agents" / "hyperparams" / f"{algo}.yml")
-        run, kwargs = train_script.resolve(hp, {})
+        hp = training.load_hyperparams(training.hyperparams_file(algo))
+        run, kwargs = training.resolve(hp, {})
         assert run["n_envs"] >= 1 and run["n_timesteps"] > 0
         assert isinstance(run["policy_kwargs"], dict)
         assert run["normalize"]["norm_obs"] is True
@@ -85,14 +91,49 @@ def test_hyperparameter_files_parse_like_rl_zoo():
                          if k not in ("hs_range", "submergence_range")})
 
 
-def test_rl_zoo_reads_our_yaml(tmp_path):
-    """RL Zoo's own train.py trains from agents/hyperparams/ppo.yml (skipped without it)."""
+def test_yaml_strings_are_parsed_as_literals_not_evaluated(tmp_path):
+    """RL Zoo evaluates its string entries; we parse them: a YAML file runs no code."""
+    import torch.nn as nn
+    v = training.parse_python_literal(
+        "dict(log_std_init=-1.5, net_arch=dict(pi=[64, 64], vf=[64]), activation_fn=nn.ReLU)")
+    assert v == {"log_std_init": -1.5, "net_arch": {"pi": [64, 64], "vf": [64]},
+                 "activation_fn": nn.ReLU}
+    marker = tmp_path / "ran"
+    for bad in (f"__import__('pathlib').Path('{marker}').touch()", "dict(a=open('x'))",
+                "nn.Module.__subclasses__()", "[x for x in range(3)]"):
+        with pytest.raises(ValueError):
+            training.parse_python_literal(bad)
+    assert not marker.exists()
+    hp = {"normalize": "dict(norm_obs=True)", "policy_kwargs": "dict(net_arch=[8])",
+          "n_timesteps": 10, "learning_rate": "lin_3e-4"}
+    run, kw = training.resolve(hp)
+    assert run["normalize"] == {"norm_obs": True} and kw["learning_rate"](0.5) == 1.5e-4
+
+
+def test_rl_zoo_reads_our_yaml_and_its_run_loads_only_on_trust(tmp_path):
+    """RL Zoo's own train.py trains from our YAML (skipped without it); its pickle-based
+    output loads only with trust_pickle=True, with its normalization and env settings."""
     pytest.importorskip("rl_zoo3")
+    conf = training.hyperparams_file("ppo")
+    ROOT = Path(__file__).resolve().parents[1]
     cmd = [sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo", "--gym-packages", "gyro_env",
-           "--env", "gyro_env/MonopileCMG-v0", "--conf-file", str(ROOT / "agents/hyperparams/ppo.yml"),
+           "--env", "gyro_env/MonopileCMG-v0", "--conf-file", str(conf),
            "-n", "256", "--n-eval-envs", "1", "--eval-freq", "-1", "-f", str(tmp_path),
            "--hyperparams", "n_envs:2", "n_steps:128", "batch_size:128", "--seed", "0",
            "--vec-env", "dummy", "--log-interval", "-1"]
     r = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT, timeout=300)
     assert r.returncode == 0, r.stderr[-3000:]
     assert list(tmp_path.rglob("*.zip"))
+    run = next(p for p in (tmp_path / "ppo").iterdir() if p.is_dir())
+    with pytest.raises(UnsafeAgentError, match="trust_pickle"):
+        load_agent(run)
+    agent = load_agent(run, trust_pickle=True)
+    assert agent.obs_normalizer is not None and agent.env_kwargs["wave_sensor"] is True
+    env = agent.make_env(episode_s=5.0)          # the README's recipe: the agent's own layout
+    obs, _ = env.reset(seed=0)
+    action, _ = agent.predict(obs)
+    assert env.step(action)[0].shape == obs.shape
+    # without its normalization statistics the trusted load is an error, not a silent run
+    next(run.rglob("vecnormalize.pkl")).unlink()
+    with pytest.raises(FileNotFoundError, match="normalization"):
+        load_agent(run, trust_pickle=True)

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from agents.evaluation import BASELINES, Case, ControllerSpec, run_controller
-from agents.workability import WorkabilityTask, ring_for_scale, solve_task, workability
+from gyro_env.agents.evaluation import BASELINES, Case, ControllerSpec, run_controller
+from gyro_env.agents.workability import WorkabilityTask, ring_for_scale, solve_task, workability
 
 LOCKED = BASELINES[0]
 
