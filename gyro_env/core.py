@@ -172,6 +172,7 @@ class EngineConfig:
     lowering_speed_m_s: float = 0.0
     lowering_to_m: float = 30.0
     lowering_accel_m_s2: float = 0.1
+    lowering_delay_s: float = 0.0
     lowering_update_m: float = 0.05
     reward_baseline: str | None = None
     pd_gains: tuple | None = None
@@ -497,8 +498,8 @@ class Engine:
     but the wave-driven part of the reward, the same in both, largely cancels: common
     random numbers, a variance reduction for learning a few per cent better than the PD.
 
-    Lowering (``cfg.lowering_speed_m_s > 0``): the winch pays the wire out from the
-    episode's start to ``cfg.lowering_to_m`` (:func:`winch_payout`: a raised-cosine speed
+    Lowering (``cfg.lowering_speed_m_s > 0``): the winch pays the wire out from
+    ``cfg.lowering_delay_s`` into the episode to ``cfg.lowering_to_m`` (:func:`winch_payout`: a raised-cosine speed
     ramp with peak acceleration ``cfg.lowering_accel_m_s2`` at both ends). The unstretched
     wire length grows continuously inside the integrator (``P_L0DOT``); the hydrodynamic
     masses, the centre of the horizontal mass, the buoyancy and the Morison strips follow
@@ -704,7 +705,7 @@ class Engine:
     def _winch(self, mask: np.ndarray) -> None:
         """The pay-out rate over the coming step (exact wire length at the step's end)."""
         h = self.cfg.control_dt
-        t = self._k * h
+        t = self._k * h - self.cfg.lowering_delay_s
         d, v, ta = self.low[:, 1], self.low[:, 2], self.low[:, 3]
         rate = (winch_payout(t + h, d, v, ta) - winch_payout(t, d, v, ta)) / h
         self.pvec[:, P_L0DOT] = np.where(mask, rate, 0.0)
@@ -714,8 +715,8 @@ class Engine:
         cfg = self.cfg
         h = cfg.control_dt
         d, v, ta = self.low[:, 1], self.low[:, 2], self.low[:, 3]
-        frac = np.divide(winch_payout(self._k * h, d, v, ta), d, out=np.zeros(self.m),
-                         where=d > 0)
+        frac = np.divide(winch_payout(self._k * h - cfg.lowering_delay_s, d, v, ta), d,
+                         out=np.zeros(self.m), where=d > 0)
         nominal = self.sub0 + frac * (self.low[:, 0] - self.sub0)
         due = mask & (d > 0) & ((np.abs(nominal - self._sub) >= cfg.lowering_update_m)
                                 | ((frac >= 1.0) & (self._sub != self.low[:, 0])))

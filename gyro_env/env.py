@@ -38,7 +38,7 @@ def engine_config(*, params: SystemParams | None = None, cmg_model: str = "nonli
                   wave_preview_s=(), n_wave_components: int = 100, ramp_s: float = 20.0,
                   hydro: HydroConfig | None = None, lowering_speed_m_s: float = 0.0,
                   lowering_to_m: float = 30.0, lowering_accel_m_s2: float = 0.1,
-                  max_episode_steps: int | None = None,
+                  lowering_delay_s: float = 0.0, max_episode_steps: int | None = None,
                   reward_baseline: str | None = None) -> EngineConfig:
     """Validate the environment's keyword arguments and build its :class:`EngineConfig`
     (shared by the single and the vector form); a bad value raises ``ValueError`` (out of
@@ -71,6 +71,8 @@ def engine_config(*, params: SystemParams | None = None, cmg_model: str = "nonli
                  what=" (the winch's pay-out speed)")
     check_number("lowering_accel_m_s2", lowering_accel_m_s2, high=2.0,
                  what=" (the winch's peak acceleration)")
+    check_number("lowering_delay_s", lowering_delay_s, strict=False, finite=True,
+                 what=" (the winch starts this long into the episode)")
     check_number("lowering_to_m", lowering_to_m, strict=False, high=max_submergence_m(params),
                  what=" (params.max_submergence_m: the pile's length, the water depth and "
                       "the gripper allow no deeper)")
@@ -112,6 +114,7 @@ def engine_config(*, params: SystemParams | None = None, cmg_model: str = "nonli
                         lowering_speed_m_s=float(lowering_speed_m_s),
                         lowering_to_m=float(lowering_to_m),
                         lowering_accel_m_s2=float(lowering_accel_m_s2),
+                        lowering_delay_s=float(lowering_delay_s),
                         reward_baseline=reward_baseline, pd_gains=gains)
 
 
@@ -197,7 +200,7 @@ class MonopileCMGEnv(gym.Env):
     ``sqrt(13 Hs) - sqrt(30 Hs)``, a wave seed and the submergence from
     ``submergence_range`` (default 5-25 m); ``options`` (``hs``, ``tp``, ``wave_seed``,
     ``submergence_m``) fix any of them. With ``lowering_speed_m_s > 0`` the winch pays the wire out during
-    the episode, down to ``lowering_to_m``: the unstretched wire grows continuously inside
+    the episode (from ``lowering_delay_s`` on), down to ``lowering_to_m``: the unstretched wire grows continuously inside
     the integrator, reaching its speed (and stopping) with a raised-cosine speed ramp of peak
     acceleration ``lowering_accel_m_s2`` (0.1 m/s^2, a heavy-lift winch's; a speed step
     would ring the ~1 Hz heave mode, which almost nothing damps), and the hydrodynamic
@@ -221,7 +224,7 @@ class MonopileCMGEnv(gym.Env):
     ``hs_range``, ``submergence_range``, ``wire_angle_limit_deg``, ``reward_weights``,
     ``gimbal_only_obs``, ``wave_sensor``, ``wave_preview_s`` (tuple of horizons, s),
     ``n_wave_components`` (100), ``ramp_s``, ``hydro`` (HydroConfig), ``lowering_speed_m_s``,
-    ``lowering_to_m``, ``lowering_accel_m_s2``, ``max_episode_steps``, ``reward_baseline`` (None, "pd"), ``render_mode`` (None,
+    ``lowering_to_m``, ``lowering_accel_m_s2``, ``lowering_delay_s``, ``max_episode_steps``, ``reward_baseline`` (None, "pd"), ``render_mode`` (None,
     "rgb_array", "human").
     """
 

@@ -18,7 +18,7 @@ from numba import njit
 from . import stats
 from .dynamics import DEFAULT_DT, HALF_PI, Plant, equilibrium_state, outputs, rk4_into
 from .hydro import HydroConfig, strips
-from .params import check_number
+from .params import check_number, check_seed
 from .waves import DEFAULT_COMPONENTS, WaveTrain, irregular_waves
 
 __all__ = ["Controller", "RunResult", "run", "wave_tables", "SERIES"]
@@ -138,7 +138,12 @@ def run(plant: Plant, *, hs: float, tp: float, seed: int | np.random.Generator,
         raise ValueError(f"control_dt must be a positive multiple of dt={dt}; got {control_dt!r}")
     if int(record_every) != record_every or record_every < 1:
         raise ValueError(f"record_every must be a positive integer; got {record_every!r}")
-    controller = controller or Controller()
+    controller = Controller() if controller is None else controller
+    if not isinstance(controller, Controller):
+        raise TypeError(f"controller must be a gyro_env.simulation.Controller (or None: no "
+                        f"gimbal torque); got {controller!r}")
+    if not isinstance(seed, np.random.Generator):
+        check_seed("seed", seed)
     n_steps = int(round(duration_s / dt))
     if train is None:
         rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)

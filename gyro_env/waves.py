@@ -41,9 +41,8 @@ DEFAULT_COMPONENTS = 200
 
 
 def _positive(name: str, v: float) -> float:
-    if not isinstance(v, (int, float, np.floating)) or not math.isfinite(v) or v <= 0:
-        raise ValueError(f"{name} must be a positive finite number; got {v!r}")
-    return float(v)
+    from .params import check_number
+    return check_number(name, v, finite=True)
 
 
 def dnv_gamma(hs: float, tp: float) -> float:
@@ -278,6 +277,9 @@ def irregular_waves(hs: float, tp: float, rng: np.random.Generator, *,
         raise ValueError(f"n_components must be a positive integer; got {n_components!r}")
     if gamma is None:
         gamma = dnv_gamma(hs, tp)
+    gamma = _positive("gamma", gamma)
+    if gamma < 1.0:
+        raise ValueError(f"gamma (the JONSWAP peak enhancement) must be >= 1; got {gamma!r}")
     wp = 2.0 * math.pi / tp
     n = int(n_components)
     # equal-energy bins of the spectrum over the band; one component at a random frequency

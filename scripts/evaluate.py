@@ -17,6 +17,7 @@ Parallel over controllers (``--workers``, default 2), with a progress bar.
 from __future__ import annotations
 
 import argparse
+import math
 import json
 import sys
 import time
@@ -46,8 +47,15 @@ def write_report(res: dict, summ: dict, out: Path, elapsed_s: float | None = Non
     per_tp, avg, tps = summ["per_tp"], summ["average"], summ["tps"]
     labels = list(per_tp)
     ek = res["env_kwargs"]
+    if ek.get("lowering_speed_m_s"):
+        where = (f"lowering from {res['cases'][0]['submergence_m']:g} m to "
+                 f"{ek['lowering_to_m']:g} m at {ek['lowering_speed_m_s']:g} m/s (winch "
+                 f"acceleration {ek['lowering_accel_m_s2']:g} m/s^2, from "
+                 f"{ek['lowering_delay_s']:g} s; statistics over the lowering)")
+    else:
+        where = f"submergence {res['cases'][0]['submergence_m']:g} m"
     lines = ["# Baselines versus agents", "",
-             f"Hs {res['cases'][0]['hs']:g} m, submergence {res['cases'][0]['submergence_m']:g} m, "
+             f"Hs {res['cases'][0]['hs']:g} m, {where}, "
              f"{len({c['seed'] for c in res['cases']})} wave seeds per Tp (held out from training: "
              f"{sorted({c['seed'] for c in res['cases']})}), {res['duration_s']:g} s per run, "
              f"the first {res['skip_s']:g} s left out. CMG: spin momentum x"
@@ -196,8 +204,16 @@ def parse(argv=None):
     ap.add_argument("--seed-base", type=cli.nonnegative_int, default=HELD_OUT_SEED_BASE,
                     help="first wave seed (default 2^30: never drawn in training); the seeds "
                          "are seed-base, seed-base + 1, ...")
-    ap.add_argument("--duration", type=cli.positive_float, default=1800.0,
-                    help=f"seconds per run (at least {MIN_DURATION_S:g})")
+    ap.add_argument("--duration", type=cli.positive_float, default=None,
+                    help=f"seconds per run (at least {MIN_DURATION_S:g}; default 1800, or the "
+                         "lowering's length with --lowering)")
+    ap.add_argument("--lowering", type=cli.positive_float, default=None, metavar="SPEED",
+                    help="the lowering case instead of a fixed submergence: the winch pays out "
+                         "at SPEED m/s from --lowering-from to --lowering-to, starting once "
+                         "the waves are up (40 s)")
+    ap.add_argument("--lowering-from", type=cli.nonnegative_float, default=1.0,
+                    help="m (default 1: the pile bottom just in the splash zone)")
+    ap.add_argument("--lowering-to", type=cli.positive_float, default=30.0, help="m")
     ap.add_argument("--spin-momentum-scale", type=cli.positive_float, default=1.0)
     ap.add_argument("--rate-limit", type=cli.positive_float, default=None,
                     help="rad/s (default: 0.3)")
@@ -206,6 +222,15 @@ def parse(argv=None):
                     help="add the clairvoyant bound (gyro_env.bound) per case: ~20 s each")
     ap.add_argument("--out", default="results/eval")
     args = ap.parse_args(argv)
+    if args.lowering is not None:
+        if args.bound:
+            ap.error("--bound is for a fixed submergence; it does not model the lowering")
+        if args.lowering_to <= args.lowering_from:
+            ap.error("--lowering-to must be deeper than --lowering-from")
+        if args.duration is None:
+            args.duration = float(math.ceil(SKIP_S + lowering_time_s(args) + 10.0))
+    elif args.duration is None:
+        args.duration = 1800.0
     if args.duration < MIN_DURATION_S:
         ap.error(f"--duration must be at least {MIN_DURATION_S:g} s (the first {SKIP_S:g} s "
                  "are left out of the statistics)")
@@ -214,15 +239,32 @@ def parse(argv=None):
 
 MIN_DURATION_S = 100.0
 SKIP_S = 40.0
+LOWERING_ACCEL_M_S2 = 0.1
+
+
+def lowering_time_s(args) -> float:
+    """How long the winch takes from --lowering-from to --lowering-to (ramps included)."""
+    from gyro_env.core import winch_profile
+    from gyro_env.params import SystemParams, wire_length_for
+    p = SystemParams()
+    d = wire_length_for(p, args.lowering_to)[0] - wire_length_for(p, args.lowering_from)[0]
+    v, ta = winch_profile(d, args.lowering, LOWERING_ACCEL_M_S2)
+    return d / v + ta
 
 
 def prepare(args):
     """Everything checked before any simulation: controllers (agents loaded), sea states
     (each case accepted by the environment), CMG settings, the bound's solver."""
     specs = controller_specs(args.baselines, args.agent)
+    start = args.submergence if args.lowering is None else args.lowering_from
     cases = sea_state_grid(args.tp, hs=args.hs, n_seeds=args.seeds,
-                           submergence_m=args.submergence, seed_base=args.seed_base)
+                           submergence_m=start, seed_base=args.seed_base)
     env_kwargs = {"spin_momentum_scale": args.spin_momentum_scale}
+    if args.lowering is not None:
+        env_kwargs.update(lowering_speed_m_s=args.lowering, lowering_to_m=args.lowering_to,
+                          lowering_accel_m_s2=LOWERING_ACCEL_M_S2, lowering_delay_s=SKIP_S)
+        from gyro_env.env import engine_config
+        engine_config(**env_kwargs)                        # the lowering's own checks
     if args.rate_limit is not None:
         env_kwargs["rate_limit"] = args.rate_limit
     check_cases(cases, env_kwargs)

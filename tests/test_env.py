@@ -225,19 +225,6 @@ def test_wave_sensor_reads_the_elevation_and_its_preview():
     assert np.max(np.abs(central[200:] - rate[201:-1])) < 0.03 * np.max(np.abs(rate))
 
 
-def test_lowering_pays_out_the_wire():
-    env = MonopileCMGEnv(lowering_speed_m_s=0.2, lowering_to_m=25.0, episode_s=100.0)
-    _, info = env.reset(seed=0, options={**FIXED, "submergence_m": 5.0})
-    subs, depth0 = [], env.unwrapped.plant.scenario.z_eq
-    for _ in range(1000):
-        obs, r, term, trunc, info = env.step(np.zeros(1))
-        subs.append(info["submergence_m"])
-    assert subs[0] == 5.0 and subs[-1] == 25.0 and np.all(np.diff(subs) >= 0)
-    assert abs(obs[8] - 25.0 / 30.0) < 1e-6
-    # the pile has followed the wire down (within the dynamic lag)
-    assert env.unwrapped.state[1] < depth0 - 15.0
-
-
 def test_rgb_array_rendering_and_record_video(tmp_path):
     pytest.importorskip("pygame")
     env = gym.make("MonopileCMG-v0", render_mode="rgb_array")

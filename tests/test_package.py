@@ -1,0 +1,272 @@
+"""The package as a user gets it: agent files that run no code, optional dependencies that
+stay optional, documentation whose links resolve, and a wheel that works from anywhere.
+
+The bugs these catch: a loader that unpickles (a crafted file runs code), a core module
+that imports torch at the top, a README image that is not in the repository (an ignore
+pattern), a wheel without its agents or commands, an import name that collides."""
+
+import json
+import os
+import pickle
+import re
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+# ---------------------------------------------------------------- agent files
+
+class _Payload:
+    """Unpickling this writes a file: the harmless stand-in for code run on load."""
+
+    def __init__(self, marker):
+        self.marker = str(marker)
+
+    def __reduce__(self):
+        return (Path(self.marker).write_text, ("pwned",))
+
+
+def _crafted_folder(tmp_path, marker) -> Path:
+    """An SB3-style run folder whose vecnormalize.pkl and model.zip carry the payload."""
+    folder = tmp_path / "evil"
+    folder.mkdir()
+    (folder / "vecnormalize.pkl").write_bytes(pickle.dumps(_Payload(marker)))
+    import base64
+    blob = base64.b64encode(pickle.dumps(_Payload(marker))).decode()
+    data = {"policy_class": {":type:": "<class 'abc.ABCMeta'>", ":serialized:": blob},
+            "observation_space": {":type:": "x", ":serialized:": blob}}
+    with zipfile.ZipFile(folder / "model.zip", "w") as z:
+        z.writestr("data", json.dumps(data))
+        z.writestr("_stable_baselines3_version", "2.9.2")
+    (folder / "config.yaml").write_text("algo: ppo\nnormalize: {norm_obs: true}\n")
+    return folder
+
+
+def test_crafted_pickles_do_not_run_on_the_default_path(tmp_path):
+    from gyro_env.agents.saved import UnsafeAgentError, load_agent
+    marker = tmp_path / "ran"
+    folder = _crafted_folder(tmp_path, marker)
+    with pytest.raises(UnsafeAgentError, match="trust_pickle=True only for files you trust"):
+        load_agent(folder)
+    with pytest.raises(UnsafeAgentError):
+        load_agent(folder / "model.zip")
+    assert not marker.exists()
+    # with the opt-in the pickle is read -- the proof that the payload is live
+    with pytest.raises(Exception):
+        load_agent(folder, trust_pickle=True)
+    assert marker.exists()
+
+
+def test_a_safe_agent_beside_a_crafted_pickle_loads_without_running_it(tmp_path):
+    import shutil
+
+    from gyro_env.agents.saved import agent_folder, load_agent
+    marker = tmp_path / "ran"
+    folder = tmp_path / "agent"
+    shutil.copytree(agent_folder("ppo_thesis_cmg"), folder)
+    (folder / "vecnormalize.pkl").write_bytes(pickle.dumps(_Payload(marker)))
+    agent = load_agent(folder)
+    assert agent.predict(np.zeros(15, np.float32))[0].shape == (1,)
+    assert not marker.exists()
+
+
+def test_agent_json_may_name_only_allow_listed_classes(tmp_path):
+    import shutil
+
+    from gyro_env.agents.saved import agent_folder, load_agent
+    folder = tmp_path / "agent"
+    shutil.copytree(agent_folder("ppo_thesis_cmg"), folder)
+    doc = json.loads((folder / "agent.json").read_text())
+    doc["policy_kwargs"]["activation_fn"] = {"class": "os.system"}
+    (folder / "agent.json").write_text(json.dumps(doc))
+    with pytest.raises(ValueError, match="not from the allowed modules"):
+        load_agent(folder)
+
+
+@pytest.mark.parametrize("name", ["ppo_thesis_cmg", "ppo_3x_cmg"])
+def test_shipped_agents_load_by_name_and_reproduce_their_reported_case(name):
+    """Loaded from the safe format, each shipped agent reproduces, to 1e-9, the MPM wire
+    angle that the committed evaluation (docs/results/eval_*, the README's rows) reports for
+    its Tp 6.5 s case on the first held-out seed."""
+    from gyro_env.agents.evaluation import Case, ControllerSpec, run_controller
+    from gyro_env.agents.saved import agent_folder, load_agent, shipped_agents
+    assert name in shipped_agents()
+    agent = load_agent(name)
+    assert agent.algo == "ppo" and agent.obs_normalizer is not None
+    assert not list(agent_folder(name).glob("*.pkl")) and not list(agent_folder(name).glob("*.zip"))
+    summary = ROOT / "docs" / "results" / f"eval_{name.removeprefix('ppo_')}" / "summary.json"
+    s = json.loads(summary.read_text())
+    ctrl = next(c for c in s["controllers"] if c["kind"] == "agent")
+    idx = next(i for i, c in enumerate(s["settings"]["cases"]) if c["tp"] == 6.5)
+    case = Case(**s["settings"]["cases"][idx])
+    env_kwargs = s["settings"]["env_kwargs"]
+    got = run_controller(ControllerSpec("agent", name, str(agent_folder(name))), [case],
+                         s["settings"]["duration_s"], env_kwargs)
+    assert got["cases"][0]["mpm_wire_deg"] == pytest.approx(ctrl["cases"][idx]["mpm_wire_deg"],
+                                                            rel=1e-9)
+
+
+# ---------------------------------------------------------------- optional dependencies
+
+BLOCKER = r"""
+import sys, importlib.abc
+# (matplotlib is not blocked: python-control, a core dependency, requires and imports it)
+BLOCKED = ("torch", "stable_baselines3", "clarabel", "yaml", "tqdm",
+           "safetensors", "sb3_contrib", "rl_zoo3", "ray", "pygame")
+class Block(importlib.abc.MetaPathFinder):
+    def find_spec(self, name, path=None, target=None):
+        if name.split(".")[0] in BLOCKED:
+            raise ImportError(f"blocked {name}")
+sys.meta_path.insert(0, Block())
+"""
+
+
+def test_simulator_and_environment_run_without_the_optional_dependencies():
+    code = BLOCKER + r"""
+import gymnasium as gym, numpy as np
+import gyro_env
+from gyro_env import make_plant
+from gyro_env.simulation import Controller, run
+from gyro_env.agents import PDController, run_episode
+env = gym.make("MonopileCMG-v0", episode_s=30.0)
+ep = run_episode(env, PDController.thesis(env), seed=0)
+assert ep.length == 300, ep.length
+r = run(make_plant(), hs=2.0, tp=7.0, seed=0, duration_s=60.0, controller=Controller.thesis_pd())
+venv = gym.make_vec("MonopileCMG-v0", num_envs=4)
+venv.reset(seed=0); venv.step(np.zeros(4))
+from gyro_env.agents.evaluation import BASELINES, evaluate, sea_state_grid
+evaluate(BASELINES[:3], sea_state_grid((6.0,), n_seeds=1), duration_s=100.0, workers=1)
+for mod, extra in (("gyro_env.agents.sb3", "rl"),):
+    try:
+        __import__(mod)
+        raise SystemExit(f"{mod} imported with torch blocked")
+    except ImportError as e:
+        assert f"monopile-cmg[{extra}]" in str(e), str(e)
+from gyro_env.agents import load_agent
+try:
+    load_agent("ppo_thesis_cmg")
+except ImportError as e:
+    assert "monopile-cmg[rl]" in str(e), str(e)
+from gyro_env.bound import clairvoyant_bound
+try:
+    clairvoyant_bound(hs=2.0, tp=7.0, seed=0, duration_s=120.0)
+except ImportError as e:
+    assert "monopile-cmg[bound]" in str(e), str(e)
+print("ok")
+"""
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       timeout=300, cwd=ROOT)
+    assert r.returncode == 0 and r.stdout.strip().endswith("ok"), r.stderr[-3000:]
+
+
+# ---------------------------------------------------------------- documentation
+
+LINK = re.compile(r"!?\[[^\]]*\]\(([^)\s]+)\)")
+
+
+@pytest.mark.parametrize("doc", ["README.md", "agents/trained/README.md"])
+def test_every_relative_link_and_image_exists(doc):
+    path = ROOT / doc
+    text = path.read_text()
+    targets = [t for t in LINK.findall(text) if "://" not in t and not t.startswith("#")]
+    # also backticked repository paths the text points the reader to
+    targets += re.findall(r"`((?:docs|agents|scripts|gyro_env|tests)/[^`*<>\s]+\.\w+)`", text)
+    assert targets, "no links found: the pattern is broken"
+    missing = [t for t in targets
+               if not (path.parent / t.split("#")[0]).exists() and not (ROOT / t).exists()]
+    assert not missing, missing
+    assert "../shared" not in text and not re.search(r"\bissue \d+\b", text, re.I)
+
+
+# ---------------------------------------------------------------- the wheel, as a user
+
+def _deps_dir(tmp: Path) -> Path:
+    """The dependencies of this environment without the project itself: links to every
+    entry of site-packages but ours (the editable install and its finder)."""
+    import sysconfig
+    site = Path(sysconfig.get_paths()["purelib"])
+    deps = tmp / "deps"
+    deps.mkdir()
+    for entry in site.iterdir():
+        n = entry.name.lower()
+        if n.startswith(("monopile_cmg", "__editable__", "_monopile")) or n.endswith(".pth"):
+            continue
+        (deps / entry.name).symlink_to(entry)
+    return deps
+
+
+USER_SCRIPT = r"""
+import json, subprocess, sys
+import gymnasium as gym, numpy as np
+import gyro_env
+assert "site-packages" in gyro_env.__file__, gyro_env.__file__
+from gyro_env.agents import PDController, load_agent, run_episode, shipped_agents
+env = gym.make("MonopileCMG-v0", episode_s=20.0)
+ep = run_episode(env, PDController.thesis(env), seed=0, options={"hs": 2.0, "tp": 7.0})
+assert ep.length == 200
+names = shipped_agents()
+assert names == ["ppo_3x_cmg", "ppo_thesis_cmg"], names
+for name in names:
+    agent = load_agent(name)
+    e = agent.make_env(episode_s=10.0)
+    ep = run_episode(e, agent, seed=0, options={"hs": 2.0, "tp": 7.0})
+    assert ep.length == 100 and np.isfinite(ep.series["wire_angle_deg"]).all()
+import importlib.util
+assert importlib.util.find_spec("agents") is None      # no generic top-level name
+from gyro_env.agents.training import hyperparams_file
+assert hyperparams_file("ppo").is_file()
+print("user ok")
+"""
+
+
+def test_the_wheel_installs_and_works_from_outside_the_repository(tmp_path):
+    pytest.importorskip("torch")
+    wheels = tmp_path / "wheels"
+    r = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps",
+                        "--no-build-isolation", "-q", "-w", str(wheels), str(ROOT)],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr[-3000:]
+    wheel = next(wheels.glob("monopile_cmg-*.whl"))
+    names = zipfile.ZipFile(wheel).namelist()
+    tops = {n.split("/")[0] for n in names if not n.startswith("monopile_cmg-")}
+    assert tops == {"gyro_env"}, tops
+    for must in ("gyro_env/agents/trained/ppo_thesis_cmg/agent.json",
+                 "gyro_env/agents/trained/ppo_thesis_cmg/policy.safetensors",
+                 "gyro_env/agents/hyperparams/ppo.yml", "gyro_env/scripts/evaluate.py"):
+        assert must in names, must
+    assert not [n for n in names if n.endswith((".pkl", ".zip"))]
+    venv = tmp_path / "venv"
+    subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(venv)], check=True,
+                   timeout=120)
+    py = venv / "bin" / "python"
+    site = subprocess.run([str(py), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+                          capture_output=True, text=True, check=True).stdout.strip()
+    (Path(site) / "_deps.pth").write_text(str(_deps_dir(tmp_path)) + "\n")
+    # install the wheel with this environment's pip into the new one (no index: offline)
+    r = subprocess.run([sys.executable, "-m", "pip", "--python", str(py), "install", "-q",
+                        "--no-deps", "--no-index", str(wheel)],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr[-3000:]
+    r = subprocess.run([sys.executable, "-m", "pip", "--python", str(py), "check"],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stdout + r.stderr
+    work = tmp_path / "elsewhere"
+    work.mkdir()
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH",)}
+    env["NUMBA_CACHE_DIR"] = str(tmp_path / "numba")
+    r = subprocess.run([str(py), "-c", USER_SCRIPT], capture_output=True, text=True,
+                       timeout=600, cwd=work, env=env)
+    assert r.returncode == 0 and "user ok" in r.stdout, r.stderr[-3000:]
+    cmd = venv / "bin" / "monopile-cmg"
+    from gyro_env.cli import COMMANDS
+    for sub in [None, *COMMANDS]:
+        argv = [str(cmd)] + ([sub] if sub else []) + ["--help"]
+        r = subprocess.run(argv, capture_output=True, text=True, timeout=300, cwd=work, env=env)
+        assert r.returncode == 0 and "usage" in r.stdout.lower(), (sub, r.stderr[-2000:])
+    assert not list(work.iterdir())                          # --help wrote nothing
