@@ -228,7 +228,7 @@ def parse(argv=None):
         if args.lowering_to <= args.lowering_from:
             ap.error("--lowering-to must be deeper than --lowering-from")
         if args.duration is None:
-            args.duration = float(math.ceil(SKIP_S + lowering_time_s(args) + 10.0))
+            args.duration = max(MIN_DURATION_S, float(math.ceil(SKIP_S + lowering_time_s(args) + 10.0)))
     elif args.duration is None:
         args.duration = 1800.0
     if args.duration < MIN_DURATION_S:
