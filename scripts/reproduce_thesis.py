@@ -6,7 +6,7 @@ Systems: the thesis' four (its linear CMG: locked, passive, active PD, active PD
 the PD and the passive gimbal. Every system sees the same wave trains (shared seeds).
 Writes ``results.json``, ``summary.md`` and PNGs like thesis figures 4.4-4.7::
 
-    python scripts/reproduce_thesis.py --out results/thesis            # 3 seeds x 3 h
+    monopile-cmg reproduce-thesis --out results/thesis            # 3 seeds x 3 h
     python scripts/reproduce_thesis.py --duration 1800 --seeds 1       # quick look
 """
 
@@ -17,7 +17,6 @@ import json
 import math
 import os
 import time
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -25,7 +24,9 @@ import numpy as np
 from gyro_env import CMGConfig, SystemParams, make_plant
 from gyro_env.simulation import Controller, run
 from gyro_env import stats, waves
+from gyro_env import cli
 from gyro_env._optional import progress_bar
+from gyro_env.agents._pool import map_tasks
 
 QUANTITIES = {"theta_deg": "pile angle [deg]", "wire_angle_deg": "crane-wire angle [deg]",
               "gripper_force_kN": "gripper force [kN]"}
@@ -73,23 +74,33 @@ def _task(args):
 def main(argv=None) -> dict:
     ap = argparse.ArgumentParser(prog="monopile-cmg reproduce-thesis", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", type=Path, default=Path("results/thesis"))
-    ap.add_argument("--hs", type=float, default=2.0)
-    ap.add_argument("--tp", type=float, nargs="+", default=list(np.arange(5.0, 8.01, 0.5)))
-    ap.add_argument("--seeds", type=int, default=3, help="number of wave seeds (0, 1, ...)")
-    ap.add_argument("--duration", type=float, default=10800.0, help="s per run")
-    ap.add_argument("--submergence", type=float, default=15.0)
+    ap.add_argument("--hs", type=cli.positive_float, default=2.0)
+    ap.add_argument("--tp", type=cli.positive_float, nargs="+",
+                    default=list(np.arange(5.0, 8.01, 0.5)))
+    ap.add_argument("--seeds", type=cli.positive_int, default=3,
+                    help="number of wave seeds (0, 1, ...)")
+    ap.add_argument("--duration", type=cli.positive_float, default=10800.0, help="s per run")
+    ap.add_argument("--submergence", type=cli.nonnegative_float, default=15.0)
     ap.add_argument("--systems", nargs="+", default=list(SYSTEMS), choices=list(SYSTEMS))
-    ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    ap.add_argument("--workers", type=cli.positive_int, default=os.cpu_count() or 1)
     args = ap.parse_args(argv)
-    args.out.mkdir(parents=True, exist_ok=True)
+    if args.duration < 200.0:
+        ap.error("--duration must be at least 200 s (the statistics skip twice the 50 s ramp)")
+    make_plant(SystemParams(), submergence_m=args.submergence)     # a reachable depth
+    with cli.atomic_output_dir(args.out) as out:
+        return _run(args, out)
+
+
+def _run(args, out: Path) -> dict:
     t0 = time.perf_counter()
     tasks = [(float(tp), seed, args.hs, args.duration, args.submergence, args.systems)
              for tp in args.tp for seed in range(args.seeds)]
+    bar = progress_bar(total=len(tasks), desc="sea states", unit="run")
+    runs = map_tasks(_task, [(t,) for t in tasks], workers=args.workers, bar=bar)
+    bar.close()
     raw = {}
-    with ProcessPoolExecutor(max_workers=args.workers) as ex:
-        for tp, seed, out in progress_bar(ex.map(_task, tasks), total=len(tasks), desc="sea states",
-                                  unit="run"):
-            raw[(tp, seed)] = out
+    for tp, seed, res in runs:
+        raw[(tp, seed)] = res
     tps = [float(tp) for tp in args.tp]
     mean = {name: {q: [float(np.mean([raw[(tp, s)][name][q] for s in range(args.seeds)]))
                        for tp in tps] for q in list(QUANTITIES) + ["max_cmg_moment_kNm"]}
@@ -113,11 +124,11 @@ def main(argv=None) -> dict:
               "waves_measured": {f"{tp}": [raw[(tp, s)]["_waves"] for s in range(args.seeds)]
                                  for tp in tps} if "locked" in args.systems else {},
               "wall_time_s": elapsed}
-    (args.out / "results.json").write_text(json.dumps(result, indent=2))
-    (args.out / "summary.md").write_text(summary_markdown(result))
+    (out / "results.json").write_text(json.dumps(result, indent=2))
+    (out / "summary.md").write_text(summary_markdown(result))
     print(summary_markdown(result))
     try:
-        plots(result, args.out)
+        plots(result, out)
     except ImportError:
         print("matplotlib not installed: plots skipped")
     print(f"{len(tasks)} sea states x {len(args.systems)} systems in {elapsed:.1f} s -> {args.out}/")
@@ -184,5 +195,4 @@ def plots(res: dict, out: Path) -> None:
 
 
 if __name__ == "__main__":
-    from gyro_env import cli
     cli.script_main(main)
