@@ -324,11 +324,22 @@ def _load_safe(folder: Path, name: str | None, device: str) -> Agent:
     policy_cls = algo_cls.policy_aliases.get(doc["policy"])
     if policy_cls is None:
         raise ValueError(f"{doc['algo']} has no policy {doc['policy']!r}")
-    kwargs = _from_json_value(doc["policy_kwargs"])
-    policy = policy_cls(_space_from_json(doc["observation_space"]),
-                        _space_from_json(doc["action_space"]), lambda _: 0.0, **kwargs)
-    state = st.load_file(str(folder / WEIGHTS_FILE), device="cpu")
-    policy.load_state_dict(state, strict=True)
+    try:
+        kwargs = _from_json_value(doc["policy_kwargs"])
+        policy = policy_cls(_space_from_json(doc["observation_space"]),
+                            _space_from_json(doc["action_space"]), lambda _: 0.0, **kwargs)
+    except (KeyError, TypeError) as exc:
+        raise ValueError(f"{folder / AGENT_FILE}: bad policy description ({exc})") from None
+    try:
+        state = st.load_file(str(folder / WEIGHTS_FILE), device="cpu")
+    except Exception as exc:                 # safetensors' own error type: a corrupt file
+        raise ValueError(f"{folder / WEIGHTS_FILE} is not a readable safetensors file "
+                         f"({exc})") from None
+    try:
+        policy.load_state_dict(state, strict=True)
+    except RuntimeError as exc:
+        raise ValueError(f"{folder / WEIGHTS_FILE} does not fit the policy in {AGENT_FILE}: "
+                         f"{str(exc).splitlines()[0]}") from None
     policy.to(device)
     policy.set_training_mode(False)
     norm = doc.get("obs_normalization")

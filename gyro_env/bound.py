@@ -128,6 +128,17 @@ def _qp(ad, bm, w, c, x0, g0, hs, dt, m_bound, stop, reg):
     """Solve the sparse programme; returns (moments MN m (N,), states (N+1, 4), gimbal (N+1,))."""
     n_x = ad.shape[0]
     N = w.shape[0]
+    # the moment is optimized scaled by its largest bound, u = M / ms with |u| <= 1: a tiny
+    # limit (a 1 N m cap, a 1e-6 rad/s rate) otherwise sits below the solver's tolerances,
+    # and it reported such always-feasible programmes (M = 0 is feasible) infeasible
+    ms = float(np.max(m_bound))
+    if not ms > 1e-12:                 # no moment at all: the CMG is a locked one
+        x = np.zeros((N + 1, n_x))
+        x[0] = x0
+        for k in range(N):
+            x[k + 1] = ad @ x[k] + w[k]
+        return np.zeros(N), x, np.full(N + 1, g0)
+    bm = bm * ms
     nX = (N + 1) * n_x
     iM = nX
     iG = nX + N
@@ -135,21 +146,21 @@ def _qp(ad, bm, w, c, x0, g0, hs, dt, m_bound, stop, reg):
     # cost: sum_{k>=1} DEG2 (C x_k)^2 + reg sum M_k^2
     cc = DEG2 * np.outer(c, c)
     P = sp.block_diag([sp.csc_matrix((n_x, n_x)), sp.kron(sp.eye(N), cc),
-                       reg * sp.eye(N), sp.csc_matrix((N + 1, N + 1))], format="csc")
+                       reg * ms * ms * sp.eye(N), sp.csc_matrix((N + 1, N + 1))], format="csc")
     q = np.zeros(n_var)
     # equalities: x_0 = x0; x_{k+1} - A x_k - B M_k = w_k; g_0 = g0; g_{k+1} - g_k - s M_k = 0
     ex = sp.kron(sp.eye(N + 1), sp.eye(n_x)) - sp.kron(sp.eye(N + 1, k=-1), ad)
     exm = -sp.kron(sp.eye(N + 1, N, k=-1), bm)
     eg = sp.eye(N + 1) - sp.eye(N + 1, k=-1)
-    egm = -sp.eye(N + 1, N, k=-1) * (dt * MNM / hs)
+    egm = -sp.eye(N + 1, N, k=-1) * (dt * MNM * ms / hs)
     aeq = sp.bmat([[ex, exm, None], [None, egm, eg]], format="csc")
     beq = np.concatenate([x0, w.reshape(-1), [g0], np.zeros(N)])
     # bounds on M and g
     aineq = sp.bmat([[sp.csc_matrix((N, nX)), sp.eye(N), sp.csc_matrix((N, N + 1))],
                      [sp.csc_matrix((N + 1, nX)), sp.csc_matrix((N + 1, N)), sp.eye(N + 1)]],
                     format="csc")
-    lo = np.concatenate([-m_bound, np.full(N + 1, -stop)])
-    hi = np.concatenate([m_bound, np.full(N + 1, stop)])
+    lo = np.concatenate([-m_bound / ms, np.full(N + 1, -stop)])
+    hi = np.concatenate([m_bound / ms, np.full(N + 1, stop)])
     # clarabel: A z + s = b, s in {0}^n_eq x R+^n_ineq (interior point: robust for this
     # long, lightly damped chain, where first-order splitting methods stall)
     from gyro_env._optional import require
@@ -166,7 +177,7 @@ def _qp(ad, bm, w, c, x0, g0, hs, dt, m_bound, stop, reg):
     if str(res.status) not in ("Solved", "AlmostSolved"):
         raise RuntimeError(f"QP solver: {res.status}")
     z = np.asarray(res.x)
-    return z[iM:iG], z[:nX].reshape(N + 1, n_x), z[iG:]
+    return z[iM:iG] * ms, z[:nX].reshape(N + 1, n_x), z[iG:]
 
 
 def _windows(ad, bm, w, c, hs, dt, m_bound, stop, reg, win, keep):

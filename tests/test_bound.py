@@ -100,3 +100,17 @@ def test_bound_on_the_reference_sweep_cases():
 def test_bad_input():
     with pytest.raises(ValueError, match="duration_s"):
         B.clairvoyant_bound(hs=2.0, tp=6.5, seed=0, duration_s=-1.0)
+
+
+@pytest.mark.parametrize("kw", [{"moment_cap_Nm": 1.0}, {"moment_cap_Nm": 1e4},
+                                {"rate_limit": 1e-6}, {"rate_limit": 1e-4}])
+def test_the_bound_is_feasible_and_tends_to_the_locked_cmg_as_the_limits_vanish(kw):
+    """Zero moment is always feasible: tiny limits used to be reported PrimalInfeasible
+    (a badly scaled programme); as they vanish, the bound is the locked CMG's response."""
+    from gyro_env.agents.evaluation import Case, ControllerSpec, run_controller
+    b = B.clairvoyant_bound(hs=2.0, tp=7.0, seed=5, duration_s=300.0, max_iterations=3, **kw)
+    locked = run_controller(ControllerSpec("locked", "locked"), [Case(2.0, 7.0, 5)], 300.0,
+                            {})["cases"][0]["mpm_wire_deg"]
+    assert np.isfinite(b.mpm_resim_deg)
+    assert b.mpm_resim_deg <= locked * 1.02
+    assert b.mpm_resim_deg == pytest.approx(locked, rel=0.03)

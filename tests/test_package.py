@@ -270,3 +270,30 @@ def test_the_wheel_installs_and_works_from_outside_the_repository(tmp_path):
         r = subprocess.run(argv, capture_output=True, text=True, timeout=300, cwd=work, env=env)
         assert r.returncode == 0 and "usage" in r.stdout.lower(), (sub, r.stderr[-2000:])
     assert not list(work.iterdir())                          # --help wrote nothing
+
+
+@pytest.mark.parametrize("damage", ["weights", "json", "shape"])
+def test_a_damaged_agent_fails_fast_with_one_line(damage, tmp_path, capsys):
+    """evaluate loads every agent before simulating anything: a corrupt file is a one-line
+    error with status 2 in about a second, not a traceback after the baselines have run."""
+    import shutil
+    import time
+
+    from gyro_env import cli
+    from gyro_env.agents.saved import agent_folder
+    folder = tmp_path / "agent"
+    shutil.copytree(agent_folder("ppo_thesis_cmg"), folder)
+    if damage == "weights":
+        (folder / "policy.safetensors").write_bytes(b"\x00garbage" * 10)
+    elif damage == "json":
+        (folder / "agent.json").write_text("{not json")
+    else:
+        doc = json.loads((folder / "agent.json").read_text())
+        doc["policy_kwargs"]["net_arch"] = {"pi": [16], "vf": [16]}
+        (folder / "agent.json").write_text(json.dumps(doc))
+    t0 = time.perf_counter()
+    status = cli.main(["evaluate", "--agent", str(folder), "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert status == 2 and "Traceback" not in err and str(folder) in err, err
+    assert time.perf_counter() - t0 < 20
+    assert not (tmp_path / "out").exists()
