@@ -128,17 +128,12 @@ def _qp(ad, bm, w, c, x0, g0, hs, dt, m_bound, stop, reg):
     """Solve the sparse programme; returns (moments MN m (N,), states (N+1, 4), gimbal (N+1,))."""
     n_x = ad.shape[0]
     N = w.shape[0]
-    # the moment is optimized scaled by its largest bound, u = M / ms with |u| <= 1: a tiny
-    # limit (a 1 N m cap, a 1e-6 rad/s rate) otherwise sits below the solver's tolerances,
-    # and it reported such always-feasible programmes (M = 0 is feasible) infeasible
-    ms = float(np.max(m_bound))
-    if not ms > 1e-12:                 # no moment at all: the CMG is a locked one
+    if not float(np.max(m_bound)) > 1e-12:     # no moment at all: the locked CMG's response
         x = np.zeros((N + 1, n_x))
         x[0] = x0
         for k in range(N):
             x[k + 1] = ad @ x[k] + w[k]
         return np.zeros(N), x, np.full(N + 1, g0)
-    bm = bm * ms
     nX = (N + 1) * n_x
     iM = nX
     iG = nX + N
@@ -146,21 +141,21 @@ def _qp(ad, bm, w, c, x0, g0, hs, dt, m_bound, stop, reg):
     # cost: sum_{k>=1} DEG2 (C x_k)^2 + reg sum M_k^2
     cc = DEG2 * np.outer(c, c)
     P = sp.block_diag([sp.csc_matrix((n_x, n_x)), sp.kron(sp.eye(N), cc),
-                       reg * ms * ms * sp.eye(N), sp.csc_matrix((N + 1, N + 1))], format="csc")
+                       reg * sp.eye(N), sp.csc_matrix((N + 1, N + 1))], format="csc")
     q = np.zeros(n_var)
     # equalities: x_0 = x0; x_{k+1} - A x_k - B M_k = w_k; g_0 = g0; g_{k+1} - g_k - s M_k = 0
     ex = sp.kron(sp.eye(N + 1), sp.eye(n_x)) - sp.kron(sp.eye(N + 1, k=-1), ad)
     exm = -sp.kron(sp.eye(N + 1, N, k=-1), bm)
     eg = sp.eye(N + 1) - sp.eye(N + 1, k=-1)
-    egm = -sp.eye(N + 1, N, k=-1) * (dt * MNM * ms / hs)
+    egm = -sp.eye(N + 1, N, k=-1) * (dt * MNM / hs)
     aeq = sp.bmat([[ex, exm, None], [None, egm, eg]], format="csc")
     beq = np.concatenate([x0, w.reshape(-1), [g0], np.zeros(N)])
     # bounds on M and g
     aineq = sp.bmat([[sp.csc_matrix((N, nX)), sp.eye(N), sp.csc_matrix((N, N + 1))],
                      [sp.csc_matrix((N + 1, nX)), sp.csc_matrix((N + 1, N)), sp.eye(N + 1)]],
                     format="csc")
-    lo = np.concatenate([-m_bound / ms, np.full(N + 1, -stop)])
-    hi = np.concatenate([m_bound / ms, np.full(N + 1, stop)])
+    lo = np.concatenate([-m_bound, np.full(N + 1, -stop)])
+    hi = np.concatenate([m_bound, np.full(N + 1, stop)])
     # clarabel: A z + s = b, s in {0}^n_eq x R+^n_ineq (interior point: robust for this
     # long, lightly damped chain, where first-order splitting methods stall)
     from gyro_env._optional import require
@@ -177,7 +172,7 @@ def _qp(ad, bm, w, c, x0, g0, hs, dt, m_bound, stop, reg):
     if str(res.status) not in ("Solved", "AlmostSolved"):
         raise RuntimeError(f"QP solver: {res.status}")
     z = np.asarray(res.x)
-    return z[iM:iG] * ms, z[:nX].reshape(N + 1, n_x), z[iG:]
+    return z[iM:iG], z[:nX].reshape(N + 1, n_x), z[iG:]
 
 
 def _windows(ad, bm, w, c, hs, dt, m_bound, stop, reg, win, keep):
@@ -314,6 +309,8 @@ def clairvoyant_bound(*, hs: float, tp: float, seed: int, submergence_m: float =
     history = []
     mpm_prev = math.inf
     loads = np.zeros((N, 2))
+    stopped = None
+    best = None
     for it in range(max_iterations):
         xm = 0.5 * (X[:-1] + X[1:])                     # the trajectory at the midpoints
         _loads_along(np.ascontiguousarray(xm[:, 2]), np.ascontiguousarray(xm[:, 1]),
@@ -330,14 +327,26 @@ def clairvoyant_bound(*, hs: float, tp: float, seed: int, submergence_m: float =
             m_bound = hsm * rate * np.abs(np.sin(HALF_PI + 0.5 * (g[:-1] + g[1:]))) / MNM
             m_bound = np.minimum(m_bound, moment_cap_Nm / MNM)
             stop_it = stop
-        m, X, g = _windows(ad, bm, w, c, hsm, control_dt, m_bound, stop_it, reg,
-                           int(round(window_s / control_dt)), int(round(keep_s / control_dt)))
+        try:
+            m, X, g = _windows(ad, bm, w, c, hsm, control_dt, m_bound, stop_it, reg,
+                               int(round(window_s / control_dt)), int(round(keep_s / control_dt)))
+        except RuntimeError as exc:
+            # the drag iteration can run away when the CMG adds almost no damping (tiny
+            # limits: the response grows iterate by iterate until the programme breaks
+            # down, reported infeasible though M = 0 is feasible); every iterate is a
+            # feasible moment history, re-simulated below, so the last one is kept
+            if best is None:
+                raise
+            stopped = f"iteration {it + 1}: {exc}; the previous iterate kept"
+            break
         wire = np.degrees(X @ c)
         mpm_lin = stats.mpm(wire[int(round(skip_s / control_dt)):], control_dt)
         history.append(mpm_lin)
+        best = (m, X, g, mpm_lin)
         if abs(mpm_lin - mpm_prev) <= tol * mpm_lin:
             break
         mpm_prev = mpm_lin
+    m, X, g, mpm_lin = best
     rec = np.full((N + 1, 5), np.nan)
     done = _resim_loop(equilibrium_state(plant), plant.vector, dt, n_sub, m * MNM, tab_u, tab_a,
                        st.s_m, st.inertia_coef, st.drag_coef, rec)
@@ -351,6 +360,7 @@ def clairvoyant_bound(*, hs: float, tp: float, seed: int, submergence_m: float =
     meta = {"hs": hs, "tp": tp, "seed": seed, "submergence_m": submergence_m,
             "duration_s": duration_s, "dt": control_dt, "skip_s": skip_s,
             "iterations": len(history), "elapsed_s": time.perf_counter() - t_start,
+            "stopped": stopped,
             "spin_momentum_scale": spin_momentum_scale, "rate_limit": rate,
             "end_stop_deg": end_stop_deg, "max_moment_kNm": hsm * rate * 1e-3}
     return BoundResult(np.arange(N + 1) * control_dt, m * MNM * 1e-3, np.degrees(g), wire,

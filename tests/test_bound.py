@@ -102,15 +102,18 @@ def test_bad_input():
         B.clairvoyant_bound(hs=2.0, tp=6.5, seed=0, duration_s=-1.0)
 
 
-@pytest.mark.parametrize("kw", [{"moment_cap_Nm": 1.0}, {"moment_cap_Nm": 1e4},
-                                {"rate_limit": 1e-6}, {"rate_limit": 1e-4}])
+@pytest.mark.parametrize("kw", [{"moment_cap_Nm": 1.0}, {"rate_limit": 1e-6},
+                                {"moment_cap_Nm": 1e4}])
 def test_the_bound_is_feasible_and_tends_to_the_locked_cmg_as_the_limits_vanish(kw):
-    """Zero moment is always feasible: tiny limits used to be reported PrimalInfeasible
-    (a badly scaled programme); as they vanish, the bound is the locked CMG's response."""
+    """Zero moment is always feasible, yet with tiny limits (1 N m, 1e-6 rad/s) the drag
+    iteration ran away over 1800 s until the programme was reported PrimalInfeasible; now
+    the last sane iterate is kept (``meta["stopped"]`` says so), and as the limits vanish
+    the re-simulated bound is the locked CMG's response."""
     from gyro_env.agents.evaluation import Case, ControllerSpec, run_controller
-    b = B.clairvoyant_bound(hs=2.0, tp=7.0, seed=5, duration_s=300.0, max_iterations=3, **kw)
-    locked = run_controller(ControllerSpec("locked", "locked"), [Case(2.0, 7.0, 5)], 300.0,
+    case = Case(2.0, 6.5, 2 ** 30)
+    b = B.clairvoyant_bound(hs=case.hs, tp=case.tp, seed=case.seed, duration_s=1800.0, **kw)
+    locked = run_controller(ControllerSpec("locked", "locked"), [case], 1800.0,
                             {})["cases"][0]["mpm_wire_deg"]
     assert np.isfinite(b.mpm_resim_deg)
-    assert b.mpm_resim_deg <= locked * 1.02
-    assert b.mpm_resim_deg == pytest.approx(locked, rel=0.03)
+    assert b.mpm_resim_deg <= locked * 1.01
+    assert b.mpm_resim_deg == pytest.approx(locked, rel=0.02)

@@ -227,9 +227,16 @@ print("user ok")
 
 def test_the_wheel_installs_and_works_from_outside_the_repository(tmp_path):
     pytest.importorskip("torch")
+    import shutil
+    # build from a copy of the source: a build/ folder left in the repository could carry
+    # stale modules into later wheels
+    src = tmp_path / "src"
+    shutil.copytree(ROOT, src, ignore=shutil.ignore_patterns(
+        ".git", ".venv", "build", "results", ".numba_cache", "*.egg-info", "__pycache__",
+        ".pytest_cache", ".hypothesis", "docs"))
     wheels = tmp_path / "wheels"
     r = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps",
-                        "--no-build-isolation", "-q", "-w", str(wheels), str(ROOT)],
+                        "--no-build-isolation", "-q", "-w", str(wheels), str(src)],
                        capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr[-3000:]
     wheel = next(wheels.glob("monopile_cmg-*.whl"))
@@ -241,6 +248,7 @@ def test_the_wheel_installs_and_works_from_outside_the_repository(tmp_path):
                  "gyro_env/agents/hyperparams/ppo.yml", "gyro_env/scripts/evaluate.py"):
         assert must in names, must
     assert not [n for n in names if n.endswith((".pkl", ".zip"))]
+    print(f"wheel {wheel.name}: {wheel.stat().st_size / 1e6:.2f} MB")
     venv = tmp_path / "venv"
     subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(venv)], check=True,
                    timeout=120)
