@@ -4,10 +4,19 @@ cancelled and the workers terminated, so no orphaned simulation keeps running.""
 
 from __future__ import annotations
 
+import signal
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import Callable, Sequence
 
 __all__ = ["map_tasks"]
+
+
+def _worker_init() -> None:
+    """Workers leave Ctrl-C to the caller (which stops them) and die on SIGTERM: a handler
+    inherited from the caller (the commands turn SIGTERM into KeyboardInterrupt) would let
+    a worker catch the signal as a task's exception and live on."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
 def map_tasks(fn: Callable, tasks: Sequence[tuple], *, workers: int, bar=None) -> list:
@@ -20,7 +29,7 @@ def map_tasks(fn: Callable, tasks: Sequence[tuple], *, workers: int, bar=None) -
             if bar is not None:
                 bar.update()
         return results
-    pool = ProcessPoolExecutor(max_workers=min(workers, len(tasks)))
+    pool = ProcessPoolExecutor(max_workers=min(workers, len(tasks)), initializer=_worker_init)
     try:
         futs = {pool.submit(fn, *t): j for j, t in enumerate(tasks)}
         for f in as_completed(futs):

@@ -144,6 +144,7 @@ def _build(spec: ControllerSpec, env_kwargs: dict):
     for k in OBS_KWARGS:                       # the agent's own observation layout
         if k in agent.env_kwargs:
             kw[k] = agent.env_kwargs[k]
+    kw.update(agent.physics_kwargs)            # and the physics it was trained in
     return agent, kw, agent.env_kwargs
 
 
@@ -178,7 +179,8 @@ def run_controller(spec: ControllerSpec, cases: list[Case], duration_s: float,
 
 
 BOUND_LABEL = "bound"
-_BOUND_KWARGS = ("spin_momentum_scale", "rate_limit", "end_stop_deg", "moment_cap_Nm")
+_BOUND_KWARGS = ("spin_momentum_scale", "rate_limit", "end_stop_deg", "moment_cap_Nm",
+                 "gravity_lever")
 
 
 def run_bound(case: Case, duration_s: float, env_kwargs: dict, skip_s: float = 40.0) -> dict:

@@ -45,6 +45,7 @@ from gyro_env._optional import require
 
 __all__ = ["Agent", "ObsNormalizer", "UnsafeAgentError", "load_agent", "save_agent",
            "shipped_agents", "agent_folder", "convert_pickled_agent", "OBS_KWARGS",
+           "PHYSICS_KWARGS",
            "FORMAT", "FORMAT_VERSION", "AGENT_FILE", "WEIGHTS_FILE", "PICKLE_FILES"]
 
 FORMAT = "monopile-cmg-agent"
@@ -55,6 +56,8 @@ PICKLE_FILES = ("model.zip", "vecnormalize.pkl", "best_model.zip")
 
 # the agent's interface to the env: its observation layout and its action scaling
 OBS_KWARGS = ("gimbal_only_obs", "wave_sensor", "wave_preview_s", "max_torque_Nm")
+# the model physics an agent was trained in, run with it wherever it goes
+PHYSICS_KWARGS = ("gravity_lever",)
 
 # algorithm name -> (module, class); the policy class is the algorithm's alias for it
 ALGORITHMS = {"ppo": ("stable_baselines3", "PPO"), "sac": ("stable_baselines3", "SAC"),
@@ -139,6 +142,14 @@ class Agent:
             o = self.obs_normalizer.normalize_obs(o).astype(np.float32)
         return self.policy.predict(o, state=state, episode_start=episode_start,
                                    deterministic=deterministic)
+
+    @property
+    def physics_kwargs(self) -> dict:
+        """The model physics it was trained in (``gravity_lever``; the package default for
+        an agent that recorded none)."""
+        from gyro_env.params import SystemParams
+        return {"gravity_lever": self.env_kwargs.get("gravity_lever",
+                                                     SystemParams().gravity_lever)}
 
     @property
     def obs_kwargs(self) -> dict:

@@ -262,6 +262,7 @@ def _resim_loop(s0, p, dt, n_sub, m_ref, tab_u, tab_a, s_m, ci, cd, rec):
 
 def clairvoyant_bound(*, hs: float, tp: float, seed: int, submergence_m: float = 15.0,
                       duration_s: float = 1800.0, params: SystemParams | None = None,
+                      gravity_lever: str | None = None,
                       spin_momentum_scale: float = 1.0, rate_limit: float | None = None,
                       end_stop_deg: float = 60.0, moment_cap_Nm: float = math.inf,
                       n_components: int = 100, ramp_s: float = 20.0, control_dt: float = 0.1,
@@ -280,6 +281,8 @@ def clairvoyant_bound(*, hs: float, tp: float, seed: int, submergence_m: float =
         check_number(name, v, finite=True)
     t_start = time.perf_counter()
     base = params or SystemParams()
+    if gravity_lever is not None:
+        base = dataclasses.replace(base, gravity_lever=gravity_lever)
     par = dataclasses.replace(base, spin_rpm=base.spin_rpm * spin_momentum_scale)
     cmg = CMGConfig(mode="active", rate_limit=rate_limit, end_stop_deg=end_stop_deg,
                     moment_cap_Nm=moment_cap_Nm)

@@ -68,18 +68,30 @@ def _debug(argv: list[str]) -> tuple[bool, list[str]]:
     return debug, argv
 
 
-def _sigterm_as_interrupt() -> None:
+def _sigterm_as_interrupt():
+    """SIGTERM raises KeyboardInterrupt (so that ``finally`` blocks stop worker pools and
+    remove partial outputs); returns the previous handler, or None off the main thread."""
     def handler(signum, frame):
         raise KeyboardInterrupt(f"signal {signum}")
-    with contextlib.suppress(ValueError):          # not in the main thread: leave it
-        signal.signal(signal.SIGTERM, handler)
+    try:
+        return signal.signal(signal.SIGTERM, handler)
+    except ValueError:                             # not in the main thread: leave it
+        return None
 
 
 def run(main_fn: Callable[[list[str]], object], argv: list[str] | None = None,
         prog: str = "monopile-cmg") -> int:
     """Call ``main_fn(argv)`` with the commands' error handling; returns the exit status."""
     debug, argv = _debug(list(sys.argv[1:] if argv is None else argv))
-    _sigterm_as_interrupt()
+    previous = _sigterm_as_interrupt()
+    try:
+        return _run(main_fn, argv, prog, debug)
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _run(main_fn, argv, prog, debug) -> int:
     try:
         main_fn(argv)
     except KeyboardInterrupt:

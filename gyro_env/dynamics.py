@@ -13,9 +13,10 @@ Lagrangian (SPEC §1, with ``H_s = I_z psi_dot0``)::
 * ``L_e = |H| - L0`` with the hook ``H = (x - L_cg sin theta, z + L_cg cos theta)``: the wire
   is tension-only (it goes slack, as OrcaFlex's tether does).
 * ``G_x = x + (D_g + z) tan theta``: the gripper holds the pile axis horizontally.
-* ``e``: height of the steel centre of gravity above the reference point. The thesis (and
-  SPEC's ``V``) put gravity at the reference point, ``e = 0``, the default;
-  ``gravity_at_steel_cg=True`` uses the true lever.
+* ``e``: height of the centre of gravity of the steel and the CMG above the reference point
+  (``SystemParams.gravity_lever="steel_cg"``, the default: the physical lever); the thesis'
+  MATLAB model puts gravity at the reference point, ``e = 0``
+  (``gravity_lever="reference_point"``).
 * ``V_buoy = rho g A_steel d^2 / (2 cos theta)``, ``d`` the depth of the pile bottom: the
   potential of the buoyancy of the submerged steel, acting at its centre (its derivative is
   the upward force ``rho g A_steel L_sub`` at the centre of the submerged steel).
@@ -129,7 +130,6 @@ class Plant:
 
     scenario: Scenario
     cmg: CMGConfig
-    gravity_at_steel_cg: bool = False
 
     @property
     def params(self) -> SystemParams:
@@ -161,7 +161,7 @@ class Plant:
 
 def make_plant(params: SystemParams | None = None, *, submergence_m: float | None = None,
                wire_length_m: float | None = None, cmg: CMGConfig | None = None,
-               gravity_at_steel_cg: bool = False, **cmg_kwargs) -> Plant:
+               **cmg_kwargs) -> Plant:
     """Build a :class:`Plant` from parameters, a scenario and CMG settings.
 
     ``cmg_kwargs`` (``model``, ``mode``, ``rate_limit``, ...) build a :class:`CMGConfig` when
@@ -173,7 +173,7 @@ def make_plant(params: SystemParams | None = None, *, submergence_m: float | Non
     elif cmg_kwargs:
         raise ValueError("give either cmg or CMG keyword arguments, not both")
     scn = scenario(params, submergence_m=submergence_m, wire_length_m=wire_length_m)
-    return Plant(scn, cmg, gravity_at_steel_cg)
+    return Plant(scn, cmg)
 
 
 def _plant_vector(plant: Plant) -> np.ndarray:
@@ -189,7 +189,7 @@ def _plant_vector(plant: Plant) -> np.ndarray:
     v[P_KB] = p.pile_area_m2 * p.water_density * p.gravity if p.water else 0.0
     v[P_C] = p.crane_height_m
     v[P_A] = p.pile_length_m - s.cg_from_top_m
-    if plant.gravity_at_steel_cg:
+    if p.gravity_lever == "steel_cg":
         steel_cg = (p.pile_mass_kg * p.pile_length_m / 2.0) / s.m_z   # CMG at the top (0)
         v[P_E] = s.cg_from_top_m - steel_cg
     v[P_MODEL] = MODEL_NONLINEAR if c.model == "nonlinear" else MODEL_LINEAR

@@ -28,7 +28,8 @@ MAX_DT_S = 0.1       # the fastest mode (heave, ~1 Hz) is resolved 1000 times ov
                      # 0.1 s RK4 loses the gripper mode (~0.8 Hz) and the wave band's top
 
 
-def engine_config(*, params: SystemParams | None = None, cmg_model: str = "nonlinear",
+def engine_config(*, params: SystemParams | None = None, gravity_lever: str | None = None,
+                  cmg_model: str = "nonlinear",
                   cmg_mode: str = "active", rate_limit: float | None = None,
                   end_stop_deg: float = DEFAULT_END_STOP_DEG, moment_cap_Nm: float = math.inf,
                   spin_momentum_scale: float = 1.0, max_torque_Nm: float = 4e5,
@@ -46,6 +47,8 @@ def engine_config(*, params: SystemParams | None = None, cmg_model: str = "nonli
     params = SystemParams() if params is None else params
     if not isinstance(params, SystemParams):
         raise TypeError(f"params must be a SystemParams; got {type(params).__name__}")
+    if gravity_lever is not None:             # the physics by name (JSON-friendly)
+        params = dataclasses.replace(params, gravity_lever=gravity_lever)
     check_choice("cmg_model", cmg_model, CMG_MODELS)
     check_choice("cmg_mode", cmg_mode, CMG_MODES)
     if rate_limit is not None:
@@ -217,7 +220,8 @@ class MonopileCMGEnv(gym.Env):
     ``RuntimeError`` until ``reset()``.
 
     ## Arguments
-    ``params`` (SystemParams), ``cmg_model`` ("nonlinear"/"linear"), ``cmg_mode``
+    ``params`` (SystemParams), ``gravity_lever`` ("steel_cg", the physical lever, default;
+    "reference_point", the thesis' MATLAB model; overrides ``params``'), ``cmg_model`` ("nonlinear"/"linear"), ``cmg_mode``
     ("locked"/"passive"/"active"), ``rate_limit`` (rad/s, None: params'), ``end_stop_deg``,
     ``moment_cap_Nm``, ``spin_momentum_scale`` (multiplies the spin rate and so ``H_s``),
     ``max_torque_Nm``, ``control_dt`` (0.1 s), ``dt`` (0.05 s, RK4), ``episode_s``,

@@ -48,6 +48,7 @@ def check_number(name: str, value: float, *, low: float = 0.0, strict: bool = Tr
     return float(value)
 
 
+GRAVITY_LEVERS = ("steel_cg", "reference_point")
 SEED_MAX = 2 ** 63          #: seeds are integers in [0, 2^63), stored and reported exactly
 
 
@@ -122,6 +123,13 @@ class SystemParams:
         nutation_rate_limit: gimbal (nutation) rate limit of the drive, rad/s.
     Other
         gravity: m/s^2.
+        gravity_lever: where the weight acts: ``"steel_cg"`` (default) at the centre of
+            gravity of the steel and the CMG, 13-20 m above the reference point once the
+            trapped and added water shift that down (the physical lever: the locked first
+            mode at 5 / 15 / 30 m is 6 / 12 / 14 % lower, the gap the thesis saw between its
+            MATLAB model and OrcaFlex); ``"reference_point"`` at the reference point, as the
+            thesis' MATLAB model (and its potential ``V = m_z g z``) has it. In air both
+            are the same point.
     """
 
     crane_height_m: float = 150.0
@@ -143,6 +151,7 @@ class SystemParams:
     spin_rpm: float = 2000.0
     nutation_rate_limit: float = 0.3
     gravity: float = 9.81
+    gravity_lever: str = "steel_cg"
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -177,6 +186,7 @@ class SystemParams:
         check_number("spin_rpm", self.spin_rpm, strict=False, finite=True)
         check_number("nutation_rate_limit", self.nutation_rate_limit, finite=True)
         check_number("gravity", self.gravity, finite=True)
+        check_choice("gravity_lever", self.gravity_lever, GRAVITY_LEVERS)
         if self.water and max_submergence_m(self) <= 0.0:
             raise ValueError(
                 f"these parameters leave no depth to lower the pile into: its top reaches the "

@@ -67,12 +67,14 @@ def main(argv=None) -> dict:
             "wave_seed": [c.seed for c in cases], "submergence_m": 15.0}
     steps = int(round(args.duration / 0.1))
 
+    physics = agent.physics_kwargs           # everyone in the physics the agent was trained in
+
     def run(ctrl, **kw):
         v = MonopileCMGVectorEnv(len(cases), episode_s=args.duration, max_episode_steps=steps,
-                                 spin_momentum_scale=args.spin_momentum_scale, **kw)
+                                 spin_momentum_scale=args.spin_momentum_scale, **physics, **kw)
         return stats_of(rollout(v, ctrl, seed=0, options=opts))
 
-    pd_env = MonopileCMGVectorEnv(1, spin_momentum_scale=args.spin_momentum_scale)
+    pd_env = MonopileCMGVectorEnv(1, spin_momentum_scale=args.spin_momentum_scale, **physics)
     res = {"tps": [c.tp for c in cases],
            "PD": run(PDController.thesis(pd_env)),
            "agent": run(agent, **obs_kw)}

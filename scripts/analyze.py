@@ -3,7 +3,7 @@
 
 Writes PNGs and ``analysis.json`` to the output folder and prints a short table::
 
-    python scripts/analyze.py --out results/analysis
+    monopile-cmg analyze --out results/analysis
 """
 
 from __future__ import annotations
@@ -34,13 +34,36 @@ def table_3_2() -> dict:
     return out
 
 
+LEVERS = ("steel_cg", "reference_point")
+LEVER_LABEL = {"steel_cg": "gravity at the steel CG", "reference_point": "at the reference point"}
+THESIS_ORCAFLEX_GAP = 0.12      # thesis §3.3.2: OrcaFlex's frequencies up to 12 % lower
+
+
 def frequency_sweep(wire_lengths: np.ndarray) -> dict:
+    """Modes 1 and 2 against the wire length, for both gravity levers (the physical one and
+    the thesis' MATLAB model's)."""
     res = {"wire_length_m": wire_lengths.tolist()}
-    for mode in ("locked", "active"):
-        f = np.array([natural_frequencies(wire_length_m=L, mode=mode)[:2] for L in wire_lengths])
-        key = "locked" if mode == "locked" else "spinning"
-        res[key] = {"f1_hz": f[:, 0].tolist(), "f2_hz": f[:, 1].tolist()}
+    for lever in LEVERS:
+        p = SystemParams(gravity_lever=lever)
+        res[lever] = {}
+        for mode in ("locked", "active"):
+            f = np.array([natural_frequencies(p, wire_length_m=L, mode=mode)[:2]
+                          for L in wire_lengths])
+            key = "locked" if mode == "locked" else "spinning"
+            res[lever][key] = {"f1_hz": f[:, 0].tolist(), "f2_hz": f[:, 1].tolist()}
     return res
+
+
+def lever_gap(submergences=(5.0, 15.0, 30.0)) -> dict:
+    """The locked first mode with either lever and how much lower the physical one is."""
+    out = {}
+    for d in submergences:
+        ref = natural_frequencies(SystemParams(gravity_lever="reference_point"),
+                                  submergence_m=d, mode="locked")[0]
+        phys = natural_frequencies(SystemParams(), submergence_m=d, mode="locked")[0]
+        out[f"{d:g}"] = {"reference_point_hz": ref, "steel_cg_hz": phys,
+                         "lower_by": 1.0 - phys / ref}
+    return out
 
 
 def main(argv=None) -> dict:
@@ -55,22 +78,39 @@ def main(argv=None) -> dict:
     tab = table_3_2()
     sweep = frequency_sweep(np.arange(69.0, 99.5, 1.0))
     pd = tune_pd(SystemParams(), submergence_m=args.submergence, crossover_hz=args.crossover_hz)
+    thesis_model = SystemParams(gravity_lever="reference_point")
+    pd_ref = tune_pd(thesis_model, submergence_m=args.submergence,
+                     crossover_hz=args.crossover_hz)
     f15_locked = natural_frequencies(submergence_m=15.0, mode="locked")
     f15_spin = natural_frequencies(submergence_m=15.0)
-    result = {"table_3_2": tab, "frequency_sweep": sweep, "pd": pd, "thesis_pd": THESIS_PD,
-              "modes_15m_hz": {"locked": f15_locked.tolist(), "spinning": f15_spin.tolist()}}
+    r15_locked = natural_frequencies(thesis_model, submergence_m=15.0, mode="locked")
+    r15_spin = natural_frequencies(thesis_model, submergence_m=15.0)
+    gap = lever_gap()
+    result = {"table_3_2": tab, "frequency_sweep": sweep, "pd": pd,
+              "pd_reference_point": pd_ref, "thesis_pd": THESIS_PD, "lever_gap": gap,
+              "thesis_orcaflex_gap": THESIS_ORCAFLEX_GAP,
+              "modes_15m_hz": {"locked": f15_locked.tolist(), "spinning": f15_spin.tolist()},
+              "modes_15m_hz_reference_point": {"locked": r15_locked.tolist(),
+                                               "spinning": r15_spin.tolist()}}
     (args.out / "analysis.json").write_text(json.dumps(result, indent=2))
 
     print("Table 3.2 (in air, 75 m wire, no CMG)      ours      thesis")
     for name, r in tab.items():
         for k in range(2):
             print(f"  {name:11s} mode {k + 1} period [s]  {r['periods_s'][k]:7.3f}  {r['thesis_periods_s'][k]:7.2f}")
-    print(f"Modes at 15 m [Hz]: locked {f15_locked[0]:.3f}, {f15_locked[1]:.3f}; "
-          f"spinning {f15_spin[0]:.3f}, {f15_spin[1]:.3f}   (thesis ~0.13, ~0.21, ~0.32)")
-    print("PD tuning at 15 m, f_c = 0.3 Hz              ours      thesis")
+    for label, lo, sp in (("steel CG (default)", f15_locked, f15_spin),
+                          ("reference point", r15_locked, r15_spin)):
+        print(f"Modes at 15 m [Hz], gravity at the {label:18s}: locked {lo[0]:.3f}, "
+              f"{lo[1]:.3f}; spinning {sp[0]:.3f}, {sp[1]:.3f}   (thesis ~0.13, ~0.21, ~0.32)")
+    print("Locked first mode [Hz]    reference point   steel CG   lower by   "
+          f"(thesis: OrcaFlex up to {THESIS_ORCAFLEX_GAP:.0%} below MATLAB)")
+    for d, g in gap.items():
+        print(f"  {d:>4s} m submerged        {g['reference_point_hz']:10.4f} "
+              f"{g['steel_cg_hz']:10.4f} {g['lower_by']:9.1%}")
+    print("PD tuning at 15 m, f_c = 0.3 Hz       steel CG   ref. point    thesis")
     for k, unit in (("plant_gain_db", "dB"), ("kp", "N m/rad"), ("kd", "N m s/rad"),
                     ("phase_margin_deg", "deg")):
-        print(f"  {k:18s} [{unit:9s}] {pd[k]:12.4g} {THESIS_PD[k]:10.4g}")
+        print(f"  {k:18s} [{unit:9s}] {pd[k]:10.4g} {pd_ref[k]:10.4g} {THESIS_PD[k]:10.4g}")
 
     try:
         _plots(args.out, sweep, pd)
@@ -81,19 +121,22 @@ def main(argv=None) -> dict:
 
 
 def _plots(out: Path, sweep: dict, pd: dict) -> None:
-    import matplotlib
+    from gyro_env._optional import require
+    matplotlib = require("matplotlib", "the analysis plots")
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     L = np.array(sweep["wire_length_m"])
     for k, fig_no in ((1, "3.4"), (2, "3.5")):
         fig, ax = plt.subplots(figsize=(6, 4))
-        for key, style in (("locked", "-o"), ("spinning", "-s")):
-            ax.plot(L, sweep[key][f"f{k}_hz"], style, ms=3, label=f"CMG {key}")
+        for lever, ls in (("steel_cg", "-"), ("reference_point", "--")):
+            for key, mk, col in (("locked", "o", "C0"), ("spinning", "s", "C1")):
+                ax.plot(L, sweep[lever][key][f"f{k}_hz"], ls + mk, color=col, ms=3,
+                        label=f"CMG {key}, {LEVER_LABEL[lever]}")
         ax.set(xlabel="unstretched wire length [m]", ylabel=f"natural frequency {k} [Hz]",
                title=f"Mode {k} against wire length (thesis fig. {fig_no})")
         ax.grid(alpha=0.3)
-        ax.legend()
+        ax.legend(fontsize=7)
         sec = ax.secondary_xaxis("top", functions=(lambda x: x - 70.0, lambda s: s + 70.0))
         sec.set_xlabel("submergence [m] (approx.)")
         fig.tight_layout()

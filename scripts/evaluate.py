@@ -35,6 +35,10 @@ from gyro_env.core import HELD_OUT_SEED_BASE
 THESIS_REDUCTIONS = {"PD": (74, 48), "PD capped": (None, 15)}
 
 
+_LEVERS = {"steel_cg": "centre of gravity of the steel and the CMG (the physical lever)",
+           "reference_point": "reference point (the thesis' MATLAB model)"}
+
+
 def _pct(x):
     return "–" if x is None or not np.isfinite(x) else f"{x:.0%}"
 
@@ -62,12 +66,19 @@ def write_report(res: dict, summ: dict, out: Path, elapsed_s: float | None = Non
              f"{ek.get('spin_momentum_scale', 1.0):g}, rate limit "
              f"{ek.get('rate_limit') or 0.3:g} rad/s, end stops +-{ek.get('end_stop_deg', 60):g} deg "
              "(the physical limits unless stated). Every controller sees the same wave trains.", ""]
+    lever = ek.get("gravity_lever", "steel_cg")
+    lines += [f"Model physics: gravity at the {_LEVERS[lever]}.", ""]
     for c in res["controllers"]:
         tk = c.get("trained_env_kwargs") or {}
         s_tr = float(tk.get("spin_momentum_scale", 1.0))
         if c.get("kind") == "agent" and s_tr != float(ek.get("spin_momentum_scale", 1.0)):
             lines += [f"**Note:** agent {c['label']} was trained with spin momentum x{s_tr:g}; "
                       "here it runs a different CMG.", ""]
+        a_lever = tk.get("gravity_lever", "steel_cg")
+        if c.get("kind") == "agent" and a_lever != lever:
+            lines += [f"**Note:** agent {c['label']} was trained with gravity at the "
+                      f"{_LEVERS[a_lever]} and runs in that physics, while the other rows "
+                      f"have it at the {_LEVERS[lever]}: its row is not comparable.", ""]
     lines += ["## MPM crane-wire angle (deg) per Tp", "",
               "| controller | " + " | ".join(f"Tp {t:g}" for t in tps) + " | mean | vs locked | vs PD |",
               "|---" * (len(tps) + 4) + "|"]
@@ -217,6 +228,9 @@ def parse(argv=None):
     ap.add_argument("--spin-momentum-scale", type=cli.positive_float, default=1.0)
     ap.add_argument("--rate-limit", type=cli.positive_float, default=None,
                     help="rad/s (default: 0.3)")
+    ap.add_argument("--gravity-lever", choices=["steel_cg", "reference_point"], default=None,
+                    help="the model physics (SystemParams.gravity_lever); default: the "
+                         "agents' own if they agree on one, else steel_cg")
     ap.add_argument("--workers", type=cli.positive_int, default=2)
     ap.add_argument("--bound", action="store_true",
                     help="add the clairvoyant bound (gyro_env.bound) per case: ~20 s each")
@@ -256,10 +270,17 @@ def prepare(args):
     """Everything checked before any simulation: controllers (agents loaded), sea states
     (each case accepted by the environment), CMG settings, the bound's solver."""
     specs = controller_specs(args.baselines, args.agent)
+    lever = args.gravity_lever
+    if lever is None:
+        from gyro_env.agents.saved import load_agent
+        from gyro_env.params import SystemParams
+        levers = {load_agent(s.path).physics_kwargs["gravity_lever"] for s in specs
+                  if s.kind == "agent"}
+        lever = levers.pop() if len(levers) == 1 else SystemParams().gravity_lever
     start = args.submergence if args.lowering is None else args.lowering_from
     cases = sea_state_grid(args.tp, hs=args.hs, n_seeds=args.seeds,
                            submergence_m=start, seed_base=args.seed_base)
-    env_kwargs = {"spin_momentum_scale": args.spin_momentum_scale}
+    env_kwargs = {"spin_momentum_scale": args.spin_momentum_scale, "gravity_lever": lever}
     if args.lowering is not None:
         env_kwargs.update(lowering_speed_m_s=args.lowering, lowering_to_m=args.lowering_to,
                           lowering_accel_m_s2=LOWERING_ACCEL_M_S2, lowering_delay_s=SKIP_S)

@@ -51,8 +51,8 @@ SYSTEMS = {
 
 
 def _task(args):
-    tp, seed, hs, duration, submergence, systems = args
-    params = SystemParams()
+    tp, seed, hs, duration, submergence, systems, lever = args
+    params = SystemParams(gravity_lever=lever)
     pd = Controller.thesis_pd(params, submergence_m=submergence)
     out = {}
     for name in systems:
@@ -83,6 +83,9 @@ def main(argv=None) -> dict:
     ap.add_argument("--submergence", type=cli.nonnegative_float, default=15.0)
     ap.add_argument("--systems", nargs="+", default=list(SYSTEMS), choices=list(SYSTEMS))
     ap.add_argument("--workers", type=cli.positive_int, default=os.cpu_count() or 1)
+    ap.add_argument("--gravity-lever", choices=["steel_cg", "reference_point"],
+                    default="steel_cg", help="the model physics (reference_point: the "
+                                             "thesis' MATLAB model)")
     args = ap.parse_args(argv)
     if args.duration < 200.0:
         ap.error("--duration must be at least 200 s (the statistics skip twice the 50 s ramp)")
@@ -93,8 +96,8 @@ def main(argv=None) -> dict:
 
 def _run(args, out: Path) -> dict:
     t0 = time.perf_counter()
-    tasks = [(float(tp), seed, args.hs, args.duration, args.submergence, args.systems)
-             for tp in args.tp for seed in range(args.seeds)]
+    tasks = [(float(tp), seed, args.hs, args.duration, args.submergence, args.systems,
+              args.gravity_lever) for tp in args.tp for seed in range(args.seeds)]
     bar = progress_bar(total=len(tasks), desc="sea states", unit="run")
     runs = map_tasks(_task, [(t,) for t in tasks], workers=args.workers, bar=bar)
     bar.close()
@@ -118,6 +121,7 @@ def _run(args, out: Path) -> dict:
                 reductions[name][q] = {"per_tp": r, "best": max(r), "average": float(np.mean(r))}
     elapsed = time.perf_counter() - t0
     result = {"hs": args.hs, "tp": tps, "seeds": args.seeds, "duration_s": args.duration,
+              "gravity_lever": args.gravity_lever,
               "submergence_m": args.submergence, "gamma": [waves.dnv_gamma(args.hs, tp) for tp in tps],
               "mpm_mean": mean, "mpm_std_over_seeds": spread, "reductions_vs_locked_pct": reductions,
               "thesis_reductions_pct": THESIS_REDUCTIONS,
@@ -139,6 +143,9 @@ def summary_markdown(res: dict) -> str:
     tps = res["tp"]
     lines = [f"# Thesis experiment: Hs {res['hs']:g} m, {res['submergence_m']:g} m submerged, "
              f"{res['duration_s']:g} s x {res['seeds']} seeds",
+             "", "Gravity at the " + ("centre of gravity of the steel and the CMG (the physical "
+                                      "lever)" if res.get("gravity_lever", "steel_cg") == "steel_cg"
+                                      else "reference point (the thesis' MATLAB model)") + ".",
              "", "MPM crane-wire angle [deg], mean over seeds:", "",
              "| system | " + " | ".join(f"Tp {tp:g}" for tp in tps) + " |",
              "|---|" + "---|" * len(tps)]

@@ -98,7 +98,9 @@ def prepare(args) -> dict:
         if k in env_kwargs and isinstance(env_kwargs[k], (list, tuple)):
             env_kwargs[k] = list(env_kwargs[k])
     from gyro_env.env import MonopileCMGEnv
-    MonopileCMGEnv(**env_kwargs).close()        # every env argument checked here
+    env = MonopileCMGEnv(**env_kwargs)          # every env argument checked here
+    env_kwargs["gravity_lever"] = env.cfg.params.gravity_lever     # the physics, recorded
+    env.close()
     n_envs = int(run.get("n_envs", 1))
     total = int(float(run["n_timesteps"]))
     if n_envs < 1 or total < 1:

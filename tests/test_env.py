@@ -250,7 +250,8 @@ def test_pd_below_locked_on_a_fixed_sea_state():
     kw = dict(episode_s=600.0, max_episode_steps=6000)
     active = gym.make("MonopileCMG-v0", **kw)
     pd = PDController.thesis(active)
-    assert pd.kp == pytest.approx(7.88e3, rel=1e-3) and pd.kd == pytest.approx(1.254e4, rel=1e-3)
+    # the thesis' loop shaping on the physical gravity lever (7.88e3 / 1.254e4 on the thesis')
+    assert pd.kp == pytest.approx(7.99e3, rel=1e-3) and pd.kd == pytest.approx(1.272e4, rel=1e-3)
     locked = run_episode(gym.make("MonopileCMG-v0", cmg_mode="locked", **kw), ZeroTorque(),
                          options=FIXED)
     with_pd = run_episode(active, pd, options=FIXED)

@@ -21,9 +21,12 @@ def test_table_3_2_in_air(kg, periods):
     assert 1.0 / f[1] == pytest.approx(periods[1], rel=0.01)
 
 
+THESIS = SystemParams(gravity_lever="reference_point")     # the thesis' MATLAB model
+
+
 def test_modes_at_15m_locked_and_spinning():
-    locked = natural_frequencies(submergence_m=15.0, mode="locked")
-    spin = natural_frequencies(submergence_m=15.0)
+    locked = natural_frequencies(THESIS, submergence_m=15.0, mode="locked")
+    spin = natural_frequencies(THESIS, submergence_m=15.0)
     assert locked[0] == pytest.approx(0.13, abs=0.005)
     assert spin[0] == pytest.approx(0.21, abs=0.01)
     assert locked[1] == pytest.approx(0.32, abs=0.02)
@@ -44,8 +47,26 @@ def test_spin_rate_raises_first_mode():
     assert all(a < b for a, b in zip(f, f[1:]))
 
 
+def test_physical_gravity_lever_lowers_the_wet_first_mode_as_orcaflex_did():
+    """The weight at the steel's centre of gravity (the default) instead of the reference
+    point: the locked first mode 6 / 12 / 14 % lower at 5 / 15 / 30 m (thesis §3.3.2: OrcaFlex
+    up to 12 % below its MATLAB model); in air both levers are the same point."""
+    import dataclasses
+    for sub, drop in ((5.0, 0.062), (15.0, 0.115), (30.0, 0.141)):
+        ref = natural_frequencies(THESIS, submergence_m=sub, mode="locked")[0]
+        phys = natural_frequencies(SystemParams(), submergence_m=sub, mode="locked")[0]
+        assert 1 - phys / ref == pytest.approx(drop, abs=0.003)
+    air = dict(water=False, cmg=False)
+    np.testing.assert_allclose(
+        natural_frequencies(dataclasses.replace(SystemParams(), **air), wire_length_m=75.0),
+        natural_frequencies(dataclasses.replace(THESIS, **air), wire_length_m=75.0), rtol=1e-12)
+    assert SystemParams().gravity_lever == "steel_cg"
+    with pytest.raises(ValueError, match="gravity_lever must be one of"):
+        SystemParams(gravity_lever="cg")
+
+
 def test_pd_tuning_reproduces_thesis():
-    r = tune_pd(SystemParams(), submergence_m=15.0, crossover_hz=0.3)
+    r = tune_pd(THESIS, submergence_m=15.0, crossover_hz=0.3)
     assert r["plant_gain_db"] == pytest.approx(-87.8, abs=1.0)
     assert r["kp"] == pytest.approx(8.18e3, rel=0.10)
     assert r["kd"] == pytest.approx(1.30e4, rel=0.10)

@@ -90,26 +90,28 @@ def test_agent_json_may_name_only_allow_listed_classes(tmp_path):
 
 
 @pytest.mark.parametrize("name", ["ppo_thesis_cmg", "ppo_3x_cmg"])
-def test_shipped_agents_load_by_name_and_reproduce_their_reported_case(name):
-    """Loaded from the safe format, each shipped agent reproduces, to 1e-9, the MPM wire
-    angle that the committed evaluation (docs/results/eval_*, the README's rows) reports for
-    its Tp 6.5 s case on the first held-out seed."""
+def test_shipped_agents_load_by_name_and_reproduce_their_reported_rows(name):
+    """Loaded from the safe format, each shipped agent reproduces the MPM wire angles that
+    the committed evaluation (docs/results/eval_*: the README's rows) reports for it, every
+    case, in its own physics (the gravity lever it recorded)."""
     from gyro_env.agents.evaluation import Case, ControllerSpec, run_controller
     from gyro_env.agents.saved import agent_folder, load_agent, shipped_agents
     assert name in shipped_agents()
     agent = load_agent(name)
     assert agent.algo == "ppo" and agent.obs_normalizer is not None
+    assert agent.physics_kwargs == {"gravity_lever": "reference_point"}
     assert not list(agent_folder(name).glob("*.pkl")) and not list(agent_folder(name).glob("*.zip"))
     summary = ROOT / "docs" / "results" / f"eval_{name.removeprefix('ppo_')}" / "summary.json"
     s = json.loads(summary.read_text())
+    assert s["settings"]["env_kwargs"]["gravity_lever"] == "reference_point"
     ctrl = next(c for c in s["controllers"] if c["kind"] == "agent")
-    idx = next(i for i, c in enumerate(s["settings"]["cases"]) if c["tp"] == 6.5)
-    case = Case(**s["settings"]["cases"][idx])
-    env_kwargs = s["settings"]["env_kwargs"]
-    got = run_controller(ControllerSpec("agent", name, str(agent_folder(name))), [case],
-                         s["settings"]["duration_s"], env_kwargs)
-    assert got["cases"][0]["mpm_wire_deg"] == pytest.approx(ctrl["cases"][idx]["mpm_wire_deg"],
-                                                            rel=1e-9)
+    cases = [Case(**c) for c in s["settings"]["cases"]]
+    # all cases in one vector env, as the evaluation ran them (the policy's batched matrix
+    # products round differently for other batch sizes: ~1e-9)
+    got = run_controller(ControllerSpec("agent", name, str(agent_folder(name))), cases,
+                         s["settings"]["duration_s"], s["settings"]["env_kwargs"])
+    np.testing.assert_allclose([c["mpm_wire_deg"] for c in got["cases"]],
+                               [c["mpm_wire_deg"] for c in ctrl["cases"]], rtol=1e-9)
 
 
 # ---------------------------------------------------------------- optional dependencies

@@ -222,23 +222,28 @@ def test_atomic_output_dir_leaves_no_mixed_folder(tmp_path):
     assert sorted(p.name for p in out.iterdir()) == ["c.txt"]        # replaced as a whole
 
 
-def test_interrupted_pool_stops_its_workers():
-    """SIGINT/SIGTERM in the caller (a KeyboardInterrupt) terminates the worker processes."""
+def test_sigterm_stops_the_worker_processes():
+    """A SIGTERM to a command (its handler raises KeyboardInterrupt) cancels the pending
+    tasks and terminates the workers -- also when they inherited that handler, which used
+    to let them catch the signal as a task's exception and live on."""
     import multiprocessing as mp
+    import os
+    import signal
     import threading
     import time
 
     from gyro_env.agents._pool import map_tasks
-    before = set(p.pid for p in mp.active_children())
-
-    def interrupt():
-        time.sleep(1.5)
-        import _thread
-        _thread.interrupt_main()
-
-    threading.Thread(target=interrupt, daemon=True).start()
-    with pytest.raises(KeyboardInterrupt):
-        map_tasks(time.sleep, [(30,)] * 4, workers=2)
+    from gyro_env.cli import _sigterm_as_interrupt
+    before = {p.pid for p in mp.active_children()}
+    previous = _sigterm_as_interrupt()
+    try:
+        threading.Timer(2.0, os.kill, (os.getpid(), signal.SIGTERM)).start()
+        t0 = time.perf_counter()
+        with pytest.raises(KeyboardInterrupt):
+            map_tasks(time.sleep, [(30,)] * 4, workers=2)
+        assert time.perf_counter() - t0 < 10                 # not after the 30 s tasks
+    finally:
+        signal.signal(signal.SIGTERM, previous)
     time.sleep(0.5)
     left = [p for p in mp.active_children() if p.pid not in before and p.is_alive()]
     assert not left
