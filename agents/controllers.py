@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gyro_env.core import EngineConfig
+from gyro_env.dynamics import HALF_PI, pd_torque
 from gyro_env.params import SystemParams, check_number
 
 __all__ = ["Controller", "PDController", "ZeroTorque", "GIMBAL_OFFSET", "GIMBAL_RATE"]
@@ -80,9 +81,10 @@ class PDController(Controller):
             check_number(n, getattr(self, n), finite=True)
 
     def action(self, obs: np.ndarray) -> np.ndarray:
-        offset = obs[:, GIMBAL_OFFSET] * self.end_stop_rad
+        phi = HALF_PI + obs[:, GIMBAL_OFFSET] * self.end_stop_rad
         rate = obs[:, GIMBAL_RATE] * self.rate_limit
-        return (-self.kp * offset - self.kd * rate) / self.max_torque_Nm
+        return pd_torque(np.ascontiguousarray(phi), np.ascontiguousarray(rate), self.kp,
+                         self.kd) / self.max_torque_Nm
 
     @classmethod
     def for_env(cls, env, kp: float, kd: float, name: str = "PD") -> "PDController":

@@ -35,7 +35,7 @@ import numpy as np
 from numba import njit, prange
 
 from .dynamics import (CMGConfig, HALF_PI, N_P, P_L0, P_L0DOT, P_LCG, P_STOP, advance,
-                       equilibrium_state, make_plant, outputs)
+                       equilibrium_state, make_plant, outputs, pd_torque)
 from .hydro import HydroConfig, strips
 from .params import SystemParams, check_number, check_seed, check_sequence, wire_length_for
 from .waves import irregular_waves, tp_range
@@ -443,7 +443,8 @@ def pd_action(state: np.ndarray, gains: tuple, max_torque_Nm: float) -> np.ndarr
     """The gimbal PD ``M_phi = K_p (pi/2 - phi) - K_d phidot`` on states ``(n, 8)``, as env
     actions (torque / ``max_torque_Nm``): the reward baseline's shadow controller."""
     kp, kd = gains
-    return (kp * (HALF_PI - state[:, 3]) - kd * state[:, 7]) / max_torque_Nm
+    return pd_torque(np.ascontiguousarray(state[:, 3]), np.ascontiguousarray(state[:, 7]),
+                     kp, kd) / max_torque_Nm
 
 
 def winch_payout(t: np.ndarray, distance: np.ndarray, speed: np.ndarray,

@@ -60,7 +60,7 @@ from .params import Scenario, SystemParams, scenario
 
 __all__ = [
     "CMGConfig", "Plant", "make_plant", "rhs", "rk4_step", "simulate", "equilibrium_state",
-    "potential_energy", "kinetic_energy", "total_energy", "outputs", "DEFAULT_DT",
+    "potential_energy", "kinetic_energy", "total_energy", "outputs", "pd_torque", "DEFAULT_DT",
     "DEFAULT_END_STOP_DEG", "CMG_MODELS", "CMG_MODES", "STATE_NAMES",
 ]
 
@@ -359,6 +359,14 @@ def rhs(s, p, qx, qz, qth, m_phi, out):
             (dphi <= -stop and phid <= 0.0 and acc < 0.0):
         acc = 0.0
     out[7] = acc
+
+
+@njit(cache=True)
+def pd_torque(phi, phidot, kp, kd):
+    """The thesis' gimbal PD (section 2.2.5): ``M_phi = K_p (pi/2 - phi) - K_d phidot``, N m
+    (numbers or arrays). The one PD law: the simulator's compiled loop, the reward
+    baseline's shadow and :class:`gyro_env.agents.PDController` all call it."""
+    return kp * (HALF_PI - phi) - kd * phidot
 
 
 @njit(cache=True)

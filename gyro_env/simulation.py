@@ -16,7 +16,8 @@ import numpy as np
 from numba import njit
 
 from . import stats
-from .dynamics import DEFAULT_DT, HALF_PI, Plant, equilibrium_state, outputs, rk4_into
+from .dynamics import (DEFAULT_DT, HALF_PI, Plant, equilibrium_state, outputs, pd_torque,
+                       rk4_into)
 from .hydro import HydroConfig, strips
 from .params import check_number, check_seed
 from .waves import DEFAULT_COMPONENTS, WaveTrain, irregular_waves
@@ -95,7 +96,7 @@ def _run_loop(s0, p, dt, n_steps, ctrl_every, kind, kp, kd, tab_u, tab_a, eta, s
     for k in range(n_steps + 1):
         if k % ctrl_every == 0:
             if kind == CTRL_PD:
-                m = kp * (HALF_PI - s[3]) - kd * s[7]
+                m = pd_torque(s[3], s[7], kp, kd)
             else:
                 m = 0.0
         if k % rec_every == 0:

@@ -273,6 +273,17 @@ def test_the_wheel_installs_and_works_from_outside_the_repository(tmp_path):
     r = subprocess.run([str(py), "-c", USER_SCRIPT], capture_output=True, text=True,
                        timeout=600, cwd=work, env=env)
     assert r.returncode == 0 and "user ok" in r.stdout, r.stderr[-3000:]
+    # the READMEs' usage snippets, as written, from the installed wheel
+    blocks = []
+    for doc in ("README.md", "agents/trained/README.md"):
+        blocks += re.findall(r"```python\n(.*?)```", (ROOT / doc).read_text(), re.S)
+    assert len(blocks) >= 4
+    snippet = work / "snippets.py"
+    snippet.write_text("\n\n".join(blocks))
+    r = subprocess.run([str(py), str(snippet)], capture_output=True, text=True, timeout=600,
+                       cwd=work, env=env)
+    assert r.returncode == 0, r.stderr[-3000:]
+    snippet.unlink()
     cmd = venv / "bin" / "monopile-cmg"
     from gyro_env.cli import COMMANDS
     for sub in [None, *COMMANDS]:
