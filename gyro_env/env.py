@@ -131,16 +131,19 @@ ACTION_SPACE = spaces.Box(-1.0, 1.0, (1,), np.float32)
 def check_action(action, n: int) -> np.ndarray:
     """Actions as ``n`` finite float64 numbers; ``TypeError`` for strings, booleans, complex
     or object values, ``ValueError`` for the wrong count or NaN/inf."""
-    a = np.asarray(action)
+    a = action if type(action) is np.ndarray else np.asarray(action)
     if a.dtype.kind not in "fiu":
         raise TypeError(f"actions must be real numbers (floats or integers); got {action!r} "
                         f"(dtype {a.dtype})")
-    a = a.astype(np.float64).reshape(-1)
+    a = a.reshape(-1)
     if a.size != n:
         raise ValueError(f"expected {n} action value{'s' if n > 1 else ''} "
                          f"({'one per env' if n > 1 else 'the gimbal torque'}); "
                          f"got shape {np.shape(action)}")
-    if not np.all(np.isfinite(a)):
+    if n == 1:                                   # the single env's hot path
+        if not math.isfinite(a[0]):
+            raise ValueError(f"actions must be finite; got {action!r}")
+    elif not np.all(np.isfinite(a)):
         raise ValueError(f"actions must be finite; got {action!r}")
     return a
 

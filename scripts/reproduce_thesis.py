@@ -7,7 +7,7 @@ the PD and the passive gimbal. Every system sees the same wave trains (shared se
 Writes ``results.json``, ``summary.md`` and PNGs like thesis figures 4.4-4.7::
 
     monopile-cmg reproduce-thesis --out results/thesis            # 3 seeds x 3 h
-    python scripts/reproduce_thesis.py --duration 1800 --seeds 1       # quick look
+    monopile-cmg reproduce-thesis --duration 1800 --seeds 1       # quick look
 """
 
 from __future__ import annotations

@@ -13,9 +13,9 @@ Hs against spin momentum) and the momentum needed for ``--target-gain``, with th
 mass and dimensions beside each size. ``--backend ray`` runs the tasks on Ray
 (``--ray-address`` for a cluster, a local Ray otherwise); the same seeds give the same table.
 
-    python scripts/workability.py                      # the default table (a few minutes)
-    python scripts/workability.py --sizing --scales 0.25 0.5 1 2 3 5
-    python scripts/workability.py --submergence 5 15 25 --limit 3.0 --gripper-limit 6000
+    monopile-cmg workability                           # the default table (a few minutes)
+    monopile-cmg workability --sizing --scales 0.25 0.5 1 2 3 5
+    monopile-cmg workability --submergence 5 15 25 --limit 3.0 --gripper-limit 6000
 """
 
 from __future__ import annotations
