@@ -16,11 +16,10 @@ per-Tp means over seeds and the reductions against locked and PD.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
-from gyro_env import stats
 from gyro_env.core import HELD_OUT_SEED_BASE
 
 from ._pool import map_tasks

@@ -25,7 +25,7 @@ import numpy as np
 
 from gyro_env.core import HELD_OUT_SEED_BASE
 
-from .evaluation import Case, ControllerSpec, _build
+from .evaluation import ControllerSpec, _build
 
 __all__ = ["WorkabilityTask", "solve_task", "workability", "ring_for_scale", "DEFAULT_TPS"]
 

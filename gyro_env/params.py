@@ -348,9 +348,7 @@ def scenario(p: SystemParams, *, submergence_m: float | None = None,
             submergence_m = 15.0
         else:
             wire_length_m = 75.0
-    g = p.gravity
-    w = (p.pile_mass_kg + p.cmg_mass_kg) * g
-    kb = p.pile_area_m2 * p.water_density * g if p.water else 0.0
+    kb = p.pile_area_m2 * p.water_density * p.gravity if p.water else 0.0
     if submergence_m is not None:
         if not p.water:
             raise ValueError("submergence_m needs water=True; give wire_length_m in air")

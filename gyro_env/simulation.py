@@ -16,7 +16,7 @@ import numpy as np
 from numba import njit
 
 from . import stats
-from .dynamics import (DEFAULT_DT, HALF_PI, Plant, equilibrium_state, outputs, pd_torque,
+from .dynamics import (DEFAULT_DT, Plant, equilibrium_state, outputs, pd_torque,
                        rk4_into)
 from .hydro import HydroConfig, strips
 from .params import check_number, check_seed

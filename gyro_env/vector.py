@@ -20,10 +20,8 @@ returned at once; what Stable-Baselines3 expects, see :class:`gyro_env.agents.sb
 from __future__ import annotations
 
 import copy
-import math
 
 import numpy as np
-from gymnasium import spaces
 from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space

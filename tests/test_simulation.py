@@ -1,6 +1,5 @@
 """Whole runs in waves: reproducibility, controllers, the thesis sweep's trends."""
 
-import math
 
 import numpy as np
 import pytest

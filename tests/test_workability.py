@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from gyro_env.agents.evaluation import BASELINES, Case, ControllerSpec, run_controller
+from gyro_env.agents.evaluation import BASELINES, Case, run_controller
 from gyro_env.agents.workability import WorkabilityTask, ring_for_scale, solve_task, workability
 
 LOCKED = BASELINES[0]
