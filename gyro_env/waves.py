@@ -33,6 +33,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import integrate
 
+from .params import check_number
+
 __all__ = ["dnv_gamma", "tp_range", "jonswap", "spectral_moment", "wave_number", "WaveTrain",
            "irregular_waves", "regular_wave", "GRAVITY", "DEFAULT_COMPONENTS"]
 
@@ -41,7 +43,6 @@ DEFAULT_COMPONENTS = 200
 
 
 def _positive(name: str, v: float) -> float:
-    from .params import check_number
     return check_number(name, v, finite=True)
 
 
