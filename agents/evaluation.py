@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gyro_env.core import HELD_OUT_SEED_BASE
+from gyro_env.seeds import HELD_OUT_SEED_BASE
 
 from ._pool import map_tasks
 

@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from gyro_env._optional import require
+from gyro_env.seeds import VALIDATION_SEED_BASE
 
 __all__ = ["ENV_ID", "ZOO_KEYS", "VALIDATION_SEED_BASE", "VALIDATION_TPS",
            "hyperparams_file", "load_hyperparams", "parse_python_literal", "schedule",
@@ -30,7 +31,6 @@ __all__ = ["ENV_ID", "ZOO_KEYS", "VALIDATION_SEED_BASE", "VALIDATION_TPS",
 ENV_ID = "gyro_env/MonopileCMG-v0"
 ZOO_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "policy_kwargs", "env_kwargs",
             "env_wrapper", "frame_stack", "callback", "vec_env_wrapper", "monitor_kwargs")
-VALIDATION_SEED_BASE = 2 ** 30 + 10_000        # held out from training, apart from the test seeds
 VALIDATION_TPS = (5.0, 6.5, 8.0)
 
 

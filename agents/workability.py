@@ -23,7 +23,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from gyro_env.core import HELD_OUT_SEED_BASE
+from gyro_env.seeds import HELD_OUT_SEED_BASE
 
 from .evaluation import ControllerSpec, _build
 

@@ -7,22 +7,17 @@ call; the single environment is an engine with ``n = 1``, the vector environment
 episode runs the same compiled arithmetic whichever form holds it, so a vector env and
 ``n`` single envs with the same seeds agree bit for bit.
 
-Wave kinematics are synthesized as the episode goes instead of tabulated at reset (a table
-for 1024 episodes of 300 s would take gigabytes): each wave component carries a phasor
-``e^{i(omega t + eps)}`` that is advanced by a fixed rotation every half time step (the RK4
-stage times) and re-anchored exactly every :data:`ANCHOR_EVERY` control steps; the strip
-velocities and accelerations are then one small matrix-vector product per half step with
-the same depth-factor coefficients as :meth:`gyro_env.waves.WaveTrain.tables`
-(:meth:`~gyro_env.waves.WaveTrain.coefficients`, one source for both).
-
-Observation (scaled to order one; ``OBS_BASE`` first, then the optional wave sensor)::
-
-    pile tilt / 2 deg, pile tilt rate / (1 deg/s), x / 1 m, xdot / (0.5 m/s),
-    (phi - pi/2) / end stop, phidot / rate limit, wire angle / 2 deg, gripper force / 5000 kN,
-    submergence / 30 m  [, eta / 1 m, deta/dt / (1 m/s), eta(t + tau_j) / 1 m ...]
-
-Reward: ``-(w_wire (wire / 2 deg)^2 + w_gripper (F_g / 5000 kN)^2 + w_rate (phidot /
-rate limit)^2 + w_torque a^2)``.
+What one control step does, in the order of :func:`_step_one`: the wave phasors are advanced
+to the end of the step and the strip kinematics filled in at the RK4 stage times
+(:mod:`gyro_env.synthesis`); the clipped action times ``max_torque_Nm`` is held over
+``n_sub`` RK4 steps of :func:`gyro_env.dynamics.advance` (the limits applied inside); a
+non-finite state is rolled back and terminates the episode; then :func:`_finish` evaluates
+the outputs (:func:`gyro_env.dynamics.outputs`), the observation
+(:func:`gyro_env.observation.observe`), the reward terms
+``w_wire (wire / 2 deg)^2 + w_gripper (F_g / 5000 kN)^2 + w_rate (phidot / rate scale)^2 +
+w_torque a^2`` and termination. The lowering's winch (:mod:`gyro_env.lowering`) and the
+reward baseline's PD shadow are handled by :class:`Engine` around that call; the seed policy
+is :mod:`gyro_env.seeds`.
 """
 
 from __future__ import annotations
@@ -34,35 +29,27 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit, prange
 
-from .dynamics import (CMGConfig, HALF_PI, N_P, P_L0, P_L0DOT, P_LCG, P_STOP, advance,
+from .dynamics import (CMGConfig, HALF_PI, N_P, P_L0, P_L0DOT, P_LCG, advance,
                        equilibrium_state, make_plant, outputs, pd_torque)
 from .hydro import HydroConfig, strips
+from .lowering import winch_payout, winch_profile
+from .observation import (GRIPPER_SCALE_N, OBS_BASE, PILE_ONLY, WIRE_SCALE_RAD, obs_names, observe)
 from .params import SystemParams, check_number, check_seed, check_sequence, wire_length_for
+from .seeds import HELD_OUT_SEED_BASE, TRAINING_SEEDS
+from .synthesis import ANCHOR_EVERY, anchor, elevation_rate, fill_rows, ramp_factor, rotate, sample
 from .waves import irregular_waves, tp_range
 
-__all__ = ["Engine", "EngineConfig", "EpisodeSpec", "draw_episode", "episode_train", "OBS_BASE", "obs_names",
-           "TRAINING_SEEDS", "HELD_OUT_SEED_BASE",
-           "WIRE_SCALE_RAD", "GRIPPER_SCALE_N", "ANCHOR_EVERY", "PARALLEL_FROM"]
+__all__ = ["Engine", "EngineConfig", "EpisodeSpec", "draw_episode", "check_reset_options",
+           "episode_train", "pd_action", "PARALLEL_FROM", "RESET_OPTIONS",
+           # re-exported from the modules they live in
+           "OBS_BASE", "PILE_ONLY", "obs_names", "WIRE_SCALE_RAD", "GRIPPER_SCALE_N",
+           "TRAINING_SEEDS", "HELD_OUT_SEED_BASE", "ANCHOR_EVERY", "winch_payout",
+           "winch_profile"]
 
-OBS_BASE = ("pile_angle", "pile_rate", "x", "xdot", "gimbal_offset", "gimbal_rate",
-            "wire_angle", "gripper_force", "submergence")
-PILE_ONLY = (0, 1, 2, 3, 6, 7)          # zeroed by gimbal_only_obs
-WIRE_SCALE_RAD = math.radians(2.0)
-RATE_SCALE_RAD_S = math.radians(1.0)
-GRIPPER_SCALE_N = 5e6
-SUBMERGENCE_SCALE_M = 30.0
 PUBLIC_ROWS = ("state", "k", "sub", "sea", "seed", "obs", "reward", "terms", "terminated", "outs",
                "eta")
-ANCHOR_EVERY = 64                       # control steps between exact phasor re-anchoring
 PARALLEL_FROM = 64                      # prange pays from about this many episodes
 RESET_OPTIONS = ("hs", "tp", "wave_seed", "submergence_m")
-
-
-def obs_names(wave_sensor: bool = False, preview_s: tuple = ()) -> tuple[str, ...]:
-    names = OBS_BASE
-    if wave_sensor:
-        names += ("wave_elevation", "wave_elevation_rate")
-    return names + tuple(f"wave_preview_{t:g}s" for t in preview_s)
 
 
 @dataclass(frozen=True)
@@ -80,10 +67,6 @@ def _range(name: str, v, lo: float, hi: float) -> tuple[float, float]:
     if not (math.isfinite(a) and math.isfinite(b) and lo <= a <= b <= hi):
         raise ValueError(f"{name} must satisfy {lo:g} <= low <= high <= {hi:g}; got {v!r}")
     return a, b
-
-
-TRAINING_SEEDS = (0, 2 ** 30)            # wave seeds drawn at reset; evaluation uses others
-HELD_OUT_SEED_BASE = 2 ** 30             # first wave seed never drawn in training
 
 
 def check_reset_options(options) -> dict:
@@ -207,149 +190,21 @@ class EngineConfig:
 
 
 @njit(cache=True)
-def _ramp(t, ramp_s):
-    """Build-up factor and its time derivative (raised cosine)."""
-    if ramp_s <= 0.0 or t >= ramp_s:
-        return 1.0, 0.0
-    if t <= 0.0:
-        return 0.0, 0.0
-    w = math.pi / ramp_s
-    return 0.5 * (1.0 - math.cos(w * t)), 0.5 * w * math.sin(w * t)
-
-
-@njit(cache=True)
-def _anchor(pre, pim, omega, phase, t):
-    for c in range(omega.shape[0]):
-        a = omega[c] * t + phase[c]
-        pre[c] = math.cos(a)
-        pim[c] = math.sin(a)
-
-
-@njit(cache=True)
-def _rotate(pre, pim, rre, rim):
-    for c in range(pre.shape[0]):
-        x = pre[c] * rre[c] - pim[c] * rim[c]
-        pim[c] = pre[c] * rim[c] + pim[c] * rre[c]
-        pre[c] = x
-
-
-@njit(cache=True)
-def _sample(pre, pim, amp, wk, cu, raw):
-    """Raw (unramped) kinematics at the strips for the current phasors ``p = x + i y``, into
-    ``raw``: ``u = sum cu x``, ``du/dt = -sum cu (A1 y - A2 x)``, ``d2u/dt2 = -sum cu (J1 x +
-    J2 y)`` with the per-component factors ``wk = (A1, A2, J1, J2) = omega g (cos, sin) lag,
-    omega^2 g (cos, sin) lag`` (``g``, ``lag``: the diffraction gain and phase lag, 1 and 0
-    without), so only ``cu`` (the largest array) is read; returns the raw elevation."""
-    ns = raw.shape[1]
-    for j in range(ns):
-        raw[0, j] = 0.0
-        raw[1, j] = 0.0
-        raw[2, j] = 0.0
-    eta = 0.0
-    for c in range(pre.shape[0]):
-        x = pre[c]
-        y = pim[c]
-        eta += amp[c] * x
-        ya = wk[0, c] * y - wk[1, c] * x
-        xj = wk[2, c] * x + wk[3, c] * y
-        for j in range(ns):
-            q = cu[c, j]
-            raw[0, j] += q * x
-            raw[1, j] -= q * ya
-            raw[2, j] -= q * xj
-    return eta
-
-
-@njit(cache=True)
-def _fill_rows(raw0, raw1, h, t0, ramp_s, ku, ka):
-    """Kinematics rows at the RK4 stage times ``t0 + r h / R`` (``R = rows - 1``) of one
-    control step: the exact samples at both ends, cubic Hermite interpolation between them
-    (velocity from its value and slope, acceleration likewise), each row times the ramp.
-    At 0.1 s the interpolation error is below 1e-6 of the amplitude at the spectral peak
-    and 1e-3 at six times the peak frequency."""
-    rows = ku.shape[0] - 1
-    ns = ku.shape[1]
-    for r in range(rows + 1):
-        tau = r / rows
-        ramp, _ = _ramp(t0 + r * (h / rows), ramp_s)
-        if r == 0:
-            for j in range(ns):
-                ku[0, j] = raw0[0, j] * ramp
-                ka[0, j] = raw0[1, j] * ramp
-        elif r == rows:
-            for j in range(ns):
-                ku[r, j] = raw1[0, j] * ramp
-                ka[r, j] = raw1[1, j] * ramp
-        else:
-            t2 = tau * tau
-            t3 = t2 * tau
-            h00 = 2.0 * t3 - 3.0 * t2 + 1.0
-            h10 = (t3 - 2.0 * t2 + tau) * h
-            h01 = 3.0 * t2 - 2.0 * t3
-            h11 = (t3 - t2) * h
-            for j in range(ns):
-                ku[r, j] = (h00 * raw0[0, j] + h10 * raw0[1, j] + h01 * raw1[0, j]
-                            + h11 * raw1[1, j]) * ramp
-                ka[r, j] = (h00 * raw0[1, j] + h10 * raw0[2, j] + h01 * raw1[1, j]
-                            + h11 * raw1[2, j]) * ramp
-
-
-@njit(cache=True)
-def _elevation_rate(pre, pim, amp, omega, ramp, dramp):
-    """``d(ramp eta)/dt`` for the current phasors."""
-    e = 0.0
-    r = 0.0
-    for c in range(pre.shape[0]):
-        e += amp[c] * pre[c]
-        r -= amp[c] * omega[c] * pim[c]
-    return r * ramp + e * dramp
-
-
-@njit(cache=True)
-def _observe(s, p, wire, fg, sub, eta, etad, pre, pim, pvr, pvi, t, preview, ramp_s,
-             gimbal_only, wave_sensor, rate, obs):
-    stop = p[P_STOP] if math.isfinite(p[P_STOP]) else math.pi / 3
-    obs[0] = s[2] / WIRE_SCALE_RAD             # the tilt shares the wire's 2 deg scale
-    obs[1] = s[6] / RATE_SCALE_RAD_S
-    obs[2] = s[0]
-    obs[3] = s[4] / 0.5
-    obs[4] = (s[3] - HALF_PI) / stop
-    obs[5] = s[7] / rate
-    obs[6] = wire / WIRE_SCALE_RAD
-    obs[7] = fg / GRIPPER_SCALE_N
-    obs[8] = sub / SUBMERGENCE_SCALE_M
-    if gimbal_only:
-        for q in PILE_ONLY:
-            obs[q] = 0.0
-    j = 9
-    if wave_sensor:
-        obs[9] = eta
-        obs[10] = etad
-        j = 11
-    for h in range(preview.shape[0]):
-        e = 0.0
-        for c in range(pre.shape[0]):
-            e += pre[c] * pvr[c, h] - pim[c] * pvi[c, h]
-        r, _ = _ramp(t + preview[h], ramp_s)
-        obs[j + h] = e * r
-
-
-@njit(cache=True)
 def _finish(i, s, p, a, finite, k, sub, raw_eta, pre, pim, amp, omega, pvr, pvi, preview,
             weights, scal, iscal, obs, rew, terms, term, outs, eta_out):
     """Outputs, observation, reward terms and termination of episode ``i`` at step ``k``."""
     t = k * iscal[0] * scal[0]
-    ramp, dramp = _ramp(t, scal[2])
+    ramp, dramp = ramp_factor(t, scal[2])
     wire, fg, ten, mc = outputs(s, p)
     outs[i, 0] = wire
     outs[i, 1] = fg
     outs[i, 2] = ten
     outs[i, 3] = mc
     eta = raw_eta * ramp
-    etad = _elevation_rate(pre, pim, amp, omega, ramp, dramp)
+    etad = elevation_rate(pre, pim, amp, omega, ramp, dramp)
     eta_out[i, 0] = eta
     eta_out[i, 1] = etad
-    _observe(s, p, wire, fg, sub, eta, etad, pre, pim, pvr, pvi, t, preview, scal[2],
+    observe(s, p, wire, fg, sub, eta, etad, pre, pim, pvr, pvi, t, preview, scal[2],
              iscal[1] != 0, iscal[2] != 0, scal[4], obs[i])
     w = wire / WIRE_SCALE_RAD
     f = fg / GRIPPER_SCALE_N
@@ -380,11 +235,11 @@ def _step_one(i, act, state, pvec, work, prev, s_m, ci, cd, pre, pim, rre, rim, 
     # wave kinematics at the end of the step, then at the RK4 stage times in between
     k1 = k[i] + 1
     if k1 % ANCHOR_EVERY == 0:
-        _anchor(pre[i], pim[i], omega[i], phase[i], k1 * n_sub * dt)
+        anchor(pre[i], pim[i], omega[i], phase[i], k1 * n_sub * dt)
     else:
-        _rotate(pre[i], pim[i], rre[i], rim[i])
-    raw_eta = _sample(pre[i], pim[i], amp[i], wk[i], cu[i], raw[i, 1])
-    _fill_rows(raw[i, 0], raw[i, 1], h, k[i] * n_sub * dt, scal[2], ku[i], ka[i])
+        rotate(pre[i], pim[i], rre[i], rim[i])
+    raw_eta = sample(pre[i], pim[i], amp[i], wk[i], cu[i], raw[i, 1])
+    fill_rows(raw[i, 0], raw[i, 1], h, k[i] * n_sub * dt, scal[2], ku[i], ka[i])
     for q in range(8):
         prev[i, q] = s[q]
     advance(s, p, a * scal[1], dt, n_sub, ku[i], ka[i], 0, s_m[i], ci[i], cd[i], work[i])
@@ -430,7 +285,7 @@ def _observe_one(i, state, pvec, pre, pim, amp, omega, wk, cu, raw, k, sub, pvr,
                  preview, weights, scal, iscal, obs, rew, terms, term, outs, eta_out):
     """Sample the kinematics and observe episode ``i`` at its current time without stepping
     (after a reset or a change of submergence); the reward terms are those of the state."""
-    raw_eta = _sample(pre[i], pim[i], amp[i], wk[i], cu[i], raw[i, 0])
+    raw_eta = sample(pre[i], pim[i], amp[i], wk[i], cu[i], raw[i, 0])
     _finish(i, state[i], pvec[i], 0.0, True, k[i], sub[i], raw_eta, pre[i], pim[i], amp[i],
             omega[i], pvr[i], pvi[i], preview, weights, scal, iscal, obs, rew, terms, term,
             outs, eta_out)
@@ -445,41 +300,6 @@ def pd_action(state: np.ndarray, gains: tuple, max_torque_Nm: float) -> np.ndarr
     kp, kd = gains
     return pd_torque(np.ascontiguousarray(state[:, 3]), np.ascontiguousarray(state[:, 7]),
                      kp, kd) / max_torque_Nm
-
-
-def winch_payout(t: np.ndarray, distance: np.ndarray, speed: np.ndarray,
-                 t_acc: np.ndarray) -> np.ndarray:
-    """Wire paid out (m) at times ``t`` (s) since the lowering began, for a winch that
-    reaches ``speed`` with a raised-cosine speed ramp of ``t_acc`` s (peak acceleration
-    ``pi speed / (2 t_acc)``), cruises, and slows down the same way to stop after
-    ``distance`` m. Element-wise over episodes; zero distance pays out nothing."""
-    t = np.asarray(t, float)
-    out = np.zeros_like(t)
-    go = distance > 0.0
-    if not np.any(go):
-        return out
-    v, ta, d, tt = speed[go], t_acc[go], distance[go], t[go]
-    t_total = d / v + ta                           # 2 ta + cruise
-    ramp = lambda u: 0.5 * v * (u - ta / np.pi * np.sin(np.pi * np.clip(u, 0, ta) / ta))  # noqa: E731
-    uu = np.clip(tt, 0.0, None)
-    res = np.where(uu < ta, ramp(np.minimum(uu, ta)), 0.5 * v * ta + v * (uu - ta))
-    back = t_total - uu
-    res = np.where(back < ta, d - ramp(np.clip(back, 0.0, ta)), res)
-    out[go] = np.where(uu >= t_total, d, np.minimum(res, d))
-    return out
-
-
-def winch_profile(distance: float, speed: float, accel: float) -> tuple[float, float]:
-    """``(cruise speed, ramp time)`` of :func:`winch_payout` for a lowering of ``distance`` m
-    at ``speed`` m/s with peak acceleration ``accel`` m/s^2 (a short lowering never reaches
-    ``speed``: its peak speed is ``sqrt(2 accel distance / pi)``)."""
-    if distance <= 0.0 or speed <= 0.0:
-        return 0.0, 0.0
-    t_acc = math.pi * speed / (2.0 * accel)
-    if distance < speed * t_acc:
-        speed = math.sqrt(2.0 * accel * distance / math.pi)
-        t_acc = math.pi * speed / (2.0 * accel)
-    return speed, t_acc
 
 
 class Engine:
@@ -649,7 +469,7 @@ class Engine:
         self.pvr[i] = train.amplitude[:, None] * np.cos(np.outer(train.omega, tau))
         self.pvi[i] = train.amplitude[:, None] * np.sin(np.outer(train.omega, tau))
         self._k[i] = 0
-        _anchor(self.pre[i], self.pim[i], self.omega[i], self.phase[i], 0.0)
+        anchor(self.pre[i], self.pim[i], self.omega[i], self.phase[i], 0.0)
         self.sub0[i] = spec.submergence_m
         self.low[i] = prep["low"]
         self._state[i] = prep["state"]

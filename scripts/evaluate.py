@@ -28,7 +28,7 @@ import numpy as np
 from gyro_env import cli
 from gyro_env.agents.evaluation import (THESIS_TPS, check_cases, controller_specs, evaluate,
                                         sea_state_grid, summarize)
-from gyro_env.core import HELD_OUT_SEED_BASE
+from gyro_env.seeds import HELD_OUT_SEED_BASE
 
 # the thesis' own reductions of the MPM wire angle against locked (table 4.2 / section 4.3),
 # linear CMG, unlimited: best and average over its sweep; for the report's comparison
@@ -258,7 +258,7 @@ LOWERING_ACCEL_M_S2 = 0.1
 
 def lowering_time_s(args) -> float:
     """How long the winch takes from --lowering-from to --lowering-to (ramps included)."""
-    from gyro_env.core import winch_profile
+    from gyro_env.lowering import winch_profile
     from gyro_env.params import SystemParams, wire_length_for
     p = SystemParams()
     d = wire_length_for(p, args.lowering_to)[0] - wire_length_for(p, args.lowering_from)[0]

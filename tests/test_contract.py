@@ -13,7 +13,7 @@ import pytest
 import gyro_env  # noqa: F401
 from gyro_env.agents.controllers import PDController, ZeroTorque
 from gyro_env.agents.episodes import rollout
-from gyro_env.core import GRIPPER_SCALE_N, PILE_ONLY, WIRE_SCALE_RAD
+from gyro_env.observation import GRIPPER_SCALE_N, PILE_ONLY, WIRE_SCALE_RAD
 from gyro_env.env import MonopileCMGEnv
 from gyro_env.vector import MonopileCMGVectorEnv
 

@@ -14,7 +14,7 @@ import pytest
 from gyro_env import SystemParams
 from gyro_env.agents.controllers import PDController, ZeroTorque
 from gyro_env.agents.episodes import rollout
-from gyro_env.core import winch_payout, winch_profile
+from gyro_env.lowering import winch_payout, winch_profile
 from gyro_env.env import MonopileCMGEnv
 from gyro_env.params import max_submergence_m
 from gyro_env.vector import MonopileCMGVectorEnv

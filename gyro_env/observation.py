@@ -1,0 +1,67 @@
+"""What the agent observes: the scaled observation vector of ``MonopileCMG-v0``.
+
+Each entry is scaled to order one (the env card in :mod:`gyro_env.env` has the table)::
+
+    pile tilt / 2 deg, pile tilt rate / (1 deg/s), x / 1 m, xdot / (0.5 m/s),
+    (phi - pi/2) / end stop, phidot / rate scale, wire angle / 2 deg,
+    gripper force / 5000 kN, submergence / 30 m
+    [, eta / 1 m, deta/dt / (1 m/s), eta(t + tau_j) / 1 m ...]
+
+``gimbal_only_obs`` zeroes the pile entries :data:`PILE_ONLY` (the thesis' sensor set).
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from .dynamics import HALF_PI, P_STOP
+from .synthesis import ramp_factor
+
+__all__ = ["OBS_BASE", "PILE_ONLY", "WIRE_SCALE_RAD", "RATE_SCALE_RAD_S", "GRIPPER_SCALE_N",
+           "SUBMERGENCE_SCALE_M", "obs_names", "observe"]
+
+OBS_BASE = ("pile_angle", "pile_rate", "x", "xdot", "gimbal_offset", "gimbal_rate",
+            "wire_angle", "gripper_force", "submergence")
+PILE_ONLY = (0, 1, 2, 3, 6, 7)          # zeroed by gimbal_only_obs
+WIRE_SCALE_RAD = math.radians(2.0)
+RATE_SCALE_RAD_S = math.radians(1.0)
+GRIPPER_SCALE_N = 5e6
+SUBMERGENCE_SCALE_M = 30.0
+
+
+def obs_names(wave_sensor: bool = False, preview_s: tuple = ()) -> tuple[str, ...]:
+    names = OBS_BASE
+    if wave_sensor:
+        names += ("wave_elevation", "wave_elevation_rate")
+    return names + tuple(f"wave_preview_{t:g}s" for t in preview_s)
+
+
+@njit(cache=True)
+def observe(s, p, wire, fg, sub, eta, etad, pre, pim, pvr, pvi, t, preview, ramp_s,
+             gimbal_only, wave_sensor, rate, obs):
+    stop = p[P_STOP] if math.isfinite(p[P_STOP]) else math.pi / 3
+    obs[0] = s[2] / WIRE_SCALE_RAD             # the tilt shares the wire's 2 deg scale
+    obs[1] = s[6] / RATE_SCALE_RAD_S
+    obs[2] = s[0]
+    obs[3] = s[4] / 0.5
+    obs[4] = (s[3] - HALF_PI) / stop
+    obs[5] = s[7] / rate
+    obs[6] = wire / WIRE_SCALE_RAD
+    obs[7] = fg / GRIPPER_SCALE_N
+    obs[8] = sub / SUBMERGENCE_SCALE_M
+    if gimbal_only:
+        for q in PILE_ONLY:
+            obs[q] = 0.0
+    j = 9
+    if wave_sensor:
+        obs[9] = eta
+        obs[10] = etad
+        j = 11
+    for h in range(preview.shape[0]):
+        e = 0.0
+        for c in range(pre.shape[0]):
+            e += pre[c] * pvr[c, h] - pim[c] * pvi[c, h]
+        r, _ = ramp_factor(t + preview[h], ramp_s)
+        obs[j + h] = e * r
