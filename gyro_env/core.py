@@ -189,11 +189,29 @@ class EngineConfig:
 # compiled kernels
 
 
+# The kernels take the engine's arrays grouped into four records (tuples of arrays, one row
+# per episode; built by Engine._records):
+#   body  = (state, pvec, work, prev, s_m, ci, cd, k, sub)   the pile, its plant vector,
+#            RK4 scratch, the state before the step, the Morison strips, step count, depth
+#   sea   = (pre, pim, rre, rim, amp, omega, phase, wk, cu, raw, ku, ka, pvr, pvi)   the
+#            wave phasors, their per-step rotation, the kinematics coefficients and rows,
+#            the preview phasors (gyro_env.synthesis)
+#   setup = (preview, weights, scal, iscal)   preview horizons, reward weights, the scalars
+#            (dt, max torque, ramp, wire limit, rate scale) and integers (n_sub, gimbal-only,
+#            wave sensor)
+#   out   = (obs, rew, terms, term, outs, eta)   what a step leaves for the environment
+
+
 @njit(cache=True)
-def _finish(i, s, p, a, finite, k, sub, raw_eta, pre, pim, amp, omega, pvr, pvi, preview,
-            weights, scal, iscal, obs, rew, terms, term, outs, eta_out):
-    """Outputs, observation, reward terms and termination of episode ``i`` at step ``k``."""
-    t = k * iscal[0] * scal[0]
+def _finish(i, a, finite, raw_eta, body, sea, setup, out):
+    """Outputs, observation, reward terms and termination of episode ``i`` at its step."""
+    state, pvec, _, _, _, _, _, k, sub = body
+    pre, pim, _, _, amp, omega, _, _, _, _, _, _, pvr, pvi = sea
+    preview, weights, scal, iscal = setup
+    obs, rew, terms, term, outs, eta_out = out
+    s = state[i]
+    p = pvec[i]
+    t = k[i] * iscal[0] * scal[0]
     ramp, dramp = ramp_factor(t, scal[2])
     wire, fg, ten, mc = outputs(s, p)
     outs[i, 0] = wire
@@ -201,11 +219,13 @@ def _finish(i, s, p, a, finite, k, sub, raw_eta, pre, pim, amp, omega, pvr, pvi,
     outs[i, 2] = ten
     outs[i, 3] = mc
     eta = raw_eta * ramp
-    etad = elevation_rate(pre, pim, amp, omega, ramp, dramp)
+    etad = elevation_rate(pre[i], pim[i], amp[i], omega[i], ramp, dramp)
     eta_out[i, 0] = eta
     eta_out[i, 1] = etad
-    observe(s, p, wire, fg, sub, eta, etad, pre, pim, pvr, pvi, t, preview, scal[2],
-             iscal[1] != 0, iscal[2] != 0, scal[4], obs[i])
+    observe(s, p, wire, fg, sub[i], eta, etad, pre[i], pim[i], pvr[i], pvi[i], t, preview,
+            scal[2], iscal[1] != 0, iscal[2] != 0, scal[4], obs[i])
+    # the reward: -(w_wire (wire/2 deg)^2 + w_gripper (F_g/5000 kN)^2
+    #               + w_rate (phidot/rate scale)^2 + w_torque a^2)
     w = wire / WIRE_SCALE_RAD
     f = fg / GRIPPER_SCALE_N
     g = s[7] / scal[4]
@@ -218,14 +238,15 @@ def _finish(i, s, p, a, finite, k, sub, raw_eta, pre, pim, amp, omega, pvr, pvi,
 
 
 @njit(cache=True)
-def _step_one(i, act, state, pvec, work, prev, s_m, ci, cd, pre, pim, rre, rim, amp, omega,
-              phase, wk, cu, raw, ku, ka, k, sub, pvr, pvi, preview, weights, scal, iscal,
-              obs, rew, terms, term, outs, eta_out):
-    """One control step of episode ``i`` (see :class:`Engine` for the arrays)."""
+def _step_one(i, act, body, sea, setup, out):
+    """One control step of episode ``i``: the physics of a step, in one place."""
+    state, pvec, work, prev, s_m, ci, cd, k, _ = body
+    pre, pim, rre, rim, amp, omega, phase, wk, cu, raw, ku, ka, _, _ = sea
+    scal, iscal = setup[2], setup[3]
     dt = scal[0]
     n_sub = iscal[0]
     h = n_sub * dt
-    a = act[i]
+    a = act[i]                                   # the action, clipped like an actuator
     if a > 1.0:
         a = 1.0
     elif a < -1.0:
@@ -240,6 +261,7 @@ def _step_one(i, act, state, pvec, work, prev, s_m, ci, cd, pre, pim, rre, rim, 
         rotate(pre[i], pim[i], rre[i], rim[i])
     raw_eta = sample(pre[i], pim[i], amp[i], wk[i], cu[i], raw[i, 1])
     fill_rows(raw[i, 0], raw[i, 1], h, k[i] * n_sub * dt, scal[2], ku[i], ka[i])
+    # the integration: n_sub RK4 steps with the gimbal torque held, limits inside
     for q in range(8):
         prev[i, q] = s[q]
     advance(s, p, a * scal[1], dt, n_sub, ku[i], ka[i], 0, s_m[i], ci[i], cd[i], work[i])
@@ -247,6 +269,7 @@ def _step_one(i, act, state, pvec, work, prev, s_m, ci, cd, pre, pim, rre, rim, 
     for q in range(3):
         for j in range(raw.shape[3]):
             raw[i, 0, q, j] = raw[i, 1, q, j]
+    # a non-finite state is rolled back and ends the episode
     finite = True
     for q in range(8):
         if not math.isfinite(s[q]):
@@ -254,41 +277,46 @@ def _step_one(i, act, state, pvec, work, prev, s_m, ci, cd, pre, pim, rre, rim, 
     if not finite:
         for q in range(8):
             s[q] = prev[i, q]
-    _finish(i, s, p, a, finite, k1, sub[i], raw_eta, pre[i], pim[i], amp[i], omega[i], pvr[i],
-            pvi[i], preview, weights, scal, iscal, obs, rew, terms, term, outs, eta_out)
+    _finish(i, a, finite, raw_eta, body, sea, setup, out)
 
+
+# The entry points take the records' arrays flat (Engine._flat): numba types a tuple of
+# arrays passed from Python several microseconds slower than the arrays themselves, which
+# is a third of the single env's step; inside, they are grouped again.
 
 @njit(cache=True)
-def _step_serial(active, act, state, pvec, work, prev, s_m, ci, cd, pre, pim, rre, rim, amp,
-                 omega, phase, wk, cu, raw, ku, ka, k, sub, pvr, pvi, preview, weights,
-                 scal, iscal, obs, rew, terms, term, outs, eta_out):
+def _step_serial(active, act, state, pvec, work, prev, s_m, ci, cd, k, sub, pre, pim, rre,
+                 rim, amp, omega, phase, wk, cu, raw, ku, ka, pvr, pvi, preview, weights,
+                 scal, iscal, obs, rew, terms, term, outs, eta):
+    body = (state, pvec, work, prev, s_m, ci, cd, k, sub)
+    sea = (pre, pim, rre, rim, amp, omega, phase, wk, cu, raw, ku, ka, pvr, pvi)
+    setup = (preview, weights, scal, iscal)
+    out = (obs, rew, terms, term, outs, eta)
     for i in range(state.shape[0]):
         if active[i]:
-            _step_one(i, act, state, pvec, work, prev, s_m, ci, cd, pre, pim, rre, rim, amp,
-                      omega, phase, wk, cu, raw, ku, ka, k, sub, pvr, pvi, preview,
-                      weights, scal, iscal, obs, rew, terms, term, outs, eta_out)
+            _step_one(i, act, body, sea, setup, out)
 
 
 @njit(cache=True, parallel=True)
-def _step_parallel(active, act, state, pvec, work, prev, s_m, ci, cd, pre, pim, rre, rim, amp,
-                   omega, phase, wk, cu, raw, ku, ka, k, sub, pvr, pvi, preview, weights,
-                   scal, iscal, obs, rew, terms, term, outs, eta_out):
+def _step_parallel(active, act, state, pvec, work, prev, s_m, ci, cd, k, sub, pre, pim, rre,
+                   rim, amp, omega, phase, wk, cu, raw, ku, ka, pvr, pvi, preview, weights,
+                   scal, iscal, obs, rew, terms, term, outs, eta):
+    body = (state, pvec, work, prev, s_m, ci, cd, k, sub)
+    sea = (pre, pim, rre, rim, amp, omega, phase, wk, cu, raw, ku, ka, pvr, pvi)
+    setup = (preview, weights, scal, iscal)
+    out = (obs, rew, terms, term, outs, eta)
     for i in prange(state.shape[0]):
         if active[i]:
-            _step_one(i, act, state, pvec, work, prev, s_m, ci, cd, pre, pim, rre, rim, amp,
-                      omega, phase, wk, cu, raw, ku, ka, k, sub, pvr, pvi, preview,
-                      weights, scal, iscal, obs, rew, terms, term, outs, eta_out)
+            _step_one(i, act, body, sea, setup, out)
 
 
 @njit(cache=True)
-def _observe_one(i, state, pvec, pre, pim, amp, omega, wk, cu, raw, k, sub, pvr, pvi,
-                 preview, weights, scal, iscal, obs, rew, terms, term, outs, eta_out):
+def _observe_one(i, body, sea, setup, out):
     """Sample the kinematics and observe episode ``i`` at its current time without stepping
     (after a reset or a change of submergence); the reward terms are those of the state."""
+    pre, pim, _, _, amp, _, _, wk, cu, raw, _, _, _, _ = sea
     raw_eta = sample(pre[i], pim[i], amp[i], wk[i], cu[i], raw[i, 0])
-    _finish(i, state[i], pvec[i], 0.0, True, k[i], sub[i], raw_eta, pre[i], pim[i], amp[i],
-            omega[i], pvr[i], pvi[i], preview, weights, scal, iscal, obs, rew, terms, term,
-            outs, eta_out)
+    _finish(i, 0.0, True, raw_eta, body, sea, setup, out)
 
 
 # ---------------------------------------------------------------------------------------
@@ -421,10 +449,7 @@ class Engine:
         self.plants[i] = h["plant"]
 
     def _observe_row(self, i: int) -> None:
-        _observe_one(i, self._state, self.pvec, self.pre, self.pim, self.amp, self.omega,
-                     self.wk, self.cu, self.raw, self._k, self._sub, self.pvr, self.pvi,
-                     self.preview, self.weights, self.scal, self.iscal, self._obs, self._reward,
-                     self._terms, self._terminated, self._outs, self._eta)
+        _observe_one(i, *self._records())
 
     def prepare(self, spec: EpisodeSpec) -> dict:
         """Everything an episode on ``spec`` needs, computed without touching the engine
@@ -497,6 +522,25 @@ class Engine:
         self.pvec[i, P_L0] = l0
         self.pvec[i, P_L0DOT] = l0dot
 
+    @property
+    def _flat(self) -> tuple:
+        """The records' arrays in one flat tuple (built once: the arrays only change in
+        place) for the step kernels' entry points."""
+        flat = self.__dict__.get("_flat_cache")
+        if flat is None:
+            flat = self.__dict__["_flat_cache"] = tuple(a for r in self._records() for a in r)
+        return flat
+
+    def _records(self) -> tuple:
+        """The arrays as the kernels take them: (body, sea, setup, out), all rows."""
+        return ((self._state, self.pvec, self.work, self.prev, self.s_m, self.ci, self.cd,
+                 self._k, self._sub),
+                (self.pre, self.pim, self.rre, self.rim, self.amp, self.omega, self.phase,
+                 self.wk, self.cu, self.raw, self.ku, self.ka, self.pvr, self.pvi),
+                (self.preview, self.weights, self.scal, self.iscal),
+                (self._obs, self._reward, self._terms, self._terminated, self._outs,
+                 self._eta))
+
     # -- stepping -----------------------------------------------------------------------
     def step(self, actions: np.ndarray, active: np.ndarray | None = None) -> None:
         n = self.n
@@ -511,12 +555,7 @@ class Engine:
         if lowering:
             self._winch(act_mask)
         kernel = _step_parallel if self.m >= PARALLEL_FROM else _step_serial
-        kernel(act_mask, act, self._state, self.pvec, self.work, self.prev, self.s_m, self.ci,
-               self.cd, self.pre, self.pim, self.rre, self.rim, self.amp, self.omega,
-               self.phase, self.wk, self.cu, self.raw, self.ku, self.ka, self._k,
-               self._sub, self.pvr, self.pvi, self.preview, self.weights, self.scal,
-               self.iscal, self._obs, self._reward, self._terms, self._terminated, self._outs,
-               self._eta)
+        kernel(act_mask, act, *self._flat)
         if lowering:
             self._follow(act_mask)
         if self.m > n:
@@ -547,6 +586,7 @@ class Engine:
 
     def __getstate__(self):
         d = self.__dict__.copy()
+        d.pop("_flat_cache", None)
         for name in PUBLIC_ROWS:                # views do not survive pickling: rebuild
             d.pop(name, None)
         return d
