@@ -97,7 +97,7 @@ class PDController(Controller):
                params: SystemParams | None = None, name: str = "PD") -> "PDController":
         """Gains by the thesis' loop shaping (:func:`gyro_env.linear.tune_pd`) at
         ``submergence_m`` and ``crossover_hz`` for the env's CMG (its spin momentum included)
-        unless ``params`` are given: K_p 7.9e3 N m/rad, K_d 1.25e4 N m s/rad for the thesis
+        unless ``params`` are given: K_p 7.99e3 N m/rad, K_d 1.27e4 N m s/rad for the thesis
         CMG at 15 m and 0.3 Hz."""
         from gyro_env.linear import tune_pd
         cfg = _config(env)
