@@ -41,8 +41,8 @@ from scipy.linalg import expm
 
 from . import stats
 from .core import EngineConfig, EpisodeSpec, episode_train
-from .dynamics import (CMGConfig, HALF_PI, P_HS, P_IXY, P_IZ, P_LCG, equilibrium_state,
-                       make_plant, outputs, rk4_into)
+from .dynamics import (CMGConfig, HALF_PI, P_HS, P_LCG, equilibrium_state,
+                       make_plant, outputs)
 from .hydro import HydroConfig, morison_loads
 from .linear import linear_model_of
 from .params import SystemParams, check_number
@@ -230,34 +230,26 @@ def lq_reference(ad, bm, w, c, x0, reg):
     return m
 
 
-@njit(cache=True)
-def _resim_loop(s0, p, dt, n_sub, m_ref, tab_u, tab_a, s_m, ci, cd, rec):
-    """Nonlinear run commanding the gimbal rate ``M / (H_s sin phi)`` step by step."""
-    work = np.empty((5, 8))
-    s = s0.copy()
-    hs, ixy, iz = p[P_HS], p[P_IXY], p[P_IZ]
-    n_steps = m_ref.shape[0]
-    for k in range(n_steps + 1):
-        w, fg, ten, mc = outputs(s, p)
-        rec[k, 0] = math.degrees(w)
-        rec[k, 1] = math.degrees(s[3] - HALF_PI)
-        rec[k, 2] = mc * 1e-3
-        rec[k, 3] = fg * 1e-3
-        rec[k, 4] = math.degrees(s[2])
-        if k == n_steps:
-            break
-        for j in range(n_sub):
-            sphi = math.sin(s[3])
-            r = m_ref[k] / (hs * max(sphi, 0.2))
-            thd = s[6]
-            cp = math.cos(s[3])
-            # cancel the gimbal's gyroscopic reaction, then close a rate loop over one step
-            tq = hs * thd * sphi - (ixy - iz) * thd * thd * sphi * cp + ixy * (r - s[7]) / dt
-            rk4_into(s, p, 0.0, 0.0, 0.0, tq, dt, work, s, tab_u, tab_a,
-                     2 * (k * n_sub + j), s_m, ci, cd)
-        if not np.all(np.isfinite(s)):
-            return k
-    return n_steps
+def resimulate(plant, train, moment_Nm: np.ndarray, *, control_dt: float, dt: float,
+               n_components: int, ramp_s: float, hydro: HydroConfig) -> dict:
+    """The moment history (one value per control step) re-simulated on the environment's
+    engine with the nonlinear model: the gimbal torque tracks the rate ``M / (H_s sin phi)``
+    (:func:`gyro_env.dynamics.moment_tracking_torque`, updated every ``dt``). Returns the
+    series at the control steps."""
+    from .core import CTRL_MOMENT, RUN_SERIES, Engine
+    n_sub = int(round(control_dt / dt))
+    cfg = EngineConfig(params=plant.params, cmg=plant.cmg, hydro=hydro, dt=dt, n_sub=1,
+                       max_torque_Nm=1e15, wire_limit_rad=math.inf, n_components=n_components,
+                       ramp_s=ramp_s, reward_weights=(0.0, 0.0, 0.0, 0.0))
+    eng = Engine(cfg, 1)
+    spec = EpisodeSpec(0.0, 0.0, 0, plant.scenario.submergence_m)
+    eng.load(0, spec, eng.prepare(spec, plant=plant, train=train))
+    n = moment_Nm.shape[0]
+    rec, done = eng.run(n * n_sub, kind=[CTRL_MOMENT], moment_Nm=moment_Nm[None, :],
+                        moment_every=n_sub, record_every=n_sub)
+    if done[0] < n * n_sub:
+        raise FloatingPointError(f"the re-simulation became non-finite at {done[0] * dt} s")
+    return {name: rec[0, :, j].copy() for j, name in enumerate(RUN_SERIES)}
 
 
 def clairvoyant_bound(*, hs: float, tp: float, seed: int, submergence_m: float = 15.0,
@@ -350,14 +342,10 @@ def clairvoyant_bound(*, hs: float, tp: float, seed: int, submergence_m: float =
             break
         mpm_prev = mpm_lin
     m, X, g, mpm_lin = best
-    rec = np.full((N + 1, 5), np.nan)
-    done = _resim_loop(equilibrium_state(plant), plant.vector, dt, n_sub, m * MNM, tab_u, tab_a,
-                       st.s_m, st.inertia_coef, st.drag_coef, rec)
-    if done < N:
-        raise FloatingPointError(f"the re-simulation became non-finite at {done * control_dt} s")
-    names = ("wire_angle_deg", "gimbal_angle_deg", "cmg_moment_kNm", "gripper_force_kN",
-             "pile_angle_deg")
-    resim = {k: rec[:, i].copy() for i, k in enumerate(names)}
+    series = resimulate(plant, train, m * MNM, control_dt=control_dt, dt=dt,
+                        n_components=n_components, ramp_s=ramp_s, hydro=hydro)
+    resim = {k: series[k] for k in ("wire_angle_deg", "gimbal_angle_deg", "cmg_moment_kNm",
+                                    "gripper_force_kN", "pile_angle_deg")}
     k0 = int(round(skip_s / control_dt))
     mpm_resim = stats.mpm(resim["wire_angle_deg"][k0:], control_dt)
     meta = {"hs": hs, "tp": tp, "seed": seed, "submergence_m": submergence_m,

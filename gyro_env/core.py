@@ -30,7 +30,8 @@ import numpy as np
 from numba import njit, prange
 
 from .dynamics import (CMGConfig, HALF_PI, N_P, P_L0, P_L0DOT, P_LCG, advance,
-                       equilibrium_state, make_plant, outputs, pd_torque)
+                       equilibrium_state, make_plant, moment_tracking_torque, outputs,
+                       pd_torque)
 from .hydro import HydroConfig, strips
 from .lowering import winch_payout, winch_profile
 from .observation import (GRIPPER_SCALE_N, OBS_BASE, PILE_ONLY, WIRE_SCALE_RAD, obs_names, observe)
@@ -40,7 +41,8 @@ from .synthesis import ANCHOR_EVERY, anchor, elevation_rate, fill_rows, ramp_fac
 from .waves import irregular_waves, tp_range
 
 __all__ = ["Engine", "EngineConfig", "EpisodeSpec", "draw_episode", "check_reset_options",
-           "episode_train", "pd_action", "PARALLEL_FROM", "RESET_OPTIONS",
+           "episode_train", "pd_action", "PARALLEL_FROM", "RESET_OPTIONS", "RUN_SERIES",
+           "CTRL_ZERO", "CTRL_PD", "CTRL_MOMENT",
            # re-exported from the modules they live in
            "OBS_BASE", "PILE_ONLY", "obs_names", "WIRE_SCALE_RAD", "GRIPPER_SCALE_N",
            "TRAINING_SEEDS", "HELD_OUT_SEED_BASE", "ANCHOR_EVERY", "winch_payout",
@@ -319,6 +321,70 @@ def _observe_one(i, body, sea, setup, out):
     _finish(i, 0.0, True, raw_eta, body, sea, setup, out)
 
 
+CTRL_ZERO, CTRL_PD, CTRL_MOMENT = 0, 1, 2   # the whole-run kernels' controllers
+RUN_SERIES = ("pile_angle_deg", "wire_angle_deg", "gripper_force_kN", "cmg_moment_kNm",
+              "gimbal_angle_deg", "gimbal_rate_rad_s", "surface_elevation_m", "torque_Nm",
+              "wire_tension_kN")
+
+
+@njit(cache=True)
+def _run_one(i, n_steps, rec_every, kind, kp, kd, m_ref, ref_every, act, rec, body, sea,
+             setup, out):
+    """A whole episode ``i`` of ``n_steps`` control steps with its controller inside the
+    compiled loop (``CTRL_PD``: :func:`gyro_env.dynamics.pd_torque` on the state;
+    ``CTRL_MOMENT``: :func:`gyro_env.dynamics.moment_tracking_torque` of the moment history
+    ``m_ref[i]``, one value per ``ref_every`` steps; else no torque), recording
+    :data:`RUN_SERIES` every ``rec_every`` steps; returns the steps done (fewer if the
+    state became non-finite)."""
+    state, pvec = body[0], body[1]
+    scal = setup[2]
+    outs, eta = out[4], out[5]
+    dt = scal[0] * setup[3][0]
+    j = 0
+    for k in range(n_steps + 1):
+        s = state[i]
+        if kind[i] == CTRL_PD:
+            m = pd_torque(s[3], s[7], kp[i], kd[i])
+        elif kind[i] == CTRL_MOMENT:
+            m = moment_tracking_torque(s, pvec[i], m_ref[i, min(k // ref_every,
+                                                                m_ref.shape[1] - 1)], dt)
+        else:
+            m = 0.0
+        if k % rec_every == 0:
+            rec[i, j, 0] = math.degrees(s[2])
+            rec[i, j, 1] = math.degrees(outs[i, 0])
+            rec[i, j, 2] = outs[i, 1] * 1e-3
+            rec[i, j, 3] = outs[i, 3] * 1e-3
+            rec[i, j, 4] = math.degrees(s[3] - HALF_PI)
+            rec[i, j, 5] = s[7]
+            rec[i, j, 6] = eta[i, 0]
+            rec[i, j, 7] = m
+            rec[i, j, 8] = outs[i, 2] * 1e-3
+            j += 1
+        if k == n_steps:
+            break
+        act[i] = m / scal[1]
+        _step_one(i, act, body, sea, setup, out)
+        if out[3][i]:           # whole runs have no wire limit: only a non-finite state ends
+            return k
+    return n_steps
+
+
+@njit(cache=True, parallel=True)
+def _run_parallel(n_steps, rec_every, kind, kp, kd, m_ref, ref_every, act, rec, done, state,
+                  pvec, work, prev,
+                  s_m, ci, cd, k, sub, pre, pim, rre, rim, amp, omega, phase, wk, cu, raw, ku,
+                  ka, pvr, pvi, preview, weights, scal, iscal, obs, rew, terms, term, outs,
+                  eta):
+    body = (state, pvec, work, prev, s_m, ci, cd, k, sub)
+    sea = (pre, pim, rre, rim, amp, omega, phase, wk, cu, raw, ku, ka, pvr, pvi)
+    setup = (preview, weights, scal, iscal)
+    out = (obs, rew, terms, term, outs, eta)
+    for i in prange(state.shape[0]):
+        done[i] = _run_one(i, n_steps, rec_every, kind, kp, kd, m_ref, ref_every, act, rec,
+                           body, sea, setup, out)
+
+
 # ---------------------------------------------------------------------------------------
 
 
@@ -451,12 +517,18 @@ class Engine:
     def _observe_row(self, i: int) -> None:
         _observe_one(i, *self._records())
 
-    def prepare(self, spec: EpisodeSpec) -> dict:
+    def prepare(self, spec: EpisodeSpec, *, plant=None, train=None) -> dict:
         """Everything an episode on ``spec`` needs, computed without touching the engine
-        (raises ``ValueError`` for a spec the model cannot take)."""
+        (raises ``ValueError`` for a spec the model cannot take). ``plant`` and ``train``
+        replace the ones the configuration would build (whole runs of other plants or
+        wave trains on the same engine: :func:`gyro_env.simulation.run`)."""
         cfg = self.cfg
-        train = episode_train(cfg, spec)
-        plant = make_plant(cfg.params, submergence_m=spec.submergence_m, cmg=cfg.cmg)
+        train = episode_train(cfg, spec) if train is None else train
+        if train.omega.size != cfg.n_components:
+            raise ValueError(f"the wave train has {train.omega.size} components; this engine "
+                             f"holds {cfg.n_components}")
+        if plant is None:
+            plant = make_plant(cfg.params, submergence_m=spec.submergence_m, cmg=cfg.cmg)
         prep = {"spec": spec, "train": train, "hydro": self._hydro_rows(plant, train),
                 "state": equilibrium_state(plant)}
         target = max(cfg.lowering_to_m, spec.submergence_m)
@@ -561,6 +633,31 @@ class Engine:
         if self.m > n:
             self.baseline_reward[:] = self._reward[n:]
             self._reward[:n] -= self._reward[n:]
+
+    def run(self, n_steps: int, *, kind: np.ndarray, kp: np.ndarray | None = None,
+            kd: np.ndarray | None = None, moment_Nm: np.ndarray | None = None,
+            moment_every: int = 1, record_every: int = 1) -> tuple[np.ndarray, np.ndarray]:
+        """Every loaded episode for ``n_steps`` control steps in one compiled call, each with
+        its controller inside the loop (``kind`` ``CTRL_ZERO``/``CTRL_PD`` per episode, PD
+        gains ``kp``, ``kd``; ``CTRL_MOMENT``: the moment history ``moment_Nm`` (n, m), one
+        value per ``moment_every`` steps), in parallel over the episodes. Returns the records
+        ``(n, n_rec, len(RUN_SERIES))`` and the steps each episode completed."""
+        if self.m != self.n or self.cfg.lowering_speed_m_s > 0.0 \
+                or math.isfinite(self.cfg.wire_limit_rad):
+            raise ValueError("whole runs take no reward baseline, no lowering and no wire "
+                             "limit (wire_limit_rad=inf)")
+        n_rec = n_steps // record_every + 1
+        rec = np.full((self.n, n_rec, len(RUN_SERIES)), np.nan)
+        done = np.zeros(self.n, np.int64)
+        act = np.zeros(self.n)
+        zeros = np.zeros(self.n)
+        kp = zeros if kp is None else np.asarray(kp, np.float64)
+        kd = zeros if kd is None else np.asarray(kd, np.float64)
+        m_ref = np.zeros((self.n, 1)) if moment_Nm is None else \
+            np.ascontiguousarray(moment_Nm, np.float64).reshape(self.n, -1)
+        _run_parallel(int(n_steps), int(record_every), np.asarray(kind, np.int64), kp, kd,
+                      m_ref, int(moment_every), act, rec, done, *self._flat)
+        return rec, done
 
     def _winch(self, mask: np.ndarray) -> None:
         """The pay-out rate over the coming step (exact wire length at the step's end)."""

@@ -60,7 +60,8 @@ from .params import Scenario, SystemParams, scenario
 
 __all__ = [
     "CMGConfig", "Plant", "make_plant", "rhs", "rk4_step", "simulate", "equilibrium_state",
-    "potential_energy", "kinetic_energy", "total_energy", "outputs", "pd_torque", "DEFAULT_DT",
+    "potential_energy", "kinetic_energy", "total_energy", "outputs", "pd_torque",
+    "moment_tracking_torque", "DEFAULT_DT",
     "DEFAULT_END_STOP_DEG", "CMG_MODELS", "CMG_MODES", "STATE_NAMES",
 ]
 
@@ -367,6 +368,20 @@ def pd_torque(phi, phidot, kp, kd):
     (numbers or arrays). The one PD law: the simulator's compiled loop, the reward
     baseline's shadow and :class:`gyro_env.agents.PDController` all call it."""
     return kp * (HALF_PI - phi) - kd * phidot
+
+
+@njit(cache=True)
+def moment_tracking_torque(s, p, moment_Nm, dt):
+    """The gimbal torque that makes the CMG put ``moment_Nm`` on the pile: the rate
+    ``M / (H_s sin phi)`` (``sin phi`` floored at 0.2), with the gimbal's gyroscopic reaction
+    cancelled and a rate loop closed over one step ``dt`` (the clairvoyant bound's
+    re-simulation)."""
+    hs, ixy, iz = p[P_HS], p[P_IXY], p[P_IZ]
+    sphi = math.sin(s[3])
+    r = moment_Nm / (hs * max(sphi, 0.2))
+    thd = s[6]
+    cp = math.cos(s[3])
+    return hs * thd * sphi - (ixy - iz) * thd * thd * sphi * cp + ixy * (r - s[7]) / dt
 
 
 @njit(cache=True)

@@ -1,10 +1,13 @@
 """Whole runs in a sea state, with the controller inside the compiled loop.
 
 :func:`run` takes a :class:`~gyro_env.dynamics.Plant` (scenario + CMG model, mode and limits),
-a sea state and seed, a controller and a duration, synthesizes the wave train, tabulates its
-kinematics at the strips every ``dt/2`` (the RK4 stage times), and integrates. The
-controller's torque is computed from the state at the start of each control step and held
-over it (SPEC §8: a law evaluated inside the RK4 stages can chatter and cancel itself).
+a sea state and seed, a controller and a duration, and runs it on the environment's engine
+(:class:`gyro_env.core.Engine`: the same compiled step, the same running wave synthesis);
+:func:`run_batch` runs many at once, in parallel over the runs (the thesis sweep is one
+call). The controller's torque is computed from the state at the start of each control step
+and held over it (a law evaluated inside the RK4 stages can chatter and cancel itself).
+:func:`wave_tables` tabulates a train's kinematics at the strips (the bound's programme
+needs the loads ahead of time).
 """
 
 from __future__ import annotations
@@ -13,21 +16,14 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from numba import njit
 
 from . import stats
-from .dynamics import (DEFAULT_DT, Plant, equilibrium_state, outputs, pd_torque,
-                       rk4_into)
+from .dynamics import (DEFAULT_DT, Plant)
 from .hydro import HydroConfig, strips
 from .params import check_number, check_seed
 from .waves import DEFAULT_COMPONENTS, WaveTrain, irregular_waves
 
-__all__ = ["Controller", "RunResult", "run", "wave_tables", "SERIES"]
-
-SERIES = ("theta_deg", "wire_angle_deg", "gripper_force_kN", "cmg_moment_kNm", "phi_deg",
-          "phidot_rad_s", "eta_m", "torque_Nm")
-
-CTRL_ZERO, CTRL_PD = 0, 1
+__all__ = ["Controller", "RunResult", "RunSpec", "run", "run_batch", "wave_tables"]
 
 
 @dataclass(frozen=True)
@@ -86,36 +82,83 @@ def wave_tables(train: WaveTrain, plant: Plant, n_steps: int, dt: float,
     return eta, u, a, st
 
 
-@njit(cache=True)
-def _run_loop(s0, p, dt, n_steps, ctrl_every, kind, kp, kd, tab_u, tab_a, eta, s_m, ci, cd,
-              rec_every, rec):
-    work = np.empty((5, 8))
-    s = s0.copy()
-    m = 0.0
-    j = 0
-    for k in range(n_steps + 1):
-        if k % ctrl_every == 0:
-            if kind == CTRL_PD:
-                m = pd_torque(s[3], s[7], kp, kd)
-            else:
-                m = 0.0
-        if k % rec_every == 0:
-            w, fg, ten, mc = outputs(s, p)
-            rec[j, 0] = math.degrees(s[2])
-            rec[j, 1] = math.degrees(w)
-            rec[j, 2] = fg * 1e-3
-            rec[j, 3] = mc * 1e-3
-            rec[j, 4] = math.degrees(s[3])
-            rec[j, 5] = s[7]
-            rec[j, 6] = eta[2 * k]
-            rec[j, 7] = m
-            j += 1
-        if k == n_steps:
-            break
-        rk4_into(s, p, 0.0, 0.0, 0.0, m, dt, work, s, tab_u, tab_a, 2 * k, s_m, ci, cd)
-        if not np.all(np.isfinite(s)):
-            return k
-    return n_steps
+@dataclass(frozen=True)
+class RunSpec:
+    """One whole run of :func:`run_batch`: a plant, a sea state and wave seed (or a train),
+    a controller."""
+
+    plant: Plant
+    hs: float
+    tp: float
+    seed: int | None = None
+    controller: Controller = field(default_factory=Controller)
+    train: WaveTrain | None = None
+    gamma: float | None = None
+
+
+def run_batch(runs: list[RunSpec], *, duration_s: float = 10800.0, dt: float = DEFAULT_DT,
+              control_dt: float | None = None, n_components: int = DEFAULT_COMPONENTS,
+              hydro: HydroConfig = HydroConfig(), ramp_s: float = 50.0, record_every: int = 1
+              ) -> list[RunResult]:
+    """Whole runs on the environment's engine (:class:`gyro_env.core.Engine`), all in one
+    compiled call in parallel over the runs, each with its controller inside the loop and
+    its own plant (CMG model, mode, limits) and waves. The kinematics are the engine's
+    running synthesis (agreeing with precomputed tables to 1e-7), the same arithmetic as
+    the environment's: a run equals the same episode stepped through the env."""
+    from .core import CTRL_PD, CTRL_ZERO, RUN_SERIES, Engine, EngineConfig, EpisodeSpec
+    check_number("dt", dt, finite=True)
+    check_number("duration_s", duration_s, finite=True)
+    control_dt = dt if control_dt is None else control_dt
+    n_sub = int(round(control_dt / dt))
+    if n_sub < 1 or abs(n_sub * dt - control_dt) > 1e-9 * control_dt:
+        raise ValueError(f"control_dt must be a positive multiple of dt={dt}; got {control_dt!r}")
+    if isinstance(record_every, bool) or int(record_every) != record_every or record_every < 1 \
+            or record_every % n_sub:
+        raise ValueError(f"record_every must be a positive multiple of control_dt / dt = "
+                         f"{n_sub}; got {record_every!r}")
+    if not runs:
+        raise ValueError("no runs given")
+    base = runs[0].plant
+    cfg = EngineConfig(params=base.params, cmg=base.cmg, hydro=hydro, dt=dt, n_sub=n_sub,
+                       max_torque_Nm=1e15, wire_limit_rad=math.inf, n_components=n_components,
+                       ramp_s=ramp_s, reward_weights=(0.0, 0.0, 0.0, 0.0))
+    eng = Engine(cfg, len(runs))
+    trains = []
+    for i, r in enumerate(runs):
+        if not isinstance(r.controller, Controller):
+            raise TypeError(f"controller must be a gyro_env.simulation.Controller (or None: no "
+                            f"gimbal torque); got {r.controller!r}")
+        train = r.train
+        if train is None:
+            seed = r.seed
+            if not isinstance(seed, np.random.Generator):
+                check_seed("seed", seed)
+            rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
+            train = irregular_waves(r.hs, r.tp, rng, gamma=r.gamma, n_components=n_components,
+                                    depth=r.plant.params.water_depth_m, ramp_s=ramp_s)
+        trains.append(train)
+        spec = EpisodeSpec(float(r.hs), float(r.tp), 0, r.plant.scenario.submergence_m)
+        eng.load(i, spec, eng.prepare(spec, plant=r.plant, train=train))
+    n_ctrl = int(round(duration_s / control_dt))
+    kind = [CTRL_PD if r.controller.kind == "pd" else CTRL_ZERO for r in runs]
+    rec, done = eng.run(n_ctrl, kind=kind, kp=[r.controller.kp for r in runs],
+                        kd=[r.controller.kd for r in runs], record_every=record_every // n_sub)
+    bad = np.flatnonzero(done < n_ctrl)
+    if bad.size:
+        raise FloatingPointError(f"run {int(bad[0])}: the state became non-finite at "
+                                 f"t = {done[bad[0]] * control_dt:.2f} s")
+    step = dt * record_every
+    out = []
+    for i, r in enumerate(runs):
+        series = {name: rec[i, :, j].copy() for j, name in enumerate(RUN_SERIES)}
+        meta = {"hs": r.hs, "tp": r.tp, "gamma": trains[i].gamma,
+                "seed": r.seed if isinstance(r.seed, (int, np.integer)) else None,
+                "duration_s": duration_s, "dt": dt, "control_dt": control_dt,
+                "ramp_s": ramp_s, "n_components": trains[i].omega.size,
+                "submergence_m": r.plant.scenario.submergence_m, "cmg_model": r.plant.cmg.model,
+                "cmg_mode": r.plant.cmg.mode, "controller": r.controller.kind}
+        out.append(RunResult(np.arange(rec.shape[1]) * step, series, step, meta))
+    return out
 
 
 def run(plant: Plant, *, hs: float, tp: float, seed: int | np.random.Generator,
@@ -124,46 +167,16 @@ def run(plant: Plant, *, hs: float, tp: float, seed: int | np.random.Generator,
         n_components: int = DEFAULT_COMPONENTS, hydro: HydroConfig = HydroConfig(),
         ramp_s: float = 50.0, record_every: int = 1, train: WaveTrain | None = None
         ) -> RunResult:
-    """Simulate one run in an irregular JONSWAP sea; returns the time series.
+    """Simulate one run in an irregular JONSWAP sea; returns the time series
+    (:data:`gyro_env.core.RUN_SERIES`, every ``dt * record_every``).
 
     ``seed`` fixes the wave train (same seed, same train, bit for bit, whatever the plant or
     controller: runs with a shared seed see identical waves). The run starts at rest in
     equilibrium; the waves build up over ``ramp_s``. ``control_dt`` (default ``dt``) must be
-    a multiple of ``dt``.
+    a multiple of ``dt``. One run of :func:`run_batch`.
     """
-    check_number("dt", dt, finite=True)
-    check_number("duration_s", duration_s, finite=True)
-    control_dt = dt if control_dt is None else control_dt
-    ctrl_every = int(round(control_dt / dt))
-    if ctrl_every < 1 or abs(ctrl_every * dt - control_dt) > 1e-9 * control_dt:
-        raise ValueError(f"control_dt must be a positive multiple of dt={dt}; got {control_dt!r}")
-    if int(record_every) != record_every or record_every < 1:
-        raise ValueError(f"record_every must be a positive integer; got {record_every!r}")
     controller = Controller() if controller is None else controller
-    if not isinstance(controller, Controller):
-        raise TypeError(f"controller must be a gyro_env.simulation.Controller (or None: no "
-                        f"gimbal torque); got {controller!r}")
-    if not isinstance(seed, np.random.Generator):
-        check_seed("seed", seed)
-    n_steps = int(round(duration_s / dt))
-    if train is None:
-        rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
-        train = irregular_waves(hs, tp, rng, gamma=gamma, n_components=n_components,
-                                depth=plant.params.water_depth_m, ramp_s=ramp_s)
-    eta, u, a, st = wave_tables(train, plant, n_steps, dt, hydro)
-    n_rec = n_steps // record_every + 1
-    rec = np.full((n_rec, len(SERIES)), np.nan)
-    kind = CTRL_PD if controller.kind == "pd" else CTRL_ZERO
-    done = _run_loop(equilibrium_state(plant), plant.vector, dt, n_steps, ctrl_every, kind,
-                     float(controller.kp), float(controller.kd), u, a, eta, st.s_m,
-                     st.inertia_coef, st.drag_coef, record_every, rec)
-    if done < n_steps:
-        raise FloatingPointError(f"the state became non-finite at t = {done * dt:.2f} s")
-    t = np.arange(n_rec) * dt * record_every
-    series = {name: rec[:, i].copy() for i, name in enumerate(SERIES)}
-    meta = {"hs": hs, "tp": tp, "gamma": train.gamma, "seed": seed if isinstance(seed, int) else None,
-            "duration_s": duration_s, "dt": dt, "control_dt": control_dt, "ramp_s": ramp_s,
-            "n_components": train.omega.size, "submergence_m": plant.scenario.submergence_m,
-            "cmg_model": plant.cmg.model, "cmg_mode": plant.cmg.mode,
-            "controller": controller.kind}
-    return RunResult(t, series, dt * record_every, meta)
+    return run_batch([RunSpec(plant, hs, tp, seed, controller, train, gamma)],
+                     duration_s=duration_s, dt=dt, control_dt=control_dt,
+                     n_components=n_components, hydro=hydro, ramp_s=ramp_s,
+                     record_every=record_every)[0]

@@ -22,14 +22,14 @@ from pathlib import Path
 import numpy as np
 
 from gyro_env import CMGConfig, SystemParams, make_plant
-from gyro_env.simulation import Controller, run
+from gyro_env.simulation import Controller, RunSpec, run_batch
 from gyro_env import stats, waves
 from gyro_env import cli
 from gyro_env._optional import progress_bar
-from gyro_env.agents._pool import map_tasks
 
-QUANTITIES = {"theta_deg": "pile angle [deg]", "wire_angle_deg": "crane-wire angle [deg]",
+QUANTITIES = {"pile_angle_deg": "pile angle [deg]", "wire_angle_deg": "crane-wire angle [deg]",
               "gripper_force_kN": "gripper force [kN]"}
+BATCH = 36          # runs per engine call (records of 3 h at 0.05 s: ~16 MB per run)
 # thesis §4.2 / figs. 4.5-4.7: reductions against the locked CMG (best, average)
 THESIS_REDUCTIONS = {
     "active": {"wire_angle_deg": {"best": 74, "average": 48},
@@ -50,25 +50,27 @@ SYSTEMS = {
 }
 
 
-def _task(args):
-    tp, seed, hs, duration, submergence, systems, lever = args
+def _specs(tp, seed, hs, submergence, systems, lever) -> list[RunSpec]:
     params = SystemParams(gravity_lever=lever)
     pd = Controller.thesis_pd(params, submergence_m=submergence)
-    out = {}
+    out = []
     for name in systems:
         build, controlled, _ = SYSTEMS[name]
         plant = make_plant(params, submergence_m=submergence, cmg=build(params))
-        r = run(plant, hs=hs, tp=tp, seed=seed, duration_s=duration,
-                controller=pd if controlled else None)
-        w = r.window(2 * r.meta["ramp_s"])
-        out[name] = {q: stats.mpm(r[q][w], r.dt) for q in QUANTITIES}
-        out[name]["max_cmg_moment_kNm"] = float(np.abs(r["cmg_moment_kNm"][w]).max())
-        out[name]["max_phidot_rad_s"] = float(np.abs(r["phidot_rad_s"][w]).max())
-        if name == "locked":
-            eta = r["eta_m"][w]
-            out["_waves"] = {"hs_measured": stats.hs_estimate(eta, r.dt),
-                             "tz_measured": stats.tz_estimate(eta, r.dt)}
-    return tp, seed, out
+        out.append(RunSpec(plant, hs, tp, seed, pd if controlled else Controller()))
+    return out
+
+
+def _statistics(name: str, r) -> dict:
+    w = r.window(2 * r.meta["ramp_s"])
+    out = {q: stats.mpm(r[q][w], r.dt) for q in QUANTITIES}
+    out["max_cmg_moment_kNm"] = float(np.abs(r["cmg_moment_kNm"][w]).max())
+    out["max_phidot_rad_s"] = float(np.abs(r["gimbal_rate_rad_s"][w]).max())
+    if name == "locked":
+        eta = r["surface_elevation_m"][w]
+        out["_waves"] = {"hs_measured": stats.hs_estimate(eta, r.dt),
+                         "tz_measured": stats.tz_estimate(eta, r.dt)}
+    return out
 
 
 def main(argv=None) -> dict:
@@ -82,7 +84,8 @@ def main(argv=None) -> dict:
     ap.add_argument("--duration", type=cli.positive_float, default=10800.0, help="s per run")
     ap.add_argument("--submergence", type=cli.nonnegative_float, default=15.0)
     ap.add_argument("--systems", nargs="+", default=list(SYSTEMS), choices=list(SYSTEMS))
-    ap.add_argument("--workers", type=cli.positive_int, default=os.cpu_count() or 1)
+    ap.add_argument("--workers", type=cli.positive_int, default=os.cpu_count() or 1,
+                    help="threads of the batched engine (numba)")
     ap.add_argument("--gravity-lever", choices=["steel_cg", "reference_point"],
                     default="steel_cg", help="the model physics (reference_point: the "
                                              "thesis' MATLAB model)")
@@ -95,15 +98,27 @@ def main(argv=None) -> dict:
 
 
 def _run(args, out: Path) -> dict:
+    import numba
+    numba.set_num_threads(min(args.workers, numba.config.NUMBA_NUM_THREADS))
     t0 = time.perf_counter()
-    tasks = [(float(tp), seed, args.hs, args.duration, args.submergence, args.systems,
-              args.gravity_lever) for tp in args.tp for seed in range(args.seeds)]
-    bar = progress_bar(total=len(tasks), desc="sea states", unit="run")
-    runs = map_tasks(_task, [(t,) for t in tasks], workers=args.workers, bar=bar)
+    # every (Tp, seed, system) run in batches on the engine, in parallel over the runs
+    tasks = [(float(tp), seed) for tp in args.tp for seed in range(args.seeds)]
+    jobs = [(tp, seed, name, spec) for tp, seed in tasks
+            for name, spec in zip(args.systems, _specs(tp, seed, args.hs, args.submergence,
+                                                        args.systems, args.gravity_lever))]
+    raw = {key: {} for key in tasks}
+    bar = progress_bar(total=len(jobs), desc="runs", unit="run")
+    for j in range(0, len(jobs), BATCH):
+        chunk = jobs[j:j + BATCH]
+        for (tp, seed, name, _), r in zip(chunk, run_batch([c[3] for c in chunk],
+                                                           duration_s=args.duration)):
+            res = _statistics(name, r)
+            waves_ = res.pop("_waves", None)
+            raw[(tp, seed)][name] = res
+            if waves_ is not None:
+                raw[(tp, seed)]["_waves"] = waves_
+        bar.update(len(chunk))
     bar.close()
-    raw = {}
-    for tp, seed, res in runs:
-        raw[(tp, seed)] = res
     tps = [float(tp) for tp in args.tp]
     mean = {name: {q: [float(np.mean([raw[(tp, s)][name][q] for s in range(args.seeds)]))
                        for tp in tps] for q in list(QUANTITIES) + ["max_cmg_moment_kNm"]}
@@ -171,7 +186,7 @@ def plots(res: dict, out: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     tps = res["tp"]
-    for q, fig_no in (("theta_deg", "4.5"), ("wire_angle_deg", "4.6"), ("gripper_force_kN", "4.7")):
+    for q, fig_no in (("pile_angle_deg", "4.5"), ("wire_angle_deg", "4.6"), ("gripper_force_kN", "4.7")):
         fig, ax = plt.subplots(figsize=(7, 4.5))
         for name, m in res["mpm_mean"].items():
             sd = res["mpm_std_over_seeds"][name][q]

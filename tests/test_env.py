@@ -192,20 +192,30 @@ def test_options_fix_the_sea_state_and_info_reports_it():
 
 
 def test_running_wave_synthesis_matches_the_tables():
-    """The env's kinematics (phasors advanced per step, Hermite between samples) against the
-    simulator's tables of the same train: the observed elevation agrees to 1e-9 m, and a
-    whole locked run's wire angle to 1e-5 of its range (measured 1e-7)."""
-    from gyro_env.dynamics import CMGConfig, make_plant
-    from gyro_env.simulation import run
+    """The env's kinematics (phasors advanced per step, Hermite between samples) against
+    precomputed tables of the same train (gyro_env.simulation.wave_tables) integrated by the
+    same RK4: the observed elevation agrees to 1e-9 m, and a whole locked run's wire angle
+    to 1e-5 of its range (measured 1e-7)."""
+    from gyro_env import dynamics as dyn
+    from gyro_env.simulation import wave_tables
     env = MonopileCMGEnv(cmg_mode="locked", episode_s=200.0)
     ep = run_episode(env, ZeroTorque(), options=FIXED)
     train = env.unwrapped.engine.trains[0]
     t = np.arange(ep.length + 1) * 0.1
     assert np.max(np.abs(ep.series["surface_elevation_m"] - train.elevation(t))) < 1e-9
-    plant = make_plant(submergence_m=15.0, cmg=CMGConfig(mode="locked"))
-    res = run(plant, hs=2.0, tp=7.5, seed=1, duration_s=200.0, train=train, ramp_s=20.0,
-              record_every=2)
-    ref = res["wire_angle_deg"]
+    plant = env.unwrapped.plant
+    n = 2 * ep.length
+    _, u, a, st = wave_tables(train, plant, n, 0.05)
+    s = dyn.equilibrium_state(plant)
+    p = plant.vector
+    work = np.empty((5, 8))
+    ref = [np.degrees(dyn.outputs(s, p)[0])]
+    for k in range(n):
+        dyn.rk4_into(s, p, 0.0, 0.0, 0.0, 0.0, 0.05, work, s, u, a, 2 * k, st.s_m,
+                     st.inertia_coef, st.drag_coef)
+        if k % 2 == 1:
+            ref.append(np.degrees(dyn.outputs(s, p)[0]))
+    ref = np.asarray(ref)
     assert np.max(np.abs(ep.series["wire_angle_deg"] - ref)) < 1e-5 * np.ptp(ref)
 
 
