@@ -56,7 +56,7 @@ def bench_simulator() -> dict:
 
 
 def bench_wave_run() -> dict:
-    """A 3-hour run in a JONSWAP sea with the PD, wave synthesis and tables included."""
+    """A 3-hour run in a JONSWAP sea with the PD on the engine, its set-up included."""
     from gyro_env.simulation import Controller, run
     plant = make_plant(submergence_m=15.0)
     pd = Controller.thesis_pd()
@@ -64,6 +64,21 @@ def bench_wave_run() -> dict:
     t = best_of(lambda: run(plant, hs=2.0, tp=6.5, seed=0, duration_s=10800.0, controller=pd),
                 repeat=2)
     return {"three_hour_wave_run_s": t}
+
+
+def bench_thesis_sweep() -> dict:
+    """The thesis sweep (7 Tp x 6 systems x 3 seeds x 3 h) as monopile-cmg reproduce-thesis
+    runs it: batches on the engine, in parallel over the runs (target: 30 s)."""
+    import tempfile
+
+    from gyro_env.scripts import reproduce_thesis
+    with tempfile.TemporaryDirectory() as tmp:
+        import contextlib
+        import io
+        t0 = time.perf_counter()
+        with contextlib.redirect_stdout(io.StringIO()):
+            reproduce_thesis.main(["--out", f"{tmp}/thesis"])
+        return {"thesis_sweep_s": time.perf_counter() - t0}
 
 
 def _gym_rate(env_id: str, n: int, **kwargs) -> float:
@@ -116,6 +131,8 @@ def main(argv=None) -> dict:
     ap = argparse.ArgumentParser(prog="monopile-cmg benchmark", description=__doc__)
     ap.add_argument("--json", default=None)
     ap.add_argument("--only", choices=["env"], default=None)
+    ap.add_argument("--sweep", action="store_true",
+                    help="also time the thesis sweep (about a minute)")
     args = ap.parse_args(argv)
     res = {"env": bench_env()}
     e = res["env"]
@@ -137,7 +154,12 @@ def main(argv=None) -> dict:
     print(f"  one call per step        {r['python_call_steps_per_s']:12,.0f} steps/s")
     print(f"  3-hour run (216,000)     {r['three_hour_run_s']:12.3f} s")
     print("3-hour run in waves (Hs 2 m, Tp 6.5 s, PD, 200 components, 12 strips)")
-    print(f"  synthesis + tables + run  {res['waves']['three_hour_wave_run_s']:11.3f} s")
+    print(f"  set-up + run on the engine {res['waves']['three_hour_wave_run_s']:10.3f} s")
+    if args.sweep:
+        res["sweep"] = bench_thesis_sweep()
+        print("the thesis sweep, 126 runs of 3 h, batched on the engine")
+        print(f"  wall time                {res['sweep']['thesis_sweep_s']:12.1f} s "
+              f"(target <= 30)")
     _save(args.json, res)
     return res
 
