@@ -1,9 +1,14 @@
 """Tasks on worker processes that stop with the caller: when the caller is interrupted
 (Ctrl-C, SIGTERM through :func:`gyro_env.cli.run`) or a task fails, pending tasks are
-cancelled and the workers terminated, so no orphaned simulation keeps running."""
+cancelled and the workers terminated, so no orphaned simulation keeps running.
+
+The workers come from a fork server, not from forking the caller: the caller may already
+run OpenMP threads (torch's, numba's parallel kernels), and a child forked from such a
+process can hang in its first parallel region."""
 
 from __future__ import annotations
 
+import multiprocessing
 import signal
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import Callable, Sequence
@@ -29,7 +34,8 @@ def map_tasks(fn: Callable, tasks: Sequence[tuple], *, workers: int, bar=None) -
             if bar is not None:
                 bar.update()
         return results
-    pool = ProcessPoolExecutor(max_workers=min(workers, len(tasks)), initializer=_worker_init)
+    pool = ProcessPoolExecutor(max_workers=min(workers, len(tasks)), initializer=_worker_init,
+                               mp_context=multiprocessing.get_context("forkserver"))
     try:
         futs = {pool.submit(fn, *t): j for j, t in enumerate(tasks)}
         for f in as_completed(futs):

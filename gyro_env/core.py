@@ -385,6 +385,21 @@ def _run_parallel(n_steps, rec_every, kind, kp, kd, m_ref, ref_every, act, rec, 
                            body, sea, setup, out)
 
 
+@njit(cache=True)
+def _run_serial(n_steps, rec_every, kind, kp, kd, m_ref, ref_every, act, rec, done, state,
+                pvec, work, prev,
+                  s_m, ci, cd, k, sub, pre, pim, rre, rim, amp, omega, phase, wk, cu, raw, ku,
+                  ka, pvr, pvi, preview, weights, scal, iscal, obs, rew, terms, term, outs,
+                  eta):
+    body = (state, pvec, work, prev, s_m, ci, cd, k, sub)
+    sea = (pre, pim, rre, rim, amp, omega, phase, wk, cu, raw, ku, ka, pvr, pvi)
+    setup = (preview, weights, scal, iscal)
+    out = (obs, rew, terms, term, outs, eta)
+    for i in range(state.shape[0]):
+        done[i] = _run_one(i, n_steps, rec_every, kind, kp, kd, m_ref, ref_every, act, rec,
+                           body, sea, setup, out)
+
+
 # ---------------------------------------------------------------------------------------
 
 
@@ -655,8 +670,11 @@ class Engine:
         kd = zeros if kd is None else np.asarray(kd, np.float64)
         m_ref = np.zeros((self.n, 1)) if moment_Nm is None else \
             np.ascontiguousarray(moment_Nm, np.float64).reshape(self.n, -1)
-        _run_parallel(int(n_steps), int(record_every), np.asarray(kind, np.int64), kp, kd,
-                      m_ref, int(moment_every), act, rec, done, *self._flat)
+        # one run needs no threads (and must not start them: a forked worker that inherits
+        # an initialized OpenMP runtime can hang in a parallel region)
+        kernel = _run_parallel if self.n > 1 else _run_serial
+        kernel(int(n_steps), int(record_every), np.asarray(kind, np.int64), kp, kd, m_ref,
+               int(moment_every), act, rec, done, *self._flat)
         return rec, done
 
     def _winch(self, mask: np.ndarray) -> None:

@@ -302,3 +302,18 @@ def test_step_after_the_end_is_refused_until_reset():
         env.step(np.zeros(1))
     env.reset(seed=0, options=FIXED)
     env.step(np.zeros(1))                                     # fine again
+
+
+def test_worker_pools_survive_threads_in_the_caller(tmp_path):
+    """evaluate loads the agents (torch's OpenMP threads start) before its workers run the
+    engine's parallel kernel (64 episodes per controller): workers forked from such a
+    process hung in their first parallel region; they come from a fork server now."""
+    import subprocess
+    import sys
+    pytest.importorskip("torch")
+    cmd = [sys.executable, "-m", "gyro_env.cli", "evaluate", "--agent", "ppo_thesis_cmg",
+           "--baselines", "locked,PD", "--tp", "5", "6", "7", "8", "--seeds", "16",
+           "--duration", "100", "--workers", "2", "--out", str(tmp_path / "e")]
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=150)   # ~20 s; hung before
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert (tmp_path / "e" / "summary.json").exists()
