@@ -298,7 +298,6 @@ def clairvoyant_bound(*, hs: float, tp: float, seed: int, submergence_m: float =
     ad, bm, bq, c = pile_model(plant, control_dt, damping)
     rows_per_step = 2 * n_sub                           # table rows are every dt/2
     mid_rows = (np.arange(N) * rows_per_step + rows_per_step // 2).astype(np.int64)
-    x0 = np.zeros(4)
     g = np.zeros(N + 1)
     X = np.zeros((N + 1, 4))
     history = []
