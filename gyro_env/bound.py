@@ -238,12 +238,8 @@ def resimulate(plant, train, moment_Nm: np.ndarray, *, control_dt: float, dt: fl
     series at the control steps."""
     from .core import CTRL_MOMENT, RUN_SERIES, Engine
     n_sub = int(round(control_dt / dt))
-    cfg = EngineConfig(params=plant.params, cmg=plant.cmg, hydro=hydro, dt=dt, n_sub=1,
-                       max_torque_Nm=1e15, wire_limit_rad=math.inf, n_components=n_components,
-                       ramp_s=ramp_s, reward_weights=(0.0, 0.0, 0.0, 0.0))
-    eng = Engine(cfg, 1)
-    spec = EpisodeSpec(0.0, 0.0, 0, plant.scenario.submergence_m)
-    eng.load(0, spec, eng.prepare(spec, plant=plant, train=train))
+    eng = Engine.for_runs([plant], [train], dt=dt, n_sub=1, hydro=hydro,
+                          n_components=n_components, ramp_s=ramp_s)
     n = moment_Nm.shape[0]
     rec, done = eng.run(n * n_sub, kind=[CTRL_MOMENT], moment_Nm=moment_Nm[None, :],
                         moment_every=n_sub, record_every=n_sub)

@@ -193,32 +193,21 @@ def finite_float(text: str) -> float:
     return _number(float, text)
 
 
-def positive_float(text: str) -> float:
-    v = _number(float, text)
-    if v <= 0:
-        raise argparse.ArgumentTypeError(f"{text!r} must be > 0")
-    return v
+def _bounded(kind: type, ok, requirement: str, name: str):
+    """An argparse type: a ``kind`` number for which ``ok(value)``, else "must be ..."."""
+    def parse(text: str):
+        v = _number(kind, text)
+        if not ok(v):
+            raise argparse.ArgumentTypeError(f"{text!r} must be {requirement}")
+        return v
+    parse.__name__ = name
+    return parse
 
 
-def nonnegative_float(text: str) -> float:
-    v = _number(float, text)
-    if v < 0:
-        raise argparse.ArgumentTypeError(f"{text!r} must be >= 0")
-    return v
-
-
-def positive_int(text: str) -> int:
-    v = _number(int, text)
-    if v <= 0:
-        raise argparse.ArgumentTypeError(f"{text!r} must be a positive integer")
-    return v
-
-
-def nonnegative_int(text: str) -> int:
-    v = _number(int, text)
-    if v < 0:
-        raise argparse.ArgumentTypeError(f"{text!r} must be a non-negative integer")
-    return v
+positive_float = _bounded(float, lambda v: v > 0, "> 0", "positive_float")
+nonnegative_float = _bounded(float, lambda v: v >= 0, ">= 0", "nonnegative_float")
+positive_int = _bounded(int, lambda v: v > 0, "a positive integer", "positive_int")
+nonnegative_int = _bounded(int, lambda v: v >= 0, "a non-negative integer", "nonnegative_int")
 
 
 def timesteps(text: str) -> int:

@@ -677,6 +677,22 @@ class Engine:
                int(moment_every), act, rec, done, *self._flat)
         return rec, done
 
+    @classmethod
+    def for_runs(cls, plants: list, trains: list, *, dt: float, n_sub: int,
+                 hydro: HydroConfig, n_components: int, ramp_s: float) -> "Engine":
+        """An engine for whole runs (:meth:`run`), episode ``i`` loaded with ``plants[i]`` and
+        ``trains[i]``: torques pass through unscaled (``max_torque_Nm`` 1e15: the action is
+        the torque over it, never clipped), no wire limit, no reward."""
+        cfg = EngineConfig(params=plants[0].params, cmg=plants[0].cmg, hydro=hydro, dt=dt,
+                           n_sub=n_sub, max_torque_Nm=1e15, wire_limit_rad=math.inf,
+                           n_components=n_components, ramp_s=ramp_s,
+                           reward_weights=(0.0, 0.0, 0.0, 0.0))
+        eng = cls(cfg, len(plants))
+        for i, (plant, train) in enumerate(zip(plants, trains)):
+            spec = EpisodeSpec(0.0, 0.0, 0, plant.scenario.submergence_m)
+            eng.load(i, spec, eng.prepare(spec, plant=plant, train=train))
+        return eng
+
     def _winch(self, mask: np.ndarray) -> None:
         """The pay-out rate over the coming step (exact wire length at the step's end)."""
         h = self.cfg.control_dt

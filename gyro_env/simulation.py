@@ -105,7 +105,7 @@ def run_batch(runs: list[RunSpec], *, duration_s: float = 10800.0, dt: float = D
     its own plant (CMG model, mode, limits) and waves. The kinematics are the engine's
     running synthesis (agreeing with precomputed tables to 1e-7), the same arithmetic as
     the environment's: a run equals the same episode stepped through the env."""
-    from .core import CTRL_PD, CTRL_ZERO, RUN_SERIES, Engine, EngineConfig, EpisodeSpec
+    from .core import CTRL_PD, CTRL_ZERO, RUN_SERIES, Engine
     check_number("dt", dt, finite=True)
     check_number("duration_s", duration_s, finite=True)
     control_dt = dt if control_dt is None else control_dt
@@ -118,13 +118,8 @@ def run_batch(runs: list[RunSpec], *, duration_s: float = 10800.0, dt: float = D
                          f"{n_sub}; got {record_every!r}")
     if not runs:
         raise ValueError("no runs given")
-    base = runs[0].plant
-    cfg = EngineConfig(params=base.params, cmg=base.cmg, hydro=hydro, dt=dt, n_sub=n_sub,
-                       max_torque_Nm=1e15, wire_limit_rad=math.inf, n_components=n_components,
-                       ramp_s=ramp_s, reward_weights=(0.0, 0.0, 0.0, 0.0))
-    eng = Engine(cfg, len(runs))
     trains = []
-    for i, r in enumerate(runs):
+    for r in runs:
         if not isinstance(r.controller, Controller):
             raise TypeError(f"controller must be a gyro_env.simulation.Controller (or None: no "
                             f"gimbal torque); got {r.controller!r}")
@@ -137,8 +132,8 @@ def run_batch(runs: list[RunSpec], *, duration_s: float = 10800.0, dt: float = D
             train = irregular_waves(r.hs, r.tp, rng, gamma=r.gamma, n_components=n_components,
                                     depth=r.plant.params.water_depth_m, ramp_s=ramp_s)
         trains.append(train)
-        spec = EpisodeSpec(float(r.hs), float(r.tp), 0, r.plant.scenario.submergence_m)
-        eng.load(i, spec, eng.prepare(spec, plant=r.plant, train=train))
+    eng = Engine.for_runs([r.plant for r in runs], trains, dt=dt, n_sub=n_sub, hydro=hydro,
+                          n_components=n_components, ramp_s=ramp_s)
     n_ctrl = int(round(duration_s / control_dt))
     kind = [CTRL_PD if r.controller.kind == "pd" else CTRL_ZERO for r in runs]
     rec, done = eng.run(n_ctrl, kind=kind, kp=[r.controller.kp for r in runs],
