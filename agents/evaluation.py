@@ -37,11 +37,13 @@ METRICS = ("mpm_wire_deg", "mpm_gripper_kN", "mpm_pile_deg", "rms_rate_rad_s",
 @dataclass(frozen=True)
 class ControllerSpec:
     """A controller by name: ``kind`` one of ``locked``, ``passive``, ``pd``, ``pd_capped``,
-    ``agent`` (``path`` to a run folder); ``label`` for tables and plots."""
+    ``agent`` (``path`` to an agent folder, ``gravity_lever`` the physics it was trained
+    in); ``label`` for tables and plots."""
 
     kind: str
     label: str
     path: str | None = None
+    gravity_lever: str | None = None
 
     def __post_init__(self) -> None:
         if self.kind not in ("locked", "passive", "pd", "pd_capped", "agent"):
@@ -68,8 +70,9 @@ def controller_specs(baselines: str, agents=()) -> list[ControllerSpec]:
         specs.append(by_label[name])
     for path in agents:
         folder = agent_folder(path)
-        load_agent(folder)                      # fails fast on a bad agent folder
-        specs.append(ControllerSpec("agent", folder.name, str(folder)))
+        agent = load_agent(folder)              # fails fast on a bad agent folder
+        specs.append(ControllerSpec("agent", folder.name, str(folder),
+                                    agent.physics_kwargs["gravity_lever"]))
     labels = [s.label for s in specs]
     if not specs:
         raise ValueError("nothing to evaluate: give baselines and/or agents")

@@ -429,8 +429,9 @@ class Engine:
     random numbers, a variance reduction for learning a few per cent better than the PD.
 
     Lowering (``cfg.lowering_speed_m_s > 0``): the winch pays the wire out from
-    ``cfg.lowering_delay_s`` into the episode to ``cfg.lowering_to_m`` (:func:`winch_payout`: a raised-cosine speed
-    ramp with peak acceleration ``cfg.lowering_accel_m_s2`` at both ends). The unstretched
+    ``cfg.lowering_delay_s`` into the episode to ``cfg.lowering_to_m`` (:func:`winch_payout`:
+    a raised-cosine speed ramp with peak acceleration ``cfg.lowering_accel_m_s2`` at both
+    ends). The unstretched
     wire length grows continuously inside the integrator (``P_L0DOT``); the hydrodynamic
     masses, the centre of the horizontal mass, the buoyancy and the Morison strips follow
     the nominal submergence in steps of ``cfg.lowering_update_m``, the state re-expressed

@@ -3,14 +3,13 @@
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
-
-import copy
 
 from .core import Engine, EngineConfig, EpisodeSpec, draw_episode, obs_names, _range
 from .dynamics import CMG_MODELS, CMG_MODES, CMGConfig, DEFAULT_END_STOP_DEG
@@ -205,9 +204,9 @@ class MonopileCMGEnv(gym.Env):
     Hs from ``hs_range`` (default 1-3 m), Tp uniformly within the DNV range
     ``sqrt(13 Hs) - sqrt(30 Hs)``, a wave seed and the submergence from
     ``submergence_range`` (default 5-25 m); ``options`` (``hs``, ``tp``, ``wave_seed``,
-    ``submergence_m``) fix any of them. With ``lowering_speed_m_s > 0`` the winch pays the wire out during
-    the episode (from ``lowering_delay_s`` on), down to ``lowering_to_m``: the unstretched wire grows continuously inside
-    the integrator, reaching its speed (and stopping) with a raised-cosine speed ramp of peak
+    ``submergence_m``) fix any of them. With ``lowering_speed_m_s > 0`` the winch pays the
+    wire out during the episode (from ``lowering_delay_s`` on), down to ``lowering_to_m``:
+    the unstretched wire grows continuously inside the integrator, reaching its speed (and stopping) with a raised-cosine speed ramp of peak
     acceleration ``lowering_accel_m_s2`` (0.1 m/s^2, a heavy-lift winch's; a speed step
     would ring the ~1 Hz heave mode, which almost nothing damps), and the hydrodynamic
     masses, buoyancy and strips follow the submergence in 5 cm steps. The deepest
@@ -224,15 +223,16 @@ class MonopileCMGEnv(gym.Env):
 
     ## Arguments
     ``params`` (SystemParams), ``gravity_lever`` ("steel_cg", the physical lever, default;
-    "reference_point", the thesis' MATLAB model; overrides ``params``'), ``cmg_model`` ("nonlinear"/"linear"), ``cmg_mode``
+    "reference_point", the thesis' MATLAB model; overrides ``params``'), ``cmg_model``
+    ("nonlinear"/"linear"), ``cmg_mode``
     ("locked"/"passive"/"active"), ``rate_limit`` (rad/s, None: params'), ``end_stop_deg``,
     ``moment_cap_Nm``, ``spin_momentum_scale`` (multiplies the spin rate and so ``H_s``),
     ``max_torque_Nm``, ``control_dt`` (0.1 s), ``dt`` (0.05 s, RK4), ``episode_s``,
     ``hs_range``, ``submergence_range``, ``wire_angle_limit_deg``, ``reward_weights``,
     ``gimbal_only_obs``, ``wave_sensor``, ``wave_preview_s`` (tuple of horizons, s),
     ``n_wave_components`` (100), ``ramp_s``, ``hydro`` (HydroConfig), ``lowering_speed_m_s``,
-    ``lowering_to_m``, ``lowering_accel_m_s2``, ``lowering_delay_s``, ``max_episode_steps``, ``reward_baseline`` (None, "pd"), ``render_mode`` (None,
-    "rgb_array", "human").
+    ``lowering_to_m``, ``lowering_accel_m_s2``, ``lowering_delay_s``, ``max_episode_steps``,
+    ``reward_baseline`` (None, "pd"), ``render_mode`` (None, "rgb_array", "human").
     """
 
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": RENDER_FPS}

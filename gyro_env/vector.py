@@ -78,19 +78,17 @@ class MonopileCMGVectorEnv(VectorEnv):
         self._act = np.zeros(n)
 
     # -- helpers -------------------------------------------------------------------------
-    def _draw(self, i: int, options: dict | None):
+    def _draw(self, i: int, options: dict | None, rng: np.random.Generator):
+        """Sub-env ``i``'s next episode drawn with ``rng`` and prepared; nothing changes."""
         if options:
             options = {k: (v[i] if isinstance(v, (list, tuple, np.ndarray)) else v)
                        for k, v in options.items()}
-            if any(isinstance(v, np.generic) for v in options.values()):
-                options = {k: (v.item() if isinstance(v, np.generic) else v)
-                           for k, v in options.items()}
-        spec = draw_episode(self._rngs[i], self.hs_range, self.submergence_range, options,
+        spec = draw_episode(rng, self.hs_range, self.submergence_range, options,
                             max_submergence=max_submergence_m(self.cfg.params))
         return spec, self.engine.prepare(spec)
 
     def _load(self, i: int, options: dict | None) -> None:
-        spec, prep = self._draw(i, options)
+        spec, prep = self._draw(i, options, self._rngs[i])
         self.engine.load(i, spec, prep)
         self._n_sat[i] = 0
 
@@ -131,12 +129,10 @@ class MonopileCMGVectorEnv(VectorEnv):
             if isinstance(v, (list, tuple, np.ndarray)) and len(v) != n:
                 raise ValueError(f"reset option {key} holds {len(v)} values for {n} envs")
         # draw and prepare every episode first (on copies of the generators), then commit
-        trial = [copy.deepcopy(r) for r in rngs]
-        saved, self._rngs = self._rngs, trial
-        try:
-            drawn = {int(i): self._draw(int(i), options) for i in idx}
-        finally:
-            self._rngs = saved
+        trial = list(rngs)
+        for i in idx:
+            trial[i] = copy.deepcopy(rngs[i])
+        drawn = {int(i): self._draw(int(i), options, trial[i]) for i in idx}
         self._rngs = trial
         for i, (spec, prep) in drawn.items():
             self.engine.load(i, spec, prep)

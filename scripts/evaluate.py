@@ -272,10 +272,8 @@ def prepare(args):
     specs = controller_specs(args.baselines, args.agent)
     lever = args.gravity_lever
     if lever is None:
-        from gyro_env.agents.saved import load_agent
         from gyro_env.params import SystemParams
-        levers = {load_agent(s.path).physics_kwargs["gravity_lever"] for s in specs
-                  if s.kind == "agent"}
+        levers = {s.gravity_lever for s in specs if s.kind == "agent"}
         lever = levers.pop() if len(levers) == 1 else SystemParams().gravity_lever
     start = args.submergence if args.lowering is None else args.lowering_from
     cases = sea_state_grid(args.tp, hs=args.hs, n_seeds=args.seeds,
