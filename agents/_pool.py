@@ -1,6 +1,7 @@
 """Tasks on worker processes that stop with the caller: when the caller is interrupted
 (Ctrl-C, SIGTERM through :func:`gyro_env.cli.run`) or a task fails, pending tasks are
 cancelled and the workers terminated, so no orphaned simulation keeps running.
+:func:`run_tasks` runs the same tasks on those processes or on Ray (one or more machines).
 
 The workers come from a fork server, not from forking the caller: the caller may already
 run OpenMP threads (torch's, numba's parallel kernels), and a child forked from such a
@@ -13,7 +14,7 @@ import signal
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import Callable, Sequence
 
-__all__ = ["map_tasks"]
+__all__ = ["map_tasks", "run_tasks", "check_ray_address"]
 
 
 def _worker_init() -> None:
@@ -24,24 +25,29 @@ def _worker_init() -> None:
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
-def map_tasks(fn: Callable, tasks: Sequence[tuple], *, workers: int, bar=None) -> list:
+def map_tasks(fn: Callable, tasks: Sequence[tuple], *, workers: int, bar=None,
+              on_result: Callable | None = None) -> list:
     """``[fn(*t) for t in tasks]``, on ``workers`` processes when more than one (results in
-    task order); ``bar.update()`` after each."""
+    task order); ``bar.update()`` and ``on_result(index, result)`` after each."""
     results: list = [None] * len(tasks)
+
+    def done(j, r):
+        results[j] = r
+        if on_result is not None:
+            on_result(j, r)
+        if bar is not None:
+            bar.update()
+
     if workers <= 1 or len(tasks) <= 1:
         for j, t in enumerate(tasks):
-            results[j] = fn(*t)
-            if bar is not None:
-                bar.update()
+            done(j, fn(*t))
         return results
     pool = ProcessPoolExecutor(max_workers=min(workers, len(tasks)), initializer=_worker_init,
                                mp_context=multiprocessing.get_context("forkserver"))
     try:
         futs = {pool.submit(fn, *t): j for j, t in enumerate(tasks)}
         for f in as_completed(futs):
-            results[futs[f]] = f.result()
-            if bar is not None:
-                bar.update()
+            done(futs[f], f.result())
     except BaseException:
         procs = list(getattr(pool, "_processes", {}).values())
         pool.shutdown(wait=False, cancel_futures=True)
@@ -53,3 +59,80 @@ def map_tasks(fn: Callable, tasks: Sequence[tuple], *, workers: int, bar=None) -
         raise
     pool.shutdown(wait=True)
     return results
+
+
+def run_tasks(fn: Callable, tasks: Sequence[tuple], *, backend: str = "local", workers: int = 2,
+              ray_address: str | None = None, progress: bool = False, desc: str = "",
+              unit: str = "task", on_result: Callable | None = None) -> list:
+    """``[fn(*t) for t in tasks]`` on local worker processes (``backend="local"``, see
+    :func:`map_tasks`) or as Ray tasks of one CPU each (``backend="ray"``:
+    ``ray.init(address=ray_address)`` when given, else a local Ray of ``workers`` CPUs, shut
+    down again if started here). The same function runs either way, so deterministic tasks
+    give identical results. ``on_result(index, result)`` is called as each task finishes
+    (in completion order); the results are returned in task order."""
+    if backend not in ("local", "ray"):
+        raise ValueError(f"backend must be 'local' or 'ray'; got {backend!r}")
+    bar = None
+    if progress:
+        from gyro_env._optional import progress_bar
+        bar = progress_bar(total=len(tasks), desc=desc or backend, unit=unit)
+    try:
+        if backend == "local":
+            return map_tasks(fn, tasks, workers=workers, bar=bar, on_result=on_result)
+        return _ray_tasks(fn, tasks, workers, ray_address, bar, on_result)
+    finally:
+        if bar is not None:
+            bar.close()
+
+
+def _ray_tasks(fn, tasks, workers, ray_address, bar, on_result) -> list:
+    from gyro_env._optional import require
+    ray = require("ray", "the Ray backend")
+    started = False
+    if not ray.is_initialized():
+        check_ray_address(ray_address)
+        ray.init(address=ray_address, num_cpus=None if ray_address else workers,
+                 include_dashboard=False, log_to_driver=False)
+        started = True
+    results: list = [None] * len(tasks)
+    refs: dict = {}
+    try:
+        remote = ray.remote(num_cpus=1)(fn)
+        refs = {remote.remote(*t): j for j, t in enumerate(tasks)}
+        pending = list(refs)
+        while pending:
+            ready, pending = ray.wait(pending, num_returns=1)
+            for r in ready:
+                j = refs[r]
+                results[j] = ray.get(r)
+                if on_result is not None:
+                    on_result(j, results[j])
+                if bar is not None:
+                    bar.update()
+    except BaseException:
+        for r in refs:
+            ray.cancel(r, force=True)
+        raise
+    finally:
+        if started:
+            ray.shutdown()
+    return results
+
+
+def check_ray_address(address: str | None, timeout_s: float = 10.0) -> None:
+    """Fail within ``timeout_s`` with a clear message if a Ray head at ``address``
+    (``host:port`` or ``ray://host:port``; ``None``/``"auto"``/``"local"``: nothing to check)
+    does not answer; ``ray.init`` itself can wait indefinitely for one."""
+    import socket
+    if address in (None, "", "auto", "local"):
+        return
+    hostport = address.split("://", 1)[-1]
+    host, sep, port = hostport.rpartition(":")
+    if not sep or not port.isdigit() or not host:
+        raise ValueError(f"ray address {address!r}: expected host:port or ray://host:port")
+    try:
+        with socket.create_connection((host.strip("[]"), int(port)), timeout=timeout_s):
+            pass
+    except OSError as exc:
+        raise ConnectionError(f"no Ray head answers at {address} within {timeout_s:g} s "
+                              f"({exc.strerror or exc})") from None

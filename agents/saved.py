@@ -284,6 +284,17 @@ def _algorithm(algo: str):
     return getattr(require(mod, f"an agent trained with {cls}"), cls)
 
 
+def _lstm_arguments(policy) -> dict:
+    """sb3-contrib's recurrent policies leave their LSTM's size out of
+    ``_get_constructor_parameters``; read it off the modules so the policy can be rebuilt."""
+    lstm = getattr(policy, "lstm_actor", None)
+    if lstm is None:
+        return {}
+    return {"lstm_hidden_size": int(lstm.hidden_size), "n_lstm_layers": int(lstm.num_layers),
+            "shared_lstm": bool(policy.shared_lstm),
+            "enable_critic_lstm": getattr(policy, "lstm_critic", None) is not None}
+
+
 def save_agent(folder: str | Path, policy, obs_normalizer=None, *, algo: str,
                env_kwargs: dict, policy_name: str = "MlpPolicy",
                metadata: dict | None = None) -> Path:
@@ -297,6 +308,7 @@ def save_agent(folder: str | Path, policy, obs_normalizer=None, *, algo: str,
     folder.mkdir(parents=True, exist_ok=True)
     ctor = {k: _to_json_value(v) for k, v in policy._get_constructor_parameters().items()
             if k not in _SKIP_CTOR}
+    ctor.update(_lstm_arguments(policy))
     _algorithm(algo)                                          # a known algorithm
     doc = {"format": FORMAT, "format_version": FORMAT_VERSION, "algo": algo.lower(),
            "policy": policy_name, "policy_class": f"{type(policy).__module__}."

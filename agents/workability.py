@@ -25,6 +25,7 @@ import numpy as np
 
 from gyro_env.seeds import HELD_OUT_SEED_BASE
 
+from ._pool import check_ray_address, run_tasks  # noqa: F401 (check_ray_address: API)
 from .evaluation import ControllerSpec, _build
 
 __all__ = ["WorkabilityTask", "solve_task", "workability", "ring_for_scale", "DEFAULT_TPS"]
@@ -144,63 +145,9 @@ def workability(tasks: list[WorkabilityTask], *, backend: str = "local", workers
     """Solve the tasks on local worker processes (``backend="local"``) or Ray
     (``backend="ray"``; ``ray.init(address=ray_address)`` when given, a local Ray
     otherwise); results in task order, identical for both backends."""
-    bar = None
-    if progress:
-        from gyro_env._optional import progress_bar
-        bar = progress_bar(total=len(tasks), desc=f"workability ({backend})", unit="task")
-    results: list = [None] * len(tasks)
-    if backend == "ray":
-        from gyro_env._optional import require
-        ray = require("ray", "the Ray backend")
-        started = False
-        if not ray.is_initialized():
-            check_ray_address(ray_address)
-            ray.init(address=ray_address, num_cpus=None if ray_address else workers,
-                     include_dashboard=False, log_to_driver=False)
-            started = True
-        remote = ray.remote(num_cpus=1)(solve_task)
-        refs = {remote.remote(t): j for j, t in enumerate(tasks)}
-        pending = list(refs)
-        while pending:
-            done, pending = ray.wait(pending, num_returns=1)
-            for r in done:
-                results[refs[r]] = ray.get(r)
-                if bar:
-                    bar.update()
-        if started:
-            ray.shutdown()
-    elif backend == "local":
-        from ._pool import map_tasks
-        try:
-            results = map_tasks(solve_task, [(t,) for t in tasks], workers=workers, bar=bar)
-        finally:
-            if bar:
-                bar.close()
-                bar = None
-    else:
-        raise ValueError(f"backend must be 'local' or 'ray'; got {backend!r}")
-    if bar:
-        bar.close()
-    return results
-
-
-def check_ray_address(address: str | None, timeout_s: float = 10.0) -> None:
-    """Fail within ``timeout_s`` with a clear message if a Ray head at ``address``
-    (``host:port`` or ``ray://host:port``; ``None``/``"auto"``/``"local"``: nothing to check)
-    does not answer; ``ray.init`` itself can wait indefinitely for one."""
-    import socket
-    if address in (None, "", "auto", "local"):
-        return
-    hostport = address.split("://", 1)[-1]
-    host, sep, port = hostport.rpartition(":")
-    if not sep or not port.isdigit() or not host:
-        raise ValueError(f"ray address {address!r}: expected host:port or ray://host:port")
-    try:
-        with socket.create_connection((host.strip("[]"), int(port)), timeout=timeout_s):
-            pass
-    except OSError as exc:
-        raise ConnectionError(f"no Ray head answers at {address} within {timeout_s:g} s "
-                              f"({exc.strerror or exc})") from None
+    return run_tasks(solve_task, [(t,) for t in tasks], backend=backend, workers=workers,
+                     ray_address=ray_address, progress=progress,
+                     desc=f"workability ({backend})", unit="task")
 
 
 def ring_for_scale(scale: float, params=None) -> dict:

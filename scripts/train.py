@@ -1,5 +1,6 @@
 #!/usr/bin/env python
-"""Train a PPO or SAC gimbal controller on MonopileCMG-v0 (Stable-Baselines3).
+"""Train a PPO, SAC or recurrent PPO gimbal controller on MonopileCMG-v0 (Stable-Baselines3
+and, for ``recurrentppo``, its contrib package's LSTM policy).
 
 Hyperparameters come from an RL-Zoo-style YAML file (the shipped
 ``gyro_env/agents/hyperparams/{algo}.yml`` by default; the top-level key is the env id),
@@ -43,10 +44,13 @@ from gyro_env.agents.training import (ENV_ID, VALIDATION_SEED_BASE, VALIDATION_T
                                       resolve)
 
 
+TRAINABLE = ("ppo", "sac", "recurrentppo")      # each has a shipped YAML
+
+
 def parse(argv=None):
     ap = argparse.ArgumentParser(prog="monopile-cmg train", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--algo", choices=["ppo", "sac"], required=True)
+    ap.add_argument("--algo", choices=list(TRAINABLE), required=True)
     ap.add_argument("--conf-file", default=None,
                     help="RL-Zoo YAML (default: the shipped hyperparams/<algo>.yml)")
     ap.add_argument("--name", default="thesis_cmg", type=cli.plain_name,
@@ -116,7 +120,6 @@ def main(argv=None) -> Path:
     from gyro_env._optional import require
     torch = require("torch", "training")
     require("stable_baselines3", "training")
-    from stable_baselines3 import PPO, SAC
     from stable_baselines3.common.utils import set_random_seed
     from stable_baselines3.common.vec_env import VecNormalize
 
@@ -145,7 +148,9 @@ def main(argv=None) -> Path:
             tb = str(out / "tb")
         except ImportError:
             pass
-        cls = {"ppo": PPO, "sac": SAC}[args.algo]
+        from gyro_env.agents.saved import ALGORITHMS
+        module, name = ALGORITHMS[args.algo]
+        cls = getattr(require(module, f"training {name}"), name)
         model = cls(policy_name, venv, seed=args.seed, verbose=0, tensorboard_log=tb,
                     device=args.device, policy_kwargs=run.get("policy_kwargs"), **algo_kwargs)
         resolved = {"algo": args.algo, "env_id": ENV_ID, "seed": args.seed, "n_envs": n_envs,

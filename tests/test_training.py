@@ -16,12 +16,14 @@ from gyro_env.scripts import evaluate as evaluate_script
 from gyro_env.scripts import train as train_script
 
 
-@pytest.mark.parametrize("algo", ["ppo", "sac"])
+@pytest.mark.parametrize("algo", ["ppo", "sac", "recurrentppo"])
 def test_tiny_training_saves_reloads_and_evaluates(algo, tmp_path):
-    """A few hundred steps of PPO and SAC through scripts/train.py (the YAML, the native
-    vector env, normalization, callbacks, run folder), then reload and evaluate."""
+    """A few hundred steps of PPO, SAC and recurrent PPO through scripts/train.py (the YAML,
+    the native vector env, normalization, callbacks, run folder), then reload (the LSTM's
+    size recorded: sb3-contrib leaves it out of the constructor parameters) and evaluate."""
     overrides = {"ppo": ["--timesteps", "512", "--n-envs", "4"],
-                 "sac": ["--timesteps", "300", "--n-envs", "2"]}[algo]
+                 "sac": ["--timesteps", "300", "--n-envs", "2"],
+                 "recurrentppo": ["--timesteps", "256", "--n-envs", "2"]}[algo]
     extra = '{"learning_starts": 100}' if algo == "sac" else None
     out = tmp_path / algo
     argv = ["--algo", algo, "--out", str(out), "--eval-every", "256", "--no-progress",
@@ -80,7 +82,7 @@ def test_summary_reductions_are_ratios_of_the_per_tp_means():
 
 
 def test_hyperparameter_files_parse_like_rl_zoo():
-    for algo in ("ppo", "sac"):
+    for algo in ("ppo", "sac", "recurrentppo"):
         hp = training.load_hyperparams(training.hyperparams_file(algo))
         run, kwargs = training.resolve(hp, {})
         assert run["n_envs"] >= 1 and run["n_timesteps"] > 0

@@ -1,0 +1,212 @@
+"""Training campaigns: configurations x training seeds, one ``monopile-cmg train`` run each.
+
+A campaign file (YAML) names the configurations and the seeds::
+
+    seeds: [0, 1, 2, 3, 4]
+    timesteps: 2e6                 # default budget per run (a configuration may override it)
+    configs:
+      ppo_preview:                 # the shipped agents' settings: wave sensor, 1-4 s preview
+        algo: ppo
+      ppo_blind:                   # the same without the wave sensor
+        algo: ppo
+        env_kwargs: {wave_sensor: false}
+
+Each (configuration, seed) is one run folder ``<root>/<config>/seed<k>``, written as a whole
+when its training ends (:func:`gyro_env.cli.atomic_output_dir`), so a folder that exists is
+a finished run: after a kill the campaign resumes by skipping them. Runs go to local worker
+processes or to Ray (:func:`gyro_env.agents._pool.run_tasks`); every run is seeded and uses
+one torch thread, so both backends train the same policies. ``<root>/campaign.json`` lists
+the runs, their status and their training figures.
+"""
+
+from __future__ import annotations
+
+import importlib.resources
+import json
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+from gyro_env.params import check_int
+
+__all__ = ["RunSpec", "Campaign", "load_campaign", "campaign_file", "train_run", "run_campaign"]
+
+_RUN_KEYS = {"algo", "conf_file", "timesteps", "env_kwargs", "n_envs", "eval_every"}
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One training run of a campaign."""
+    config: str
+    seed: int
+    algo: str
+    timesteps: int
+    env_kwargs: dict = field(default_factory=dict)
+    conf_file: str | None = None
+    n_envs: int | None = None
+    eval_every: int = 50_000
+
+    @property
+    def folder(self) -> str:
+        return f"{self.config}/seed{self.seed}"
+
+    def argv(self, root: Path) -> list[str]:
+        """The ``monopile-cmg train`` arguments of this run."""
+        a = ["--algo", self.algo, "--seed", str(self.seed), "--timesteps", str(self.timesteps),
+             "--out", str(root / self.folder), "--eval-every", str(self.eval_every),
+             "--no-progress"]
+        if self.conf_file:
+            a += ["--conf-file", self.conf_file]
+        if self.n_envs:
+            a += ["--n-envs", str(self.n_envs)]
+        if self.env_kwargs:
+            a += ["--env-kwargs", json.dumps(self.env_kwargs, sort_keys=True)]
+        return a
+
+
+@dataclass(frozen=True)
+class Campaign:
+    path: str
+    runs: tuple[RunSpec, ...]
+
+    def configs(self) -> list[str]:
+        return list(dict.fromkeys(r.config for r in self.runs))
+
+
+def campaign_file(name: str) -> Path:
+    """A shipped campaign (package data ``gyro_env/agents/campaigns/<name>.yml``)."""
+    f = importlib.resources.files("gyro_env.agents") / "campaigns" / f"{name}.yml"
+    if not f.is_file():
+        raise FileNotFoundError(f"no shipped campaign {name!r}")
+    return Path(str(f))
+
+
+def _steps(name: str, v) -> int:
+    try:
+        f = float(v)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number of steps; got {v!r}") from None
+    if not f >= 1 or f != int(f):
+        raise ValueError(f"{name} must be a positive whole number of steps; got {v!r}")
+    return int(f)
+
+
+def load_campaign(path: str | Path, *, only: list[str] | None = None,
+                  seeds: list[int] | None = None, timesteps: int | None = None) -> Campaign:
+    """Read and check a campaign file; ``only``/``seeds``/``timesteps`` narrow or override it
+    (a smoke test of a campaign on a tiny budget)."""
+    from gyro_env.cli import plain_name
+
+    from .saved import read_yaml
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"no campaign file {path}")
+    data = read_yaml(path)
+    if not isinstance(data, dict) or not isinstance(data.get("configs"), dict) \
+            or not data["configs"]:
+        raise ValueError(f"{path}: a campaign needs a non-empty 'configs' mapping")
+    unknown = set(data) - {"seeds", "timesteps", "configs", "eval_every"}
+    if unknown:
+        raise ValueError(f"{path}: unknown top-level keys {sorted(unknown)}")
+    run_seeds = seeds if seeds is not None else data.get("seeds", [0])
+    if not isinstance(run_seeds, list) or not run_seeds:
+        raise ValueError(f"{path}: seeds must be a non-empty list")
+    run_seeds = [check_int("seed", s, low=0) for s in run_seeds]
+    if len(set(run_seeds)) != len(run_seeds):
+        raise ValueError(f"{path}: repeated seeds {run_seeds}")
+    names = list(data["configs"])
+    if only:
+        missing = [n for n in only if n not in names]
+        if missing:
+            raise ValueError(f"{path} has no configuration {missing[0]!r} (has: {names})")
+        names = [n for n in names if n in only]
+    runs = []
+    for name in names:
+        try:
+            plain_name(name)
+        except Exception:
+            raise ValueError(f"{path}: configuration name {name!r} is not a plain name") from None
+        cfg = data["configs"][name] or {}
+        if not isinstance(cfg, dict):
+            raise ValueError(f"{path}: configuration {name!r} must be a mapping")
+        bad = set(cfg) - _RUN_KEYS
+        if bad:
+            raise ValueError(f"{path}: configuration {name!r}: unknown keys {sorted(bad)} "
+                             f"(allowed: {sorted(_RUN_KEYS)})")
+        algo = cfg.get("algo")
+        from gyro_env.scripts.train import TRAINABLE
+        if algo not in TRAINABLE:
+            raise ValueError(f"{path}: configuration {name!r}: algo must be one of {TRAINABLE}")
+        steps = timesteps if timesteps is not None else \
+            _steps(f"{name}.timesteps", cfg.get("timesteps", data.get("timesteps", 2e6)))
+        env_kwargs = cfg.get("env_kwargs") or {}
+        if not isinstance(env_kwargs, dict):
+            raise ValueError(f"{path}: configuration {name!r}: env_kwargs must be a mapping")
+        conf = cfg.get("conf_file")
+        if conf is not None:
+            conf = str((path.parent / conf).resolve()) if not Path(conf).is_absolute() else conf
+        for seed in run_seeds:
+            runs.append(RunSpec(config=name, seed=seed, algo=algo, timesteps=steps,
+                                env_kwargs=dict(env_kwargs), conf_file=conf,
+                                n_envs=cfg.get("n_envs"),
+                                eval_every=_steps("eval_every",
+                                                  cfg.get("eval_every",
+                                                          data.get("eval_every", 50_000)))))
+    return Campaign(str(path), tuple(runs))
+
+
+def train_run(spec: RunSpec, root: str) -> dict:
+    """Train one run (in a worker): ``monopile-cmg train`` with the run's arguments; returns
+    its ``training.json`` figures and wall time."""
+    from gyro_env.scripts import train
+    t0 = time.time()
+    out = train.main(spec.argv(Path(root)))
+    info = json.loads((Path(out) / "training.json").read_text())
+    info["wall_s"] = time.time() - t0
+    return info
+
+
+def _is_finished(root: Path, spec: RunSpec) -> bool:
+    return (root / spec.folder / "training.json").is_file()
+
+
+def run_campaign(campaign: Campaign, root: str | Path, *, backend: str = "local",
+                 workers: int = 2, ray_address: str | None = None,
+                 progress: bool = True) -> dict:
+    """Train every run of ``campaign`` not yet finished under ``root``; returns (and writes
+    to ``root/campaign.json``) the manifest of all runs."""
+    root = Path(root).resolve()
+    root.mkdir(parents=True, exist_ok=True)
+    # check every run's settings before training any (a bad config fails now, not in an hour)
+    from gyro_env.scripts import train
+    for spec in campaign.runs:
+        train.prepare(train.parse(spec.argv(root)))
+    manifest_path = root / "campaign.json"
+    manifest = {"campaign": campaign.path, "backend": backend,
+                "runs": {s.folder: {"spec": asdict(s), "status": "pending"}
+                         for s in campaign.runs}}
+    todo = []
+    for s in campaign.runs:
+        if _is_finished(root, s):
+            info = json.loads((root / s.folder / "training.json").read_text())
+            manifest["runs"][s.folder].update(status="finished", resumed=True, training=info)
+        else:
+            todo.append(s)
+
+    def write():
+        tmp = manifest_path.with_suffix(".json.tmp")
+        tmp.write_text(json.dumps(manifest, indent=1, default=str) + "\n")
+        tmp.replace(manifest_path)
+
+    def finished(j: int, info: dict) -> None:
+        manifest["runs"][todo[j].folder].update(status="finished", resumed=False,
+                                                training=info)
+        write()
+
+    write()
+    from ._pool import run_tasks
+    run_tasks(train_run, [(s, str(root)) for s in todo], backend=backend, workers=workers,
+              ray_address=ray_address, progress=progress, desc=f"campaign ({backend})",
+              unit="run", on_result=finished)
+    write()
+    return manifest

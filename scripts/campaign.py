@@ -1,0 +1,73 @@
+#!/usr/bin/env python
+"""Train a campaign: configurations x training seeds (``gyro_env.agents.campaign``).
+
+    monopile-cmg campaign --campaign benchmark --root results/campaign
+    monopile-cmg campaign --file my_campaign.yml --root results/c --backend ray
+    monopile-cmg campaign --campaign benchmark --root /tmp/c --timesteps 4096 --seeds 0 1
+
+Each run is ``monopile-cmg train`` with the run's settings into ``<root>/<config>/seed<k>``,
+written when its training ends; a rerun after a kill skips the finished runs. ``--backend
+local`` (worker processes, ``--workers``) and ``--backend ray`` (``--ray-address`` for a
+cluster; a local Ray otherwise) train identical policies. ``<root>/campaign.json`` is the
+manifest (run settings, status, steps, time, validation figures).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from gyro_env import cli
+
+
+def parse(argv=None):
+    ap = argparse.ArgumentParser(prog="monopile-cmg campaign", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    src = ap.add_mutually_exclusive_group()
+    src.add_argument("--campaign", default="benchmark", type=cli.plain_name,
+                     help="a shipped campaign (gyro_env/agents/campaigns/<name>.yml)")
+    src.add_argument("--file", default=None, help="a campaign YAML file")
+    ap.add_argument("--root", default="results/campaign", help="campaign folder")
+    ap.add_argument("--only", nargs="+", default=None, metavar="CONFIG",
+                    help="train only these configurations")
+    ap.add_argument("--seeds", nargs="+", type=cli.nonnegative_int, default=None,
+                    help="override the campaign's training seeds")
+    ap.add_argument("--timesteps", type=cli.timesteps, default=None,
+                    help="override every run's budget (smoke tests)")
+    ap.add_argument("--backend", choices=["local", "ray"], default="local")
+    ap.add_argument("--workers", type=cli.positive_int, default=2)
+    ap.add_argument("--ray-address", default=None)
+    ap.add_argument("--dry-run", action="store_true", help="list the runs and their state")
+    ap.add_argument("--no-progress", action="store_true")
+    return ap.parse_args(argv)
+
+
+def main(argv=None) -> dict:
+    args = parse(argv)
+    from pathlib import Path
+
+    from gyro_env.agents.campaign import campaign_file, load_campaign, run_campaign
+    path = Path(args.file) if args.file else campaign_file(args.campaign)
+    camp = load_campaign(path, only=args.only, seeds=args.seeds, timesteps=args.timesteps)
+    root = Path(args.root)
+    if args.dry_run:
+        for r in camp.runs:
+            done = (root / r.folder / "training.json").is_file()
+            print(f"{r.folder:28s} {r.algo} {r.timesteps:>10,d} steps  "
+                  f"{'finished' if done else 'to train'}")
+        return {}
+    manifest = run_campaign(camp, root, backend=args.backend, workers=args.workers,
+                            ray_address=args.ray_address, progress=not args.no_progress)
+    runs = manifest["runs"]
+    for folder, r in runs.items():
+        t = r.get("training", {})
+        print(f"{folder:28s} {r['status']:9s} best validation reward "
+              f"{t.get('best_validation_reward', float('nan')):9.3g}  "
+              f"{t.get('elapsed_s', float('nan')):7.0f} s"
+              f"{'  (resumed)' if r.get('resumed') else ''}")
+    print(f"manifest: {root / 'campaign.json'}")
+    return manifest
+
+
+if __name__ == "__main__":
+    cli.script_main(main)

@@ -1,0 +1,69 @@
+"""The training campaign: configurations x seeds on local processes or Ray, resumable."""
+
+import json
+
+import numpy as np
+import pytest
+
+from gyro_env.agents.campaign import campaign_file, load_campaign, run_campaign
+
+TINY = """
+seeds: [0]
+timesteps: 512
+eval_every: 100000
+configs:
+  blind:
+    algo: ppo
+    n_envs: 2
+    env_kwargs: {wave_sensor: false, wave_preview_s: [], episode_s: 30.0}
+"""
+
+
+def _tensors(folder):
+    from safetensors.numpy import load_file
+    return load_file(str(folder / "policy.safetensors"))
+
+
+def test_campaign_trains_identically_on_both_backends_and_resumes(tmp_path):
+    """One tiny run on local processes and on Ray gives bit-identical policies (a seed not
+    passed through, or a thread count left to torch, breaks it); a second call after the
+    run finished trains nothing (its files are untouched) and reports it resumed."""
+    pytest.importorskip("ray")
+    conf = tmp_path / "tiny.yml"
+    conf.write_text(TINY)
+    camp = load_campaign(conf)
+    assert [r.folder for r in camp.runs] == ["blind/seed0"]
+    local = run_campaign(camp, tmp_path / "local", backend="local", workers=1, progress=False)
+    ray_ = run_campaign(camp, tmp_path / "ray", backend="ray", workers=1, progress=False)
+    assert local["runs"]["blind/seed0"]["status"] == ray_["runs"]["blind/seed0"]["status"] \
+        == "finished"
+    a, b = _tensors(tmp_path / "local/blind/seed0"), _tensors(tmp_path / "ray/blind/seed0")
+    assert a.keys() == b.keys() and all(np.array_equal(a[k], b[k]) for k in a)
+    weights = tmp_path / "local/blind/seed0/policy.safetensors"
+    stamp = weights.stat().st_mtime_ns
+    again = run_campaign(camp, tmp_path / "local", backend="local", workers=1, progress=False)
+    assert again["runs"]["blind/seed0"]["resumed"] is True
+    assert weights.stat().st_mtime_ns == stamp
+    manifest = json.loads((tmp_path / "local/campaign.json").read_text())
+    assert manifest["runs"]["blind/seed0"]["training"]["executed_timesteps"] >= 512
+
+
+def test_shipped_campaign_and_bad_files(tmp_path):
+    camp = load_campaign(campaign_file("benchmark"))
+    assert len({r.seed for r in camp.runs}) >= 5           # the benchmark's five seeds
+    assert {"ppo_preview", "ppo_blind"} <= set(camp.configs())
+    narrow = load_campaign(campaign_file("benchmark"), only=["ppo_blind"], seeds=[3],
+                           timesteps=1000)
+    assert [(r.config, r.seed, r.timesteps) for r in narrow.runs] == [("ppo_blind", 3, 1000)]
+    bad = tmp_path / "bad.yml"
+    for text, msg in (("configs: {}", "non-empty"),
+                      ("configs: {a: {algo: dqn}}", "algo must be"),
+                      ("configs: {a: {algo: ppo, lr: 1}}", "unknown keys"),
+                      ("seeds: [0, 0]\nconfigs: {a: {algo: ppo}}", "repeated seeds"),
+                      ("configs: {'a/b': {algo: ppo}}", "plain name"),
+                      ("colors: 1\nconfigs: {a: {algo: ppo}}", "unknown top-level")):
+        bad.write_text(text)
+        with pytest.raises((ValueError, TypeError), match=msg):
+            load_campaign(bad)
+    with pytest.raises(ValueError, match="no configuration"):
+        load_campaign(campaign_file("benchmark"), only=["nope"])
