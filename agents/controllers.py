@@ -10,6 +10,8 @@ the baselines here implement it from the observation alone:
   (section 2.2.5 / SPEC §4), from the gimbal entries of the observation (it needs no pile
   sensor, so it runs with ``gimbal_only_obs`` too). Gains from :func:`gyro_env.linear.tune_pd`
   (:meth:`PDController.thesis`) or given.
+* :class:`ScheduledPD` -- the same PD law with its gains re-tuned (the same loop shaping)
+  at the submergence it reads from the observation: the PD tuned at the current depth.
 * :class:`ZeroTorque` -- no gimbal torque: the passive CMG in an ``active`` env (or any
   action in ``locked`` and ``passive`` envs, which ignore it).
 """
@@ -25,9 +27,10 @@ from gyro_env.core import EngineConfig
 from gyro_env.dynamics import HALF_PI, pd_torque
 from gyro_env.params import SystemParams, check_number
 
-__all__ = ["Controller", "PDController", "ZeroTorque", "GIMBAL_OFFSET", "GIMBAL_RATE"]
+__all__ = ["Controller", "PDController", "ScheduledPD", "ZeroTorque", "GIMBAL_OFFSET",
+           "GIMBAL_RATE", "SUBMERGENCE"]
 
-GIMBAL_OFFSET, GIMBAL_RATE = 4, 5          # observation entries (see the env card)
+GIMBAL_OFFSET, GIMBAL_RATE, SUBMERGENCE = 4, 5, 8     # observation entries (see the env card)
 
 
 class Controller:
@@ -103,6 +106,41 @@ class PDController(Controller):
         cfg = _config(env)
         g = tune_pd(params or cfg.params, submergence_m=submergence_m, crossover_hz=crossover_hz)
         return cls.for_env(env, g["kp"], g["kd"], name)
+
+
+class ScheduledPD(Controller):
+    """The thesis' PD with gains scheduled by submergence: the loop shaping of
+    :func:`gyro_env.linear.tune_pd` at each depth of a grid (``depth_step_m``, 2.5 m, over
+    0 to the deepest submergence), interpolated linearly at the submergence in the
+    observation. At 15 m it is the thesis PD."""
+
+    def __init__(self, env, *, crossover_hz: float = 0.3, depth_step_m: float = 2.5,
+                 name: str = "PD scheduled"):
+        from gyro_env.linear import tune_pd
+        from gyro_env.params import max_submergence_m
+        cfg = _config(env)
+        check_number("depth_step_m", depth_step_m, finite=True)
+        deepest = max_submergence_m(cfg.params)
+        self.depths = np.unique(np.r_[np.arange(0.0, deepest, depth_step_m), 15.0, deepest])
+        gains = [tune_pd(cfg.params, submergence_m=float(d), crossover_hz=crossover_hz)
+                 for d in self.depths]
+        self.kp = np.array([g["kp"] for g in gains])
+        self.kd = np.array([g["kd"] for g in gains])
+        self.base = PDController.for_env(cfg, 0.0, 0.0)
+        self.name = name
+
+    def gains(self, submergence_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return (np.interp(submergence_m, self.depths, self.kp),
+                np.interp(submergence_m, self.depths, self.kd))
+
+    def action(self, obs: np.ndarray) -> np.ndarray:
+        from gyro_env.observation import SUBMERGENCE_SCALE_M
+        b = self.base
+        kp, kd = self.gains(obs[:, SUBMERGENCE] * SUBMERGENCE_SCALE_M)
+        phi = HALF_PI + obs[:, GIMBAL_OFFSET] * b.end_stop_rad
+        rate = obs[:, GIMBAL_RATE] * b.rate_limit
+        return pd_torque(np.ascontiguousarray(phi), np.ascontiguousarray(rate), kp, kd) \
+            / b.max_torque_Nm
 
 
 def _config(env) -> EngineConfig:

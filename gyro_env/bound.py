@@ -43,12 +43,12 @@ from . import stats
 from .core import EngineConfig, EpisodeSpec, episode_train
 from .dynamics import (CMGConfig, HALF_PI, P_HS, P_LCG, equilibrium_state,
                        make_plant, outputs)
-from .hydro import HydroConfig, morison_loads
+from .hydro import HydroConfig, drag_damping, equivalent_drag, morison_loads
 from .linear import linear_model_of
 from .params import SystemParams, check_number
 from .simulation import wave_tables
 
-__all__ = ["BoundResult", "clairvoyant_bound", "lq_reference", "pile_model"]
+__all__ = ["BoundResult", "MomentQP", "clairvoyant_bound", "lq_reference", "pile_model"]
 
 IDX = (0, 2, 4, 6)                     # x, theta, xdot, thetadot of the full state
 MNM = 1e6                              # the programme's moment unit (MN m), for scaling
@@ -124,8 +124,77 @@ def _loads_along(xd, th, thd, lcg, tab_u, tab_a, rows, s_m, ci, cd, out):
         out[k, 1] = qt
 
 
+class MomentQP:
+    """The CMG-moment programme over ``N`` steps of the discrete pile model, built once and
+    solved for any initial state, disturbance and bounds (Clarabel, whose data update keeps
+    the factorization's structure: the preview MPC re-solves it every few control steps).
+
+    Variables: the states ``x_0..x_N`` (4 each), the moments ``M_0..M_{N-1}`` (MN m) and the
+    gimbal offsets ``g_0..g_N`` (rad). Cost: ``sum_{k>=1} DEG2 (C x_k)^2 + reg sum M_k^2 +
+    centring sum_{k>=1} g_k^2``. Constraints: ``x_{k+1} = A x_k + B M_k + w_k``, ``g_{k+1} =
+    g_k + dt M_k / H_s`` (the gimbal rate that puts ``M`` on the pile), ``|M_k| <= m_bound_k``,
+    ``|g_k| <= stop``, and the given ``x_0``, ``g_0``."""
+
+    def __init__(self, ad, bm, c, N: int, hs: float, dt: float, reg: float,
+                 centring: float = 0.0):
+        from gyro_env._optional import require
+        self.clarabel = require("clarabel", "the CMG-moment programme")
+        n_x = ad.shape[0]
+        self.n_x, self.N = n_x, N
+        nX = (N + 1) * n_x
+        self.iM, self.iG = nX, nX + N
+        n_var = nX + N + (N + 1)
+        cc = DEG2 * np.outer(c, c)
+        gw = sp.diags(np.r_[0.0, np.full(N, centring)])
+        self.P = sp.block_diag([sp.csc_matrix((n_x, n_x)), sp.kron(sp.eye(N), cc),
+                                reg * sp.eye(N), gw], format="csc")
+        self.q = np.zeros(n_var)
+        ex = sp.kron(sp.eye(N + 1), sp.eye(n_x)) - sp.kron(sp.eye(N + 1, k=-1), ad)
+        exm = -sp.kron(sp.eye(N + 1, N, k=-1), bm)
+        eg = sp.eye(N + 1) - sp.eye(N + 1, k=-1)
+        egm = -sp.eye(N + 1, N, k=-1) * (dt * MNM / hs)
+        aeq = sp.bmat([[ex, exm, None], [None, egm, eg]], format="csc")
+        aineq = sp.bmat([[sp.csc_matrix((N, nX)), sp.eye(N), sp.csc_matrix((N, N + 1))],
+                         [sp.csc_matrix((N + 1, nX)), sp.csc_matrix((N + 1, N)),
+                          sp.eye(N + 1)]], format="csc")
+        self.n_eq, self.n_in = aeq.shape[0], aineq.shape[0]
+        # clarabel: A z + s = b, s in {0}^n_eq x R+^n_ineq (interior point: robust for this
+        # long, lightly damped chain, where first-order splitting methods stall)
+        self.A = sp.vstack([aeq, aineq, -aineq], format="csc")
+        self.cones = [self.clarabel.ZeroConeT(self.n_eq),
+                      self.clarabel.NonnegativeConeT(2 * self.n_in)]
+        st = self.clarabel.DefaultSettings()
+        st.verbose = False
+        st.tol_gap_abs = st.tol_gap_rel = st.tol_feas = 1e-8
+        st.max_iter = 400
+        st.presolve_enable = False               # keep every row: the data are updated
+        self.settings = st
+        self.solver = None
+
+    def _b(self, x0, w, g0, m_bound, stop) -> np.ndarray:
+        N = self.N
+        beq = np.concatenate([x0, w.reshape(-1), [g0], np.zeros(N)])
+        hi = np.concatenate([m_bound, np.full(N + 1, stop)])
+        return np.concatenate([beq, hi, hi])
+
+    def solve(self, x0, w, g0, m_bound, stop):
+        """Returns (moments MN m (N,), states (N+1, n_x), gimbal offsets (N+1,))."""
+        b = self._b(np.asarray(x0, float), np.asarray(w, float), float(g0),
+                    np.asarray(m_bound, float), float(stop))
+        if self.solver is None:
+            self.solver = self.clarabel.DefaultSolver(sp.triu(self.P, format="csc"), self.q,
+                                                      self.A, b, self.cones, self.settings)
+        else:
+            self.solver.update(b=b)
+        res = self.solver.solve()
+        if str(res.status) not in ("Solved", "AlmostSolved"):
+            raise RuntimeError(f"QP solver: {res.status}")
+        z = np.asarray(res.x)
+        return z[self.iM:self.iG], z[:self.iM].reshape(self.N + 1, self.n_x), z[self.iG:]
+
+
 def _qp(ad, bm, w, c, x0, g0, hs, dt, m_bound, stop, reg):
-    """Solve the sparse programme; returns (moments MN m (N,), states (N+1, 4), gimbal (N+1,))."""
+    """Solve the programme once; returns (moments MN m (N,), states (N+1, 4), gimbal (N+1,))."""
     n_x = ad.shape[0]
     N = w.shape[0]
     if not float(np.max(m_bound)) > 1e-12:     # no moment at all: the locked CMG's response
@@ -134,45 +203,7 @@ def _qp(ad, bm, w, c, x0, g0, hs, dt, m_bound, stop, reg):
         for k in range(N):
             x[k + 1] = ad @ x[k] + w[k]
         return np.zeros(N), x, np.full(N + 1, g0)
-    nX = (N + 1) * n_x
-    iM = nX
-    iG = nX + N
-    n_var = nX + N + (N + 1)
-    # cost: sum_{k>=1} DEG2 (C x_k)^2 + reg sum M_k^2
-    cc = DEG2 * np.outer(c, c)
-    P = sp.block_diag([sp.csc_matrix((n_x, n_x)), sp.kron(sp.eye(N), cc),
-                       reg * sp.eye(N), sp.csc_matrix((N + 1, N + 1))], format="csc")
-    q = np.zeros(n_var)
-    # equalities: x_0 = x0; x_{k+1} - A x_k - B M_k = w_k; g_0 = g0; g_{k+1} - g_k - s M_k = 0
-    ex = sp.kron(sp.eye(N + 1), sp.eye(n_x)) - sp.kron(sp.eye(N + 1, k=-1), ad)
-    exm = -sp.kron(sp.eye(N + 1, N, k=-1), bm)
-    eg = sp.eye(N + 1) - sp.eye(N + 1, k=-1)
-    egm = -sp.eye(N + 1, N, k=-1) * (dt * MNM / hs)
-    aeq = sp.bmat([[ex, exm, None], [None, egm, eg]], format="csc")
-    beq = np.concatenate([x0, w.reshape(-1), [g0], np.zeros(N)])
-    # bounds on M and g
-    aineq = sp.bmat([[sp.csc_matrix((N, nX)), sp.eye(N), sp.csc_matrix((N, N + 1))],
-                     [sp.csc_matrix((N + 1, nX)), sp.csc_matrix((N + 1, N)), sp.eye(N + 1)]],
-                    format="csc")
-    lo = np.concatenate([-m_bound, np.full(N + 1, -stop)])
-    hi = np.concatenate([m_bound, np.full(N + 1, stop)])
-    # clarabel: A z + s = b, s in {0}^n_eq x R+^n_ineq (interior point: robust for this
-    # long, lightly damped chain, where first-order splitting methods stall)
-    from gyro_env._optional import require
-    clarabel = require("clarabel", "the clairvoyant bound")
-    A = sp.vstack([aeq, aineq, -aineq], format="csc")
-    b = np.concatenate([beq, hi, -lo])
-    cones = [clarabel.ZeroConeT(aeq.shape[0]), clarabel.NonnegativeConeT(2 * aineq.shape[0])]
-    settings = clarabel.DefaultSettings()
-    settings.verbose = False
-    settings.tol_gap_abs = settings.tol_gap_rel = settings.tol_feas = 1e-8
-    settings.max_iter = 400
-    solver = clarabel.DefaultSolver(sp.triu(P, format="csc"), q, A, b, cones, settings)
-    res = solver.solve()
-    if str(res.status) not in ("Solved", "AlmostSolved"):
-        raise RuntimeError(f"QP solver: {res.status}")
-    z = np.asarray(res.x)
-    return z[iM:iG], z[:nX].reshape(N + 1, n_x), z[iG:]
+    return MomentQP(ad, bm, c, N, hs, dt, reg).solve(x0, w, g0, m_bound, stop)
 
 
 def _windows(ad, bm, w, c, hs, dt, m_bound, stop, reg, win, keep):
@@ -288,9 +319,8 @@ def clairvoyant_bound(*, hs: float, tp: float, seed: int, submergence_m: float =
     # the drag's equivalent linear damping (Borgman: E|u_r| = sqrt(2/pi) sigma_u, with the
     # water's velocity spread at each strip) goes into the model, so that iterating the
     # loads along the trajectory only corrects it instead of removing the damping
-    lever = st.s_m - lcg
-    cj = 2.0 * st.drag_coef * math.sqrt(2.0 / math.pi) * tab_u[int(round(ramp_s / dt)) * 2:].std(axis=0)
-    damping = np.array([[cj.sum(), (cj * lever).sum()], [(cj * lever).sum(), (cj * lever ** 2).sum()]])
+    cj = equivalent_drag(st.drag_coef, tab_u[int(round(ramp_s / dt)) * 2:].std(axis=0))
+    damping = drag_damping(cj, st.s_m - lcg)
     ad, bm, bq, c = pile_model(plant, control_dt, damping)
     rows_per_step = 2 * n_sub                           # table rows are every dt/2
     mid_rows = (np.arange(N) * rows_per_step + rows_per_step // 2).astype(np.int64)

@@ -43,8 +43,8 @@ from numba import njit
 
 from .params import Scenario
 
-__all__ = ["HydroConfig", "Strips", "strips", "morison_loads", "DEFAULT_STRIPS",
-           "DEFAULT_CD", "DEFAULT_CM"]
+__all__ = ["HydroConfig", "Strips", "strips", "morison_loads", "equivalent_drag",
+           "drag_damping", "DEFAULT_STRIPS", "DEFAULT_CD", "DEFAULT_CM"]
 
 DEFAULT_STRIPS = 12
 DEFAULT_CD = 1.0
@@ -128,3 +128,16 @@ def morison_loads(xd, th, thd, lcg, u, a, s_m, ci, cd):
         qx += f
         qt += f * lever
     return qx, qt
+
+
+def equivalent_drag(drag_coef: np.ndarray, velocity_std: np.ndarray) -> np.ndarray:
+    """Borgman's statistical linearization of the drag per strip: ``c |u| u ~ c sqrt(8/pi)
+    sigma_u u`` for a Gaussian velocity of standard deviation ``sigma_u`` (kg/s)."""
+    return np.asarray(drag_coef) * math.sqrt(8.0 / math.pi) * np.asarray(velocity_std)
+
+
+def drag_damping(drag_lin: np.ndarray, lever_m: np.ndarray) -> np.ndarray:
+    """The linearized drag as a damping matrix on ``(xdot, thetadot)`` (2x2): strip ``j``
+    at lever ``l_j`` below the reference point moves at ``xdot + l_j thetadot``."""
+    c, l = np.asarray(drag_lin), np.asarray(lever_m)
+    return np.array([[c.sum(), (c * l).sum()], [(c * l).sum(), (c * l * l).sum()]])
