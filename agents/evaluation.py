@@ -24,7 +24,7 @@ from gyro_env.seeds import HELD_OUT_SEED_BASE
 
 from ._pool import map_tasks
 
-__all__ = ["ControllerSpec", "BASELINES", "Case", "sea_state_grid", "evaluate", "summarize",
+__all__ = ["ControllerSpec", "CONTROLLER_KINDS", "BASELINES", "Case", "sea_state_grid", "evaluate", "summarize",
            "THESIS_TPS", "run_controller", "run_bound", "METRICS", "BOUND_LABEL",
            "controller_specs"]
 
@@ -34,22 +34,34 @@ METRICS = ("mpm_wire_deg", "mpm_gripper_kN", "mpm_pile_deg", "rms_rate_rad_s",
            "max_rate_rad_s", "time_at_rate_limit", "time_at_end_stop", "rms_moment_kNm")
 
 
+CONTROLLER_KINDS = ("locked", "passive", "pd", "pd_capped", "pd_scheduled", "lqr", "mpc",
+                    "agent")
+
+
 @dataclass(frozen=True)
 class ControllerSpec:
-    """A controller by name: ``kind`` one of ``locked``, ``passive``, ``pd``, ``pd_capped``,
-    ``agent`` (``path`` to an agent folder, ``gravity_lever`` the physics it was trained
-    in); ``label`` for tables and plots."""
+    """A controller by name: ``kind`` one of :data:`CONTROLLER_KINDS` -- the baselines
+    ``locked``, ``passive``, ``pd`` (the thesis PD, tuned at 15 m), ``pd_capped``,
+    ``pd_scheduled`` (re-tuned at the submergence), ``lqr`` (state feedback), ``mpc`` (the
+    preview MPC: ``preview_s`` ``None`` without a wave sensor, else the preview horizons it
+    reads, ``()`` for the elevation alone), or ``agent`` (``path`` to an agent folder,
+    ``gravity_lever`` the physics it was trained in); ``label`` for tables and plots;
+    ``options`` keyword arguments of the controller's constructor (``lqr``, ``mpc``)."""
 
     kind: str
     label: str
     path: str | None = None
     gravity_lever: str | None = None
+    preview_s: tuple | None = None
+    options: tuple = ()
 
     def __post_init__(self) -> None:
-        if self.kind not in ("locked", "passive", "pd", "pd_capped", "agent"):
+        if self.kind not in CONTROLLER_KINDS:
             raise ValueError(f"unknown controller kind {self.kind!r}")
         if (self.kind == "agent") != (self.path is not None):
             raise ValueError("an agent needs a path, and only an agent has one")
+        if self.preview_s is not None and self.kind != "mpc":
+            raise ValueError("only the MPC takes preview_s (an agent has its own sensor)")
 
 
 BASELINES = (ControllerSpec("locked", "locked"), ControllerSpec("passive", "passive"),
@@ -139,6 +151,16 @@ def _build(spec: ControllerSpec, env_kwargs: dict):
             kw["moment_cap_Nm"] = THESIS_CAP_NM
         from gyro_env.env import engine_config
         return PDController.thesis(engine_config(**_engine_kwargs(kw))), kw, None
+    if spec.kind in ("pd_scheduled", "lqr", "mpc"):
+        from gyro_env.env import engine_config
+
+        from .controllers import ScheduledPD
+        from .mpc import PreviewMPC, StateFeedback
+        if spec.kind == "mpc":
+            kw["wave_sensor"] = spec.preview_s is not None
+            kw["wave_preview_s"] = list(spec.preview_s or ())
+        cls = {"pd_scheduled": ScheduledPD, "lqr": StateFeedback, "mpc": PreviewMPC}[spec.kind]
+        return cls(engine_config(**_engine_kwargs(kw)), **dict(spec.options)), kw, None
     import torch
     from gyro_env.agents.saved import OBS_KWARGS, load_agent
     torch.set_num_threads(1)                   # one core per worker process
@@ -174,6 +196,12 @@ def run_controller(spec: ControllerSpec, cases: list[Case], duration_s: float,
            "cases": [_episode_metrics(ep, skip_s) for ep in episodes]}
     if trained_kwargs is not None:
         out["trained_env_kwargs"] = {k: v for k, v in trained_kwargs.items()}
+    solve = getattr(controller, "solve_times", None)
+    if solve:
+        t = np.asarray(solve)
+        out["compute"] = {"solves": int(t.size), "solve_ms_mean": float(t.mean() * 1e3),
+                          "solve_ms_max": float(t.max() * 1e3),
+                          "replan_s": controller.replan_steps * venv.cfg.control_dt}
     if keep_series is not None:
         ep = episodes[keep_series]
         out["series"] = {k: np.asarray(v, float).tolist() for k, v in ep.series.items()}

@@ -2,6 +2,8 @@
 
     monopile-cmg evaluate --agent ppo_thesis_cmg --bound     # baselines vs agents (+ bound)
     monopile-cmg train --algo ppo --name my_run               # PPO / SAC from the shipped YAMLs
+    monopile-cmg campaign --campaign benchmark                # configurations x training seeds
+    monopile-cmg fair-benchmark --campaign-root results/campaign  # learned vs classical, tasks
     monopile-cmg workability --sizing                         # workable Hs, CMG sizing
     monopile-cmg reproduce-thesis                             # the thesis' chapter-4 sweep
     monopile-cmg analyze                                      # the thesis' linear analysis
@@ -43,6 +45,10 @@ COMMANDS = {
     "evaluate": ("gyro_env.scripts.evaluate",
                  "baselines and agents on shared held-out wave seeds; report, JSON, plots"),
     "train": ("gyro_env.scripts.train", "train a PPO / SAC gimbal controller (SB3)"),
+    "campaign": ("gyro_env.scripts.campaign",
+                 "train configurations x seeds (local processes or Ray; resumable)"),
+    "fair-benchmark": ("gyro_env.scripts.fair_benchmark",
+                       "learned vs classical control with the same wave information, on tasks"),
     "workability": ("gyro_env.scripts.workability",
                     "workable Hs per Tp and controller; CMG sizing"),
     "reproduce-thesis": ("gyro_env.scripts.reproduce_thesis",

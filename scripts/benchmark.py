@@ -4,10 +4,13 @@
 Prints steps per second of the compiled RK4 step (0.05 s) for one state, looped inside numba
 and called once per step from Python, and the wall time of a 3-hour run (216,000 steps);
 a 3-hour wave run; ``gym.make("MonopileCMG-v0")`` steps/s beside Gymnasium's ``Pendulum-v1``
-measured in the same run (target: at least half of Pendulum's), and the native vector env's
-env-steps/s at 1024 envs (target: at least 500k on this 2-core machine), autoresets
-included. The host is noisy: compare ratios measured in one run (each figure is the best of
-three). ``--json PATH`` saves the figures; ``--only env`` runs the environment part.
+measured in the same run, and the native vector env's env-steps/s at 1024 envs, autoresets
+included. ``--studies`` adds the thesis sweep and the default workability table (wall
+time); ``--training`` adds PPO with the shipped YAML and its periodic validation (env-steps/s
+over 2^18 steps). Each figure is printed with its target (:data:`TARGETS`, for the 2 cores
+of the development machine) and the ratio to it. The host is noisy: compare ratios
+measured in one run (each figure is the best of three). ``--json PATH`` saves the figures;
+``--only env`` runs the environment part.
 """
 
 from __future__ import annotations
@@ -15,6 +18,7 @@ from __future__ import annotations
 import argparse
 import json
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -22,6 +26,27 @@ from gyro_env import make_plant
 from gyro_env import dynamics as dyn
 
 THREE_HOURS = 216_000
+
+#: Targets on the 2-core development machine: (figure, bound, "min" or "max").
+TARGETS = {
+    "env_vs_pendulum": (1.5, "min"),
+    "vector_env_steps_per_s": (1.2e6, "min"),
+    "vector_env_steps_per_s_30s_episodes": (1.0e6, "min"),
+    "thesis_sweep_s": (30.0, "max"),
+    "workability_table_s": (20.0, "max"),
+    "ppo_with_eval_steps_per_s": (8000.0, "min"),
+}
+
+
+def verdict(name: str, value: float) -> str:
+    """``(target >= x: 0.83 of it)``-style remark for a figure with a target."""
+    if name not in TARGETS:
+        return ""
+    bound, kind = TARGETS[name]
+    ratio = value / bound
+    sign = ">=" if kind == "min" else "<="
+    ok = ratio >= 1.0 if kind == "min" else ratio <= 1.0
+    return f"(target {sign} {bound:,.10g}: {ratio:.2f} of it, {'met' if ok else 'missed'})"
 
 
 def best_of(fn, repeat: int = 3) -> float:
@@ -78,7 +103,28 @@ def bench_thesis_sweep() -> dict:
         t0 = time.perf_counter()
         with contextlib.redirect_stdout(io.StringIO()):
             reproduce_thesis.main(["--out", f"{tmp}/thesis"])
-        return {"thesis_sweep_s": time.perf_counter() - t0}
+        sweep = time.perf_counter() - t0
+        from gyro_env.scripts import workability
+        t0 = time.perf_counter()
+        with contextlib.redirect_stdout(io.StringIO()):
+            workability.main(["--out", f"{tmp}/workability"])
+        return {"thesis_sweep_s": sweep, "workability_table_s": time.perf_counter() - t0}
+
+
+def bench_training(timesteps: int = 2 ** 18) -> dict:
+    """PPO with the shipped YAML (32 envs) and its validation every 50k steps, as
+    ``monopile-cmg train --algo ppo`` runs it: executed env-steps per second of ``learn``."""
+    import contextlib
+    import io
+    import tempfile
+
+    from gyro_env.scripts import train
+    with tempfile.TemporaryDirectory() as tmp:
+        with contextlib.redirect_stdout(io.StringIO()):
+            train.main(["--algo", "ppo", "--out", f"{tmp}/ppo", "--timesteps", str(timesteps),
+                        "--eval-every", "50000", "--no-progress"])
+        info = json.loads((Path(tmp) / "ppo" / "training.json").read_text())
+    return {"ppo_with_eval_steps_per_s": info["fps"], "ppo_timesteps": timesteps}
 
 
 def _gym_rate(env_id: str, n: int, **kwargs) -> float:
@@ -128,22 +174,25 @@ def bench_env(n_single: int = 20_000, n_envs: int = 1024) -> dict:
 
 
 def main(argv=None) -> dict:
-    ap = argparse.ArgumentParser(prog="monopile-cmg benchmark", description=__doc__)
+    ap = argparse.ArgumentParser(prog="monopile-cmg benchmark", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--json", default=None)
     ap.add_argument("--only", choices=["env"], default=None)
-    ap.add_argument("--sweep", action="store_true",
-                    help="also time the thesis sweep (about a minute)")
+    ap.add_argument("--studies", "--sweep", action="store_true", dest="studies",
+                    help="also time the thesis sweep and the workability table (2 min)")
+    ap.add_argument("--training", action="store_true",
+                    help="also time PPO training with its validation (1 min)")
     args = ap.parse_args(argv)
     res = {"env": bench_env()}
     e = res["env"]
     print("environment (gym.make, one env, random actions, resets included)")
     print(f"  Pendulum-v1              {e['pendulum_steps_per_s']:12,.0f} steps/s")
     print(f"  MonopileCMG-v0           {e['env_steps_per_s']:12,.0f} steps/s "
-          f"({e['env_vs_pendulum']:.2f} x Pendulum; target >= 0.5)")
+          f"({e['env_vs_pendulum']:.2f} x Pendulum) {verdict('env_vs_pendulum', e['env_vs_pendulum'])}")
     print(f"vector env, {e['vector_envs']} envs, random actions, autoresets included")
-    print(f"  default (300 s episodes) {e['vector_env_steps_per_s']:12,.0f} env-steps/s "
-          f"(target >= 500,000)")
-    print(f"  30 s episodes            {e['vector_env_steps_per_s_30s_episodes']:12,.0f} env-steps/s")
+    for key, label in (("vector_env_steps_per_s", "300 s episodes"),
+                       ("vector_env_steps_per_s_30s_episodes", "30 s episodes")):
+        print(f"  {label:24s} {e[key]:12,.0f} env-steps/s {verdict(key, e[key])}")
     if args.only == "env":
         _save(args.json, res)
         return res
@@ -155,11 +204,18 @@ def main(argv=None) -> dict:
     print(f"  3-hour run (216,000)     {r['three_hour_run_s']:12.3f} s")
     print("3-hour run in waves (Hs 2 m, Tp 6.5 s, PD, 200 components, 12 strips)")
     print(f"  set-up + run on the engine {res['waves']['three_hour_wave_run_s']:10.3f} s")
-    if args.sweep:
-        res["sweep"] = bench_thesis_sweep()
-        print("the thesis sweep, 126 runs of 3 h, batched on the engine")
-        print(f"  wall time                {res['sweep']['thesis_sweep_s']:12.1f} s "
-              f"(target <= 30)")
+    if args.studies:
+        res["studies"] = st = bench_thesis_sweep()
+        print("studies, batched on the engine, all cores")
+        print(f"  thesis sweep (126 x 3 h) {st['thesis_sweep_s']:12.1f} s "
+              f"{verdict('thesis_sweep_s', st['thesis_sweep_s'])}")
+        print(f"  workability table        {st['workability_table_s']:12.1f} s "
+              f"{verdict('workability_table_s', st['workability_table_s'])}")
+    if args.training:
+        res["training"] = tr = bench_training()
+        print(f"PPO, shipped YAML, validation every 50k steps ({tr['ppo_timesteps']:,} steps)")
+        print(f"  learn()                  {tr['ppo_with_eval_steps_per_s']:12,.0f} env-steps/s "
+              f"{verdict('ppo_with_eval_steps_per_s', tr['ppo_with_eval_steps_per_s'])}")
     _save(args.json, res)
     return res
 

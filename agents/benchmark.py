@@ -1,0 +1,293 @@
+"""The fair benchmark: learned and classical controllers with the same wave information, on
+named tasks, over training seeds.
+
+Tasks (:func:`benchmark_tasks`; held-out wave seeds, never drawn in training or validation):
+
+* ``thesis`` -- Hs 2 m, 15 m submerged, Tp 5-8 s (the thesis sweep);
+* ``depths`` -- Hs 2 m, Tp 6.5 s at 5, 10 and 25 m;
+* ``rough`` -- Hs 3 m, Tp 6, 8, 10 s; ``calm`` -- Hs 1 m, Tp 4.5, 5.5, 6.5 s;
+* ``lowering`` -- through the splash zone from 1 m to 30 m at 0.1 m/s in Hs 2 m;
+* ``cmg3x`` -- the thesis sweep with three times the spin momentum.
+
+Controllers: the locked CMG (score 0), the thesis PD (tuned at 15 m), the PD scheduled by
+submergence, LQR state feedback, the preview MPC without a wave sensor and with the agent's
+sensor (elevation, its rate, 1-4 s preview), the learned agents of a training campaign
+(every seed's validation-best policy) and the clairvoyant bound (score 1). Every one runs
+every case of a task on the same wave trains. The value of preview: the MPC with previews
+of 0 (the elevation alone) to 16 s on the thesis task.
+
+Results per case, per controller: the MPM wire angle, gripper force and pile angle; scores
+``(locked - x) / (locked - bound)``; ratios to the scheduled PD (the strongest classical
+controller without preview). Learned configurations are reported by the interquartile mean
+over (seed, case) scores with 95 % stratified-bootstrap intervals (:mod:`.scores`).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from gyro_env.seeds import HELD_OUT_SEED_BASE
+
+from .evaluation import THESIS_TPS, Case, ControllerSpec, run_bound, run_controller
+from .scores import iqm, normalized_score, stratified_bootstrap_ci
+
+__all__ = ["Task", "benchmark_tasks", "classical_controllers", "preview_controllers",
+           "campaign_agents", "run_benchmark", "summarize_benchmark", "AGENT_PREVIEW_S",
+           "PREVIEW_CURVE_S", "REFERENCE"]
+
+AGENT_PREVIEW_S = (1.0, 2.0, 3.0, 4.0)          # the shipped agents' preview horizons
+PREVIEW_CURVE_S = (0, 1, 2, 4, 8, 16)           # the value-of-preview horizons, s
+REFERENCE = "PD scheduled"                       # ratios are to this controller
+SKIP_S = 40.0
+LOWERING = {"lowering_speed_m_s": 0.1, "lowering_to_m": 30.0, "lowering_accel_m_s2": 0.1,
+            "lowering_delay_s": SKIP_S}
+
+
+@dataclass(frozen=True)
+class Task:
+    name: str
+    title: str
+    cases: tuple
+    duration_s: float
+    env_kwargs: dict = field(default_factory=dict)
+    bound: bool = True
+
+    def accepts(self, trained_env_kwargs: dict) -> bool:
+        """Whether an agent trained with these env settings belongs in this task (same CMG)."""
+        want = float(self.env_kwargs.get("spin_momentum_scale", 1.0))
+        return float(trained_env_kwargs.get("spin_momentum_scale", 1.0)) == want
+
+
+def _grid(hs, tps, subs, n_seeds, seed_base):
+    return tuple(Case(float(hs), float(tp), int(seed_base + k), float(sub))
+                 for sub in subs for tp in tps for k in range(n_seeds))
+
+
+def _lowering_duration(start_m: float) -> float:
+    from gyro_env.lowering import winch_profile
+    from gyro_env.params import SystemParams, wire_length_for
+    p = SystemParams()
+    d = wire_length_for(p, LOWERING["lowering_to_m"])[0] - wire_length_for(p, start_m)[0]
+    v, ta = winch_profile(d, LOWERING["lowering_speed_m_s"], LOWERING["lowering_accel_m_s2"])
+    return float(math.ceil(SKIP_S + d / v + ta + 20.0))
+
+
+def benchmark_tasks(*, n_seeds: int = 2, duration_s: float = 600.0,
+                    seed_base: int = HELD_OUT_SEED_BASE, only: list[str] | None = None
+                    ) -> dict[str, Task]:
+    """The named tasks on ``n_seeds`` held-out wave seeds per sea state."""
+    g = lambda hs, tps, subs=(15.0,): _grid(hs, tps, subs, n_seeds, seed_base)  # noqa: E731
+    tasks = [
+        Task("thesis", "Thesis sweep: Hs 2 m, 15 m, Tp 5-8 s", g(2.0, THESIS_TPS), duration_s),
+        Task("depths", "Depths: Hs 2 m, Tp 6.5 s at 5, 10, 25 m", g(2.0, (6.5,), (5.0, 10.0, 25.0)),
+             duration_s),
+        Task("rough", "Rough: Hs 3 m, 15 m, Tp 6-10 s", g(3.0, (6.0, 8.0, 10.0)), duration_s),
+        Task("calm", "Calm: Hs 1 m, 15 m, Tp 4.5-6.5 s", g(1.0, (4.5, 5.5, 6.5)), duration_s),
+        Task("lowering", "Lowering: 1 m to 30 m at 0.1 m/s in Hs 2 m",
+             g(2.0, (5.5, 7.0), (1.0,)), _lowering_duration(1.0), dict(LOWERING), bound=False),
+        Task("cmg3x", "3x CMG: the thesis sweep with three times the spin momentum",
+             g(2.0, THESIS_TPS), duration_s, {"spin_momentum_scale": 3.0}),
+    ]
+    names = [t.name for t in tasks]
+    if only:
+        bad = [n for n in only if n not in names]
+        if bad:
+            raise ValueError(f"unknown task {bad[0]!r}; choose from {names}")
+        tasks = [t for t in tasks if t.name in only]
+    return {t.name: t for t in tasks}
+
+
+def classical_controllers() -> list[ControllerSpec]:
+    """The classical lineup: locked, thesis PD, scheduled PD, LQR, MPC without and with the
+    agent's wave sensor."""
+    return [ControllerSpec("locked", "locked"), ControllerSpec("pd", "PD (15 m)"),
+            ControllerSpec("pd_scheduled", REFERENCE), ControllerSpec("lqr", "LQR"),
+            ControllerSpec("mpc", "MPC (no sensor)"),
+            ControllerSpec("mpc", "MPC (preview 4 s)", preview_s=AGENT_PREVIEW_S)]
+
+
+def preview_layout(tau_s: float) -> tuple:
+    """The preview horizons for a preview of ``tau_s``: every second up to it (none for 0)."""
+    return tuple(float(t) for t in range(1, int(tau_s) + 1))
+
+
+def preview_controllers() -> list[ControllerSpec]:
+    """The MPC along the value-of-preview curve (the 4 s point is the lineup's)."""
+    return [ControllerSpec("mpc", f"MPC (preview {t:g} s)", preview_s=preview_layout(t))
+            for t in PREVIEW_CURVE_S if t != 4]
+
+
+def campaign_agents(root: str | Path) -> dict[str, list[ControllerSpec]]:
+    """Every finished run of a campaign folder, by configuration: each seed's
+    validation-best policy (``<config>/seed<k>/best``)."""
+    from .saved import load_agent
+    root = Path(root)
+    manifest = root / "campaign.json"
+    if not manifest.is_file():
+        raise FileNotFoundError(f"{root} is not a campaign folder (no campaign.json)")
+    runs = json.loads(manifest.read_text())["runs"]
+    out: dict[str, list[ControllerSpec]] = {}
+    for folder, r in runs.items():
+        if r.get("status") != "finished":
+            continue
+        best = root / folder / "best"
+        agent = load_agent(best)
+        out.setdefault(r["spec"]["config"], []).append(
+            ControllerSpec("agent", folder, str(best), agent.physics_kwargs["gravity_lever"]))
+    return out
+
+
+def _run(kind, payload, task: Task):
+    if kind == "ctrl":
+        return run_controller(payload, list(task.cases), task.duration_s, task.env_kwargs,
+                              skip_s=SKIP_S)
+    return run_bound(task.cases[payload], task.duration_s, task.env_kwargs, SKIP_S)
+
+
+def run_benchmark(tasks: dict[str, Task], classical: list[ControllerSpec],
+                  agents: dict[str, list[ControllerSpec]], *, preview_curve: bool = True,
+                  workers: int = 2, progress: bool = True, backend: str = "local",
+                  ray_address: str | None = None) -> dict:
+    """Run every controller (and the bound) on every task; returns the raw results."""
+    from .saved import load_agent
+    jobs = []
+    for t in tasks.values():
+        specs = list(classical)
+        if preview_curve and t.name == "thesis":
+            specs += preview_controllers()
+        for cfg, runs in agents.items():
+            for spec in runs:
+                if t.accepts(load_agent(spec.path).env_kwargs):
+                    specs.append(spec)
+        jobs += [(t.name, "ctrl", s) for s in specs]
+        if t.bound:
+            jobs += [(t.name, "bound", i) for i in range(len(t.cases))]
+    # the long ones first, so that the workers finish together
+    order = sorted(range(len(jobs)), key=lambda j: _cost(jobs[j], tasks), reverse=True)
+    from ._pool import run_tasks
+    results = run_tasks(_run, [(jobs[j][1], jobs[j][2], tasks[jobs[j][0]]) for j in order],
+                        backend=backend, workers=workers, ray_address=ray_address,
+                        progress=progress, desc="benchmark", unit="job")
+    by_job = dict(zip(order, results))
+    out = {"tasks": {}, "agents": {c: [s.label for s in runs] for c, runs in agents.items()}}
+    for name, t in tasks.items():
+        ctrl = [by_job[j] for j, (tn, kind, _) in enumerate(jobs) if tn == name and kind == "ctrl"]
+        bound = [by_job[j] for j, (tn, kind, _) in enumerate(jobs)
+                 if tn == name and kind == "bound"]
+        out["tasks"][name] = {"title": t.title, "cases": [c.__dict__ for c in t.cases],
+                              "duration_s": t.duration_s, "env_kwargs": t.env_kwargs,
+                              "controllers": ctrl, "bound": bound or None}
+    return out
+
+
+def _cost(job, tasks) -> float:
+    name, kind, payload = job
+    n = len(tasks[name].cases) * tasks[name].duration_s
+    if kind == "bound":
+        return 3.0 * tasks[name].duration_s
+    if payload.kind == "mpc":
+        return 4.0 * n * (1.0 + len(payload.preview_s or ()) / 8.0)
+    return 0.2 * n
+
+
+# ----------------------------------------------------------------------------- summary
+
+def _metric(ctrl: dict, m: str = "mpm_wire_deg") -> np.ndarray:
+    return np.array([c[m] for c in ctrl["cases"]], float)
+
+
+def summarize_benchmark(raw: dict, agents: dict[str, list[str]] | None = None) -> dict:
+    """Per task: each classical controller's mean MPM, ratio to the scheduled PD (mean and
+    worst case), score and gripper ratio; each learned configuration's IQM score and ratio
+    with 95 % stratified-bootstrap intervals over its seeds, and every seed's figures."""
+    agents = agents if agents is not None else raw.get("agents", {})
+    seed_of = {lab: cfg for cfg, labs in agents.items() for lab in labs}
+    out = {}
+    for name, t in raw["tasks"].items():
+        ctrls = {c["label"]: c for c in t["controllers"]}
+        ref = _metric(ctrls[REFERENCE])
+        ref_g = _metric(ctrls[REFERENCE], "mpm_gripper_kN")
+        locked = _metric(ctrls["locked"]) if "locked" in ctrls else None
+        bound = np.array([b["mpm_wire_deg"] for b in t["bound"]]) if t["bound"] else None
+        rows, learned = {}, {}
+        for lab, c in ctrls.items():
+            x = _metric(c)
+            row = {"mpm_wire_deg": float(x.mean()), "ratio": float(np.mean(x / ref)),
+                   "worst_ratio": float(np.max(x / ref)),
+                   "gripper_ratio": float(np.mean(_metric(c, "mpm_gripper_kN") / ref_g)),
+                   "per_case_ratio": (x / ref).tolist(),
+                   "terminated": int(sum(cc["terminated"] for cc in c["cases"]))}
+            if locked is not None and bound is not None:
+                s = normalized_score(x, locked, bound)
+                row["score"] = float(s.mean())
+                row["per_case_score"] = s.tolist()
+            if "compute" in c:
+                row["compute"] = c["compute"]
+            if lab in seed_of:
+                learned.setdefault(seed_of[lab], {})[lab] = row
+            else:
+                rows[lab] = row
+        if bound is not None:
+            rows["bound"] = {"mpm_wire_deg": float(bound.mean()),
+                             "ratio": float(np.mean(bound / ref)),
+                             "worst_ratio": float(np.max(bound / ref)),
+                             "gripper_ratio": float(np.mean(
+                                 np.array([b["mpm_gripper_kN"] for b in t["bound"]]) / ref_g)),
+                             "score": 1.0, "terminated": 0}
+        configs = {}
+        for cfg, seeds in learned.items():
+            ratio = np.array([r["per_case_ratio"] for r in seeds.values()])
+            entry = {"seeds": seeds, "n_seeds": len(seeds),
+                     "ratio_iqm": iqm(ratio), "ratio_ci": stratified_bootstrap_ci(ratio),
+                     "ratio_mean": float(ratio.mean()),
+                     "worst_ratio": float(ratio.max()),
+                     "gripper_ratio_mean": float(np.mean([r["gripper_ratio"]
+                                                          for r in seeds.values()]))}
+            if all("per_case_score" in r for r in seeds.values()):
+                sc = np.array([r["per_case_score"] for r in seeds.values()])
+                entry.update(score_iqm=iqm(sc), score_ci=stratified_bootstrap_ci(sc),
+                             score_matrix=sc.tolist())
+            configs[cfg] = entry
+        out[name] = {"title": t["title"], "n_cases": len(t["cases"]), "controllers": rows,
+                     "learned": configs}
+    return out
+
+
+# ----------------------------------------------------------------------------- tuning
+# the search behind gyro_env.agents.mpc.TUNED (the LQR's and the MPC's cost weights)
+
+TUNING_GRID = {"lqr": {"reg": (0.1, 0.3, 1.0), "centring": (0.03, 0.1, 0.3, 1.0)},
+               "mpc": {"reg": (0.001, 0.003, 0.01, 0.05), "centring": (0.01, 0.03, 0.1, 0.5)}}
+
+
+def tune_weights(kind: str, grid: dict | None = None, *, duration_s: float = 600.0,
+                 workers: int = 2, progress: bool = True) -> list[dict]:
+    """The LQR's or the MPC's (with the agent's sensor) cost weights over a grid, scored by
+    the mean ratio of MPM wire angles to the thesis PD's on the validation sea states (Hs
+    2 m, 15 m, Tp 5.0 / 6.5 / 8.0 s, validation seeds: never the test seeds); best first."""
+    import itertools
+
+    from gyro_env.seeds import VALIDATION_SEED_BASE
+
+    from .training import VALIDATION_TPS
+    if kind not in TUNING_GRID:
+        raise ValueError(f"kind must be one of {list(TUNING_GRID)}; got {kind!r}")
+    grid = grid or TUNING_GRID[kind]
+    cases = [Case(2.0, tp, VALIDATION_SEED_BASE, 15.0) for tp in VALIDATION_TPS]
+    combos = [dict(zip(grid, v)) for v in itertools.product(*grid.values())]
+    preview = AGENT_PREVIEW_S if kind == "mpc" else None
+    specs = [ControllerSpec("pd", "PD")] + [
+        ControllerSpec(kind, json.dumps(c, sort_keys=True), preview_s=preview,
+                       options=tuple(sorted(c.items()))) for c in combos]
+    from ._pool import run_tasks
+    res = run_tasks(run_controller, [(s, cases, duration_s, {}) for s in specs],
+                    workers=workers, progress=progress, desc=f"tuning {kind}", unit="setting")
+    pd = _metric(res[0])
+    rows = [{"weights": c, "ratio_to_pd": float(np.mean(_metric(r) / pd)),
+             "per_case": (_metric(r) / pd).tolist()} for c, r in zip(combos, res[1:])]
+    return sorted(rows, key=lambda r: r["ratio_to_pd"])
