@@ -1,7 +1,7 @@
 # The fair benchmark's training campaign (monopile-cmg campaign --campaign benchmark):
-# the same PPO (the shipped YAML, agents/hyperparams/ppo.yml) with and without the wave
-# sensor, five training seeds each, on the physical gravity lever (the default), on the
-# shipped agents' training distribution (Hs 1.5-2.5 m at 15 m, Tp over the DNV range). The
+# PPO (the shipped YAML, agents/hyperparams/ppo.yml), SAC and recurrent PPO, each with and
+# without the wave sensor, five training seeds each, on the physical gravity lever (the
+# default), on the shipped agents' training distribution (Hs 1.5-2.5 m at 15 m, Tp over the DNV range). The
 # validation set that picks each run's best checkpoint is the thesis sea states on
 # validation seeds, never the test seeds. (A first try on the whole task range -- Hs 1-3 m,
 # 5-25 m -- fell below the PD on the validation set within 0.8 M steps on two seeds; a
@@ -14,4 +14,18 @@ configs:
     algo: ppo
   ppo_blind:              # no wave sensor: the PD's information
     algo: ppo
+    env_kwargs: {wave_sensor: false, wave_preview_s: []}
+  sac_preview:            # SAC (agents/hyperparams/sac.yml: 8 envs, 4e5 steps by default)
+    algo: sac
+    timesteps: 4e5
+  sac_blind:
+    algo: sac
+    timesteps: 4e5
+    env_kwargs: {wave_sensor: false, wave_preview_s: []}
+  rppo_preview:           # recurrent PPO (sb3-contrib; agents/hyperparams/recurrentppo.yml)
+    algo: recurrentppo
+    timesteps: 1e6
+  rppo_blind:
+    algo: recurrentppo
+    timesteps: 1e6
     env_kwargs: {wave_sensor: false, wave_preview_s: []}

@@ -2,7 +2,7 @@ algo: ppo
 env_id: gyro_env/MonopileCMG-v0
 seed: 0
 n_envs: 32
-n_timesteps: 2000000
+n_timesteps: 1500000
 normalize:
   norm_obs: true
   norm_reward: false
@@ -22,12 +22,13 @@ env_kwargs:
   - 3.0
   - 4.0
   reward_baseline: pd
-  max_torque_Nm: 400000.0
   reward_weights:
   - 1.0
   - 0.5
   - 0.0
   - 0.0
+  max_torque_Nm: 400000.0
+  gravity_lever: steel_cg
 hyperparams:
   n_steps: 512
   batch_size: 2048
@@ -38,7 +39,7 @@ hyperparams:
   clip_range: 0.2
   ent_coef: 0.0
   max_grad_norm: 0.5
-conf_file: agents/hyperparams/ppo.yml
+conf_file: /work/main/agents/hyperparams/ppo.yml
 validation:
   tps:
   - 5.0
