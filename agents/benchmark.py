@@ -58,9 +58,16 @@ class Task:
     bound: bool = True
 
     def accepts(self, trained_env_kwargs: dict) -> bool:
-        """Whether an agent trained with these env settings belongs in this task (same CMG)."""
-        want = float(self.env_kwargs.get("spin_momentum_scale", 1.0))
-        return float(trained_env_kwargs.get("spin_momentum_scale", 1.0)) == want
+        """Whether an agent trained with these env settings belongs in this task: the same
+        CMG and the same model physics (an agent runs in the physics it was trained in,
+        which would not be a like-for-like row here)."""
+        from gyro_env.params import SystemParams
+        default = SystemParams().gravity_lever
+        same_cmg = float(trained_env_kwargs.get("spin_momentum_scale", 1.0)) == \
+            float(self.env_kwargs.get("spin_momentum_scale", 1.0))
+        same_physics = trained_env_kwargs.get("gravity_lever", default) == \
+            self.env_kwargs.get("gravity_lever", default)
+        return same_cmg and same_physics
 
 
 def _grid(hs, tps, subs, n_seeds, seed_base):
@@ -142,20 +149,53 @@ def campaign_agents(root: str | Path) -> dict[str, list[ControllerSpec]]:
     return out
 
 
-def _run(kind, payload, task: Task):
+def _job_key(kind, payload, task: Task) -> str:
+    """A name for one job's result: a hash of everything that determines it (the task's
+    cases and settings, the controller or bound case, the package version)."""
+    import dataclasses
+    import hashlib
+
+    from gyro_env import __version__
+    what = dataclasses.asdict(payload) if kind == "ctrl" else {"bound_case": payload}
+    if kind == "ctrl" and payload.path:
+        what["weights_sha1"] = hashlib.sha1(
+            (Path(payload.path) / "policy.safetensors").read_bytes()).hexdigest()
+    doc = {"version": __version__, "task": task.name, "cases": [c.__dict__ for c in task.cases],
+           "duration_s": task.duration_s, "env_kwargs": task.env_kwargs, "kind": kind,
+           "job": what}
+    return hashlib.sha1(json.dumps(doc, sort_keys=True, default=str).encode()).hexdigest()[:16]
+
+
+def _run(kind, payload, task: Task, cache: str | None = None):
+    """One job; with ``cache`` (a folder) its result is kept there and reused."""
+    f = None
+    if cache is not None:
+        f = Path(cache) / f"{task.name}-{_job_key(kind, payload, task)}.json"
+        if f.is_file():
+            return json.loads(f.read_text())
     if kind == "ctrl":
-        return run_controller(payload, list(task.cases), task.duration_s, task.env_kwargs,
-                              skip_s=SKIP_S)
-    return run_bound(task.cases[payload], task.duration_s, task.env_kwargs, SKIP_S)
+        res = run_controller(payload, list(task.cases), task.duration_s, task.env_kwargs,
+                             skip_s=SKIP_S)
+    else:
+        res = run_bound(task.cases[payload], task.duration_s, task.env_kwargs, SKIP_S)
+    if f is not None:
+        f.parent.mkdir(parents=True, exist_ok=True)
+        tmp = f.with_suffix(".tmp")
+        tmp.write_text(json.dumps(res))
+        tmp.replace(f)
+    return res
 
 
 def run_benchmark(tasks: dict[str, Task], classical: list[ControllerSpec],
                   agents: dict[str, list[ControllerSpec]], *, preview_curve: bool = True,
                   workers: int = 2, progress: bool = True, backend: str = "local",
-                  ray_address: str | None = None) -> dict:
-    """Run every controller (and the bound) on every task; returns the raw results."""
+                  ray_address: str | None = None, cache: str | Path | None = None) -> dict:
+    """Run every controller (and the bound) on every task; returns the raw results. With
+    ``cache`` (a folder) each job's result is stored as it finishes and reused by later
+    calls with the same inputs: an interrupted benchmark resumes, and adding agents to a
+    finished one runs only theirs."""
     from .saved import load_agent
-    jobs = []
+    jobs, skipped = [], {}
     for t in tasks.values():
         specs = list(classical)
         if preview_curve and t.name == "thesis":
@@ -164,24 +204,36 @@ def run_benchmark(tasks: dict[str, Task], classical: list[ControllerSpec],
             for spec in runs:
                 if t.accepts(load_agent(spec.path).env_kwargs):
                     specs.append(spec)
+                else:
+                    skipped.setdefault(t.name, []).append(spec.label)
         jobs += [(t.name, "ctrl", s) for s in specs]
         if t.bound:
             jobs += [(t.name, "bound", i) for i in range(len(t.cases))]
     # the long ones first, so that the workers finish together
     order = sorted(range(len(jobs)), key=lambda j: _cost(jobs[j], tasks), reverse=True)
     from ._pool import run_tasks
-    results = run_tasks(_run, [(jobs[j][1], jobs[j][2], tasks[jobs[j][0]]) for j in order],
+    cache = None if cache is None else str(Path(cache).resolve())
+    results = run_tasks(_run, [(jobs[j][1], jobs[j][2], tasks[jobs[j][0]], cache)
+                               for j in order],
                         backend=backend, workers=workers, ray_address=ray_address,
                         progress=progress, desc="benchmark", unit="job")
     by_job = dict(zip(order, results))
-    out = {"tasks": {}, "agents": {c: [s.label for s in runs] for c, runs in agents.items()}}
+    info = {}
+    for c, runs in agents.items():
+        a = load_agent(runs[0].path)
+        info[c] = {"algo": a.algo, "wave_sensor": bool(a.env_kwargs.get("wave_sensor", False)),
+                   "preview_s": list(a.env_kwargs.get("wave_preview_s") or []),
+                   "gravity_lever": a.physics_kwargs["gravity_lever"]}
+    out = {"tasks": {}, "agents": {c: [s.label for s in runs] for c, runs in agents.items()},
+           "agent_info": info}
     for name, t in tasks.items():
         ctrl = [by_job[j] for j, (tn, kind, _) in enumerate(jobs) if tn == name and kind == "ctrl"]
         bound = [by_job[j] for j, (tn, kind, _) in enumerate(jobs)
                  if tn == name and kind == "bound"]
         out["tasks"][name] = {"title": t.title, "cases": [c.__dict__ for c in t.cases],
                               "duration_s": t.duration_s, "env_kwargs": t.env_kwargs,
-                              "controllers": ctrl, "bound": bound or None}
+                              "controllers": ctrl, "bound": bound or None,
+                              "agents_skipped": skipped.get(name, [])}
     return out
 
 
@@ -252,6 +304,7 @@ def summarize_benchmark(raw: dict, agents: dict[str, list[str]] | None = None) -
                 sc = np.array([r["per_case_score"] for r in seeds.values()])
                 entry.update(score_iqm=iqm(sc), score_ci=stratified_bootstrap_ci(sc),
                              score_matrix=sc.tolist())
+            entry.update(raw.get("agent_info", {}).get(cfg, {}))
             configs[cfg] = entry
         out[name] = {"title": t["title"], "n_cases": len(t["cases"]), "controllers": rows,
                      "learned": configs}

@@ -182,9 +182,18 @@ def run_campaign(campaign: Campaign, root: str | Path, *, backend: str = "local"
     for spec in campaign.runs:
         train.prepare(train.parse(spec.argv(root)))
     manifest_path = root / "campaign.json"
+    # runs of earlier calls on this folder (other configurations or seeds) stay listed
+    earlier = {}
+    if manifest_path.is_file():
+        try:
+            earlier = json.loads(manifest_path.read_text()).get("runs", {})
+        except json.JSONDecodeError:
+            earlier = {}
     manifest = {"campaign": campaign.path, "backend": backend,
-                "runs": {s.folder: {"spec": asdict(s), "status": "pending"}
-                         for s in campaign.runs}}
+                "runs": {**{k: v for k, v in earlier.items()
+                            if (root / k / "training.json").is_file()},
+                         **{s.folder: {"spec": asdict(s), "status": "pending"}
+                            for s in campaign.runs}}}
     todo = []
     for s in campaign.runs:
         if _is_finished(root, s):

@@ -15,7 +15,6 @@ manifest (run settings, status, steps, time, validation figures).
 from __future__ import annotations
 
 import argparse
-import json
 
 from gyro_env import cli
 

@@ -46,6 +46,9 @@ def parse(argv=None):
     ap.add_argument("--workers", type=cli.positive_int, default=2)
     ap.add_argument("--backend", choices=["local", "ray"], default="local")
     ap.add_argument("--ray-address", default=None)
+    ap.add_argument("--cache", default=None, metavar="DIR",
+                    help="keep each job's result in DIR and reuse it (resume after a kill; "
+                         "add agents to a finished benchmark)")
     ap.add_argument("--tune", choices=["lqr", "mpc"], default=None,
                     help="instead of the benchmark: search the LQR's or the MPC's cost weights "
                          "on the validation sea states (writes <out>/tuning_<kind>.json)")
@@ -79,7 +82,10 @@ def report(raw: dict, summ: dict, elapsed_s: float) -> str:
         seeds = sorted({c["seed"] for c in rt["cases"]})
         lines += [f"## {t['title']}", "",
                   f"{t['n_cases']} cases ({len(seeds)} wave seeds per sea state), "
-                  f"{rt['duration_s']:g} s each.", "",
+                  f"{rt['duration_s']:g} s each."
+                  + (f" Agents left out (trained for another CMG or physics): "
+                     f"{', '.join(rt['agents_skipped'])}." if rt.get("agents_skipped") else ""),
+                  "",
                   "| controller | MPM wire (deg) | ratio | worst | score | gripper ratio |",
                   "|---|---|---|---|---|---|"]
         for lab, r in t["controllers"].items():
@@ -99,17 +105,29 @@ def report(raw: dict, summ: dict, elapsed_s: float) -> str:
                   "a wave sensor; the learned columns are the campaign's configurations.", ""]
         c, lr = th["controllers"], th["learned"]
 
+        def learned(algo, sensor):
+            return [k for k, e in lr.items()
+                    if e.get("algo") == algo and e.get("wave_sensor") == sensor]
+
         def cell(lab):
+            if isinstance(lab, tuple):
+                found = learned(*lab)
+                if not found:
+                    return "not run"
+                parts = []
+                for k in found:
+                    e = lr[k]
+                    s = f"; score {e['score_iqm']:.2f}" if "score_iqm" in e else ""
+                    parts.append(f"{e['ratio_iqm']:.3f} [{e['ratio_ci'][0]:.3f}, "
+                                 f"{e['ratio_ci'][1]:.3f}]{s} ({k}, {e['n_seeds']} seeds)")
+                return "<br>".join(parts)
             if lab in c:
-                return f"{c[lab]['ratio']:.3f} ({_fmt(c[lab].get('score', np.nan), 2)})"
-            if lab in lr:
-                e = lr[lab]
-                s = f", {e['score_iqm']:.2f}" if "score_iqm" in e else ""
-                return f"{e['ratio_iqm']:.3f} [{e['ratio_ci'][0]:.3f}, {e['ratio_ci'][1]:.3f}]{s}"
+                return f"{c[lab]['ratio']:.3f} (score {_fmt(c[lab].get('score', np.nan), 2)})"
             return "not run"
         methods = ("scheduled PD", "LQR", "MPC", "PPO", "SAC", "recurrent PPO")
-        blind = (REFERENCE, "LQR", "MPC (no sensor)", "ppo_blind", "sac_blind", "rppo_blind")
-        prev = (None, None, "MPC (preview 4 s)", "ppo_preview", "sac_preview", "rppo_preview")
+        algos = ("ppo", "sac", "recurrentppo")
+        blind = (REFERENCE, "LQR", "MPC (no sensor)") + tuple((a, False) for a in algos)
+        prev = (None, None, "MPC (preview 4 s)") + tuple((a, True) for a in algos)
         lines += ["| information | " + " | ".join(methods) + " |",
                   "|---|" + "---|" * len(methods),
                   "| no wave sensor | " + " | ".join(cell(x) for x in blind) + " |",
@@ -125,13 +143,17 @@ def report(raw: dict, summ: dict, elapsed_s: float) -> str:
         if "bound" in c:
             lines.append(f"| clairvoyant bound | {c['bound']['ratio']:.3f} | 1 |")
         lines += ["", "![value of preview](value_of_preview.png)", ""]
-        comp = [r["compute"] for r in c.values() if "compute" in r]
+        comp = {lab: r["compute"] for lab, r in c.items() if "compute" in r}
         if comp:
-            worst = max(x["solve_ms_mean"] for x in comp)
-            rep = comp[0]["replan_s"]
-            lines += [f"MPC compute: {worst:.1f} ms per programme at most (mean over a run), "
-                      f"one programme every {rep:g} s: {rep * 1e3 / worst:.0f}x faster than "
-                      "real time on one core.", ""]
+            lines += ["MPC compute per programme (one every "
+                      f"{next(iter(comp.values()))['replan_s']:g} s), mean / max over the "
+                      "run, and how much faster than real time that is on one core (wall "
+                      "time: it includes any time the host gave to other work):", "",
+                      "| MPC | ms (mean) | ms (max) | x real time |", "|---|---|---|---|"]
+            for lab, x in comp.items():
+                lines.append(f"| {lab} | {x['solve_ms_mean']:.1f} | {x['solve_ms_max']:.0f} | "
+                             f"{x['replan_s'] * 1e3 / x['solve_ms_mean']:.0f} |")
+            lines.append("")
     lines += ["## Targets", ""] + targets(summ) + [""]
     lines += ["![performance profiles](profile.png)", "", "![tasks](tasks.png)", "",
               f"*{elapsed_s / 60:.1f} min on this machine.*"]
@@ -142,24 +164,27 @@ def targets(summ: dict) -> list[str]:
     """The issue's targets for the agent with the shipped preview, checked."""
     out = []
     th = summ.get("thesis")
-    if not th or "ppo_preview" not in th["learned"]:
-        return ["(no preview agent in this run)"]
-    e = th["learned"]["ppo_preview"]
+    cfgs = [k for k, e in (th or {}).get("learned", {}).items()
+            if e.get("wave_sensor") and e.get("algo") == "ppo"]
+    if not cfgs:
+        return ["(no PPO agent with the wave sensor in this run)"]
+    cfg = cfgs[0]
+    e = th["learned"][cfg]
     c = th["controllers"]
     pd = c["PD (15 m)"]
     mpc = c.get("MPC (preview 4 s)")
     seeds = e["seeds"]
     ratio_pd = float(np.mean([np.mean(np.array(r["per_case_ratio"]) * c["PD scheduled"]["mpm_wire_deg"]
                                       / pd["mpm_wire_deg"]) for r in seeds.values()]))
-    out.append(f"- agent (preview 4 s) vs the MPC with the same preview: IQM ratio "
+    out.append(f"- {cfg} (preview 4 s) vs the MPC with the same preview: IQM ratio "
                f"{e['ratio_iqm']:.3f} against the MPC's {mpc['ratio']:.3f} -> "
                f"{'met' if mpc and e['ratio_iqm'] <= mpc['ratio'] else 'missed'}")
     out.append(f"- agent at most 0.93x the PD: {ratio_pd:.3f} (mean over seeds, vs the 15 m PD) -> "
                f"{'met' if ratio_pd <= 0.93 else 'missed'}")
     out.append(f"- gripper force no more than 2 % above the PD's: {e['gripper_ratio_mean']:.3f} -> "
                f"{'met' if e['gripper_ratio_mean'] <= 1.02 else 'missed'}")
-    worst = max((t["learned"]["ppo_preview"]["worst_ratio"], name)
-                for name, t in summ.items() if "ppo_preview" in t["learned"])
+    worst = max((t["learned"][cfg]["worst_ratio"], name)
+                for name, t in summ.items() if cfg in t["learned"])
     out.append(f"- on no case of any task worse than the scheduled PD: worst ratio "
                f"{worst[0]:.3f} ({worst[1]}) -> {'met' if worst[0] <= 1.0 else 'missed'}")
     return out
@@ -183,13 +208,13 @@ def plots(raw: dict, summ: dict, out: Path) -> None:
         if "MPC (no sensor)" in c:
             ax.axhline(c["MPC (no sensor)"]["ratio"], color="C0", ls=":", lw=1,
                        label="MPC without a sensor")
-        for cfg, mk in (("ppo_preview", "s"), ("ppo_blind", "v")):
-            if cfg in th["learned"]:
-                e = th["learned"][cfg]
-                x = 4.0 if cfg == "ppo_preview" else 0.0
-                ax.errorbar([x], [e["ratio_iqm"]], yerr=[[e["ratio_iqm"] - e["ratio_ci"][0]],
-                                                        [e["ratio_ci"][1] - e["ratio_iqm"]]],
-                            fmt=mk, color="C3", capsize=3, label=f"{cfg} (IQM, 95 % CI)")
+        for j, (cfg, e) in enumerate(th["learned"].items()):
+            # a learned configuration at its own preview (none: at 0, marked apart)
+            x = max(e.get("preview_s") or [0.0]) + 0.15 * j
+            ax.errorbar([x], [e["ratio_iqm"]], yerr=[[e["ratio_iqm"] - e["ratio_ci"][0]],
+                                                    [e["ratio_ci"][1] - e["ratio_iqm"]]],
+                        fmt="s" if e.get("wave_sensor") else "v", color=f"C{3 + j}",
+                        capsize=3, label=f"{cfg} (IQM, 95 % CI)")
         if "bound" in c:
             ax.axhline(c["bound"]["ratio"], color="k", ls="--", lw=1, label="clairvoyant bound")
         ax.axhline(1.0, color="grey", lw=0.8)
@@ -197,7 +222,7 @@ def plots(raw: dict, summ: dict, out: Path) -> None:
         ax.set_ylabel("MPM wire angle / scheduled PD's")
         ax.set_title("What seeing the waves ahead is worth (Hs 2 m, 15 m, Tp 5-8 s)", fontsize=9)
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7)
+        ax.legend(fontsize=7, loc="center right")
         fig.tight_layout()
         fig.savefig(out / "value_of_preview.png", dpi=120)
         plt.close(fig)
@@ -283,7 +308,8 @@ def main(argv=None) -> dict:
         t0 = time.perf_counter()
         raw = run_benchmark(tasks, classical_controllers(), agents,
                             preview_curve=not args.no_preview_curve, workers=args.workers,
-                            backend=args.backend, ray_address=args.ray_address)
+                            backend=args.backend, ray_address=args.ray_address,
+                            cache=args.cache)
         summ = summarize_benchmark(raw)
         elapsed = time.perf_counter() - t0
         (out / "results.json").write_text(json.dumps({"raw": raw, "summary": summ,

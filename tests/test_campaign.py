@@ -46,6 +46,19 @@ def test_campaign_trains_identically_on_both_backends_and_resumes(tmp_path):
     assert weights.stat().st_mtime_ns == stamp
     manifest = json.loads((tmp_path / "local/campaign.json").read_text())
     assert manifest["runs"]["blind/seed0"]["training"]["executed_timesteps"] >= 512
+    # a later call for another configuration keeps the finished run in the manifest
+    conf.write_text(TINY.replace("blind:", "other:"))
+    load_campaign(conf)                        # (not trained here: only the listing)
+    from gyro_env.agents import campaign as campaign_mod
+    calls = []
+    monkey = campaign_mod.train_run
+    try:
+        campaign_mod.train_run = lambda spec, root: calls.append(spec) or {}
+        run_campaign(load_campaign(conf), tmp_path / "local", workers=1, progress=False)
+    finally:
+        campaign_mod.train_run = monkey
+    runs = json.loads((tmp_path / "local/campaign.json").read_text())["runs"]
+    assert set(runs) == {"blind/seed0", "other/seed0"} and len(calls) == 1
 
 
 def test_shipped_campaign_and_bad_files(tmp_path):

@@ -1,7 +1,6 @@
 """The classical controllers of the fair benchmark: the wave-load forecast, the scheduled PD,
 LQR and the preview MPC; the benchmark's scores."""
 
-import math
 import time
 
 import numpy as np

@@ -99,11 +99,14 @@ def test_shipped_agents_load_by_name_and_reproduce_their_reported_rows(name):
     assert name in shipped_agents()
     agent = load_agent(name)
     assert agent.algo == "ppo" and agent.obs_normalizer is not None
-    assert agent.physics_kwargs == {"gravity_lever": "reference_point"}
+    # the thesis-CMG agent was retrained on the physical lever (the fair benchmark's
+    # campaign); the 3x agent is the earlier one, trained with gravity at the reference point
+    lever = {"ppo_thesis_cmg": "steel_cg", "ppo_3x_cmg": "reference_point"}[name]
+    assert agent.physics_kwargs == {"gravity_lever": lever}
     assert not list(agent_folder(name).glob("*.pkl")) and not list(agent_folder(name).glob("*.zip"))
     summary = ROOT / "docs" / "results" / f"eval_{name.removeprefix('ppo_')}" / "summary.json"
     s = json.loads(summary.read_text())
-    assert s["settings"]["env_kwargs"]["gravity_lever"] == "reference_point"
+    assert s["settings"]["env_kwargs"]["gravity_lever"] == lever
     ctrl = next(c for c in s["controllers"] if c["kind"] == "agent")
     cases = [Case(**c) for c in s["settings"]["cases"]]
     # all cases in one vector env, as the evaluation ran them (the policy's batched matrix

@@ -62,7 +62,7 @@ def test_evaluation_reproduces_summary_exactly(tmp_path):
     args = ["--tp", "5.0", "8.0", "--seeds", "2", "--duration", "120", "--workers", "2",
             "--baselines", "locked,passive,PD"]
     a = evaluate_script.main(args + ["--out", str(tmp_path / "a")])
-    b = evaluate_script.main(args + ["--out", str(tmp_path / "b")])
+    assert evaluate_script.main(args + ["--out", str(tmp_path / "b")]) == a
     ja = (tmp_path / "a" / "summary.json").read_text()
     assert ja == (tmp_path / "b" / "summary.json").read_text()
     for f in ("report.md", "mpm_vs_tp.png", "timeseries.png", "spectra.png"):
