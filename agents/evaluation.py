@@ -201,7 +201,8 @@ def run_controller(spec: ControllerSpec, cases: list[Case], duration_s: float,
         t = np.asarray(solve)
         out["compute"] = {"solves": int(t.size), "solve_ms_mean": float(t.mean() * 1e3),
                           "solve_ms_max": float(t.max() * 1e3),
-                          "replan_s": controller.replan_steps * venv.cfg.control_dt}
+                          "replan_s": controller.replan_steps * venv.cfg.control_dt,
+                          "failures": int(getattr(controller, "failures", 0))}
     if keep_series is not None:
         ep = episodes[keep_series]
         out["series"] = {k: np.asarray(v, float).tolist() for k, v in ep.series.items()}

@@ -198,7 +198,8 @@ class PreviewMPC(MomentController):
     between. ``reg`` weighs the moment (MN m)^2 against the wire angle (deg)^2 per step,
     ``centring`` the gimbal offset (rad)^2: without it a receding horizon parks the gimbal
     at an end stop, where it has no moment left for the next wave group. The programme's
-    solve times are kept in ``solve_times`` (s)."""
+    solve times are kept in ``solve_times`` (s), the programmes the solver could not solve
+    (the CMG then held still until the next) in ``failures``."""
 
     name = "MPC"
 
@@ -220,6 +221,7 @@ class PreviewMPC(MomentController):
         self.name = name
         self._qps: dict = {}
         self._forecasts: dict = {}
+        self.failures = 0
         self._plans: list = []
         self._age: np.ndarray = np.zeros(0, int)
 
@@ -271,8 +273,9 @@ class PreviewMPC(MomentController):
         t0 = time.perf_counter()
         try:
             mom, _, _ = qp.solve(Si @ self.pile_state(o, m), w, g0, np.full(self.N, bound), stop)
-        except RuntimeError:                       # keep the CMG still rather than fail
-            mom = np.zeros(self.N)
+        except RuntimeError:                       # keep the CMG still rather than fail,
+            mom = np.zeros(self.N)                 # and count it (reported with the timing)
+            self.failures += 1
         self.solve_times.append(time.perf_counter() - t0)
         return m, mom * MNM
 
