@@ -94,7 +94,7 @@ def report(raw: dict, summ: dict, elapsed_s: float) -> str:
                          f"{_fmt(r['gripper_ratio'])} |")
         for cfg, e in t["learned"].items():
             sc = _ci(e["score_iqm"], e["score_ci"]) if "score_iqm" in e else "–"
-            lines.append(f"| **{cfg}** ({e['n_seeds']} seeds) | – | "
+            lines.append(f"| **{cfg}** ({e['n_seeds']} seed{'s' * (e['n_seeds'] > 1)}) | – | "
                          f"{_ci(e['ratio_iqm'], e['ratio_ci'])} | {e['worst_ratio']:.3f} | "
                          f"{sc} | {e['gripper_ratio_mean']:.3f} |")
         lines.append("")
@@ -102,7 +102,8 @@ def report(raw: dict, summ: dict, elapsed_s: float) -> str:
     if th:
         lines += ["## Information x method (thesis sweep)", "",
                   "Ratio to the scheduled PD (score in brackets). PD and LQR have no use for "
-                  "a wave sensor; the learned columns are the campaign's configurations.", ""]
+                  "a wave sensor; a learned entry is a configuration's IQM over its training "
+                  "seeds and cases with its 95 % interval.", ""]
         c, lr = th["controllers"], th["learned"]
 
         def learned(algo, sensor):
@@ -118,8 +119,9 @@ def report(raw: dict, summ: dict, elapsed_s: float) -> str:
                 for k in found:
                     e = lr[k]
                     s = f"; score {e['score_iqm']:.2f}" if "score_iqm" in e else ""
+                    n = e["n_seeds"]
                     parts.append(f"{e['ratio_iqm']:.3f} [{e['ratio_ci'][0]:.3f}, "
-                                 f"{e['ratio_ci'][1]:.3f}]{s} ({k}, {e['n_seeds']} seeds)")
+                                 f"{e['ratio_ci'][1]:.3f}]{s} ({k}, {n} seed{'s' * (n > 1)})")
                 return "<br>".join(parts)
             if lab in c:
                 return f"{c[lab]['ratio']:.3f} (score {_fmt(c[lab].get('score', np.nan), 2)})"
