@@ -1,11 +1,12 @@
 # The fair benchmark's training campaign (monopile-cmg campaign --campaign benchmark):
 # PPO (the shipped YAML, agents/hyperparams/ppo.yml), SAC and recurrent PPO, each with and
 # without the wave sensor, five training seeds each, on the physical gravity lever (the
-# default), on the shipped agents' training distribution (Hs 1.5-2.5 m at 15 m, Tp over the DNV range). The
-# validation set that picks each run's best checkpoint is the thesis sea states on
-# validation seeds, never the test seeds. (A first try on the whole task range -- Hs 1-3 m,
-# 5-25 m -- fell below the PD on the validation set within 0.8 M steps on two seeds; a
-# curriculum over depths is the way there, see the README.)
+# default), on the shipped agents' training distribution (Hs 1.5-2.5 m at 15 m, Tp over
+# the DNV range). The validation set that picks each run's best checkpoint is the thesis
+# sea states on validation seeds, never the test seeds. SAC and recurrent PPO were run for
+# the committed report on shorter budgets (--timesteps 150000 / 400000; README). A first
+# try on the whole task range (Hs 1-3 m, 5-25 m) fell below the PD on the validation set
+# within 0.8 M steps on two seeds; a curriculum over depths is the way there (README).
 seeds: [0, 1, 2, 3, 4]
 timesteps: 1.5e6
 eval_every: 100000
