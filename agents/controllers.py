@@ -84,10 +84,15 @@ class PDController(Controller):
             check_number(n, getattr(self, n), finite=True)
 
     def action(self, obs: np.ndarray) -> np.ndarray:
+        return self.action_with(obs, self.kp, self.kd)
+
+    def action_with(self, obs: np.ndarray, kp, kd) -> np.ndarray:
+        """The PD law's action for ``obs`` with gains ``kp``, ``kd`` (numbers, or one per
+        observation row), in this controller's scales."""
         phi = HALF_PI + obs[:, GIMBAL_OFFSET] * self.end_stop_rad
         rate = obs[:, GIMBAL_RATE] * self.rate_limit
-        return pd_torque(np.ascontiguousarray(phi), np.ascontiguousarray(rate), self.kp,
-                         self.kd) / self.max_torque_Nm
+        return pd_torque(np.ascontiguousarray(phi), np.ascontiguousarray(rate), kp,
+                         kd) / self.max_torque_Nm
 
     @classmethod
     def for_env(cls, env, kp: float, kd: float, name: str = "PD") -> "PDController":
@@ -126,7 +131,7 @@ class ScheduledPD(Controller):
                  for d in self.depths]
         self.kp = np.array([g["kp"] for g in gains])
         self.kd = np.array([g["kd"] for g in gains])
-        self.base = PDController.for_env(cfg, 0.0, 0.0)
+        self.base = PDController.for_env(cfg, 0.0, 0.0)      # the scales; gains per row
         self.name = name
 
     def gains(self, submergence_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -135,12 +140,8 @@ class ScheduledPD(Controller):
 
     def action(self, obs: np.ndarray) -> np.ndarray:
         from gyro_env.observation import SUBMERGENCE_SCALE_M
-        b = self.base
         kp, kd = self.gains(obs[:, SUBMERGENCE] * SUBMERGENCE_SCALE_M)
-        phi = HALF_PI + obs[:, GIMBAL_OFFSET] * b.end_stop_rad
-        rate = obs[:, GIMBAL_RATE] * b.rate_limit
-        return pd_torque(np.ascontiguousarray(phi), np.ascontiguousarray(rate), kp, kd) \
-            / b.max_torque_Nm
+        return self.base.action_with(obs, kp, kd)
 
 
 def _config(env) -> EngineConfig:

@@ -53,19 +53,19 @@ class Episode:
         return float(x.mean()) if x.size else math.nan
 
 
-def _start_episodes(controller, info: dict, cfg) -> None:
+def _start_episodes(controller, info: dict) -> None:
     """Tell a model-based controller the sea state its episodes start in (the operator's
     wave forecast: :meth:`gyro_env.agents.mpc.MomentController.start_episodes`)."""
     hook = getattr(controller, "start_episodes", None)
     if hook is not None:
-        hook(info, cfg)
+        hook(info)
 
 
 def run_episode(env, controller, *, seed: int | None = None, options: dict | None = None,
                 max_steps: int | None = None, deterministic: bool = True) -> Episode:
     """One episode of ``controller`` (anything with an SB3-style ``predict``) in ``env``."""
     obs, info = env.reset(seed=seed, options=options)
-    _start_episodes(controller, info, env.unwrapped.cfg)
+    _start_episodes(controller, info)
     meta = {k: info[k] for k in ("hs_m", "tp_s", "wave_seed", "submergence_m")}
     rec = {k: [info[k]] for k in SERIES}
     rewards = []
@@ -95,7 +95,7 @@ def rollout(venv, controller, *, seed: int | None = None, options: dict | None =
     n_env = venv.num_envs
     steps = n_steps or venv.cfg.max_steps
     obs, info = venv.reset(seed=seed, options=options)
-    _start_episodes(controller, info, venv.cfg)
+    _start_episodes(controller, info)
     # the sea state as each episode started (a sub-env that ends early is autoreset, and
     # the info then describes its next episode)
     meta0 = {"hs_m": info["hs_m"].copy(), "tp_s": info["tp_s"].copy(),

@@ -24,8 +24,8 @@ from gyro_env.seeds import HELD_OUT_SEED_BASE
 
 from ._pool import map_tasks
 
-__all__ = ["ControllerSpec", "CONTROLLER_KINDS", "BASELINES", "Case", "sea_state_grid", "evaluate", "summarize",
-           "THESIS_TPS", "run_controller", "run_bound", "METRICS", "BOUND_LABEL",
+__all__ = ["ControllerSpec", "CONTROLLER_KINDS", "BASELINES", "Case", "sea_state_grid",
+           "evaluate", "summarize", "THESIS_TPS", "run_controller", "run_bound", "METRICS", "BOUND_LABEL",
            "controller_specs"]
 
 THESIS_TPS = (5.0, 5.5, 6.0, 6.5, 7.0, 7.5, 8.0)

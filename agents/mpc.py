@@ -37,7 +37,7 @@ from gyro_env.dynamics import HALF_PI, P_HS, equilibrium_state, make_plant, \
 from gyro_env.observation import OBS_BASE, RATE_SCALE_RAD_S, SUBMERGENCE_SCALE_M, \
     WIRE_SCALE_RAD
 
-from .controllers import Controller, _config
+from .controllers import GIMBAL_OFFSET, GIMBAL_RATE, SUBMERGENCE, Controller, _config
 
 __all__ = ["MomentController", "StateFeedback", "PreviewMPC", "DEPTH_STEP_M", "TUNED"]
 
@@ -78,7 +78,7 @@ class MomentController(Controller):
         self.solve_times: list[float] = []
 
     # -- what the controller is told at the start of each episode ---------------------------
-    def start_episodes(self, info: dict, cfg: EngineConfig | None = None) -> None:
+    def start_episodes(self, info: dict) -> None:
         """Take the sea state of each (sub-)episode from a reset's ``info``."""
         hs = np.atleast_1d(info["hs_m"]).astype(float)
         tp = np.atleast_1d(info["tp_s"]).astype(float)
@@ -123,7 +123,8 @@ class MomentController(Controller):
 
     def gimbal(self, o: np.ndarray) -> tuple[float, float]:
         """Gimbal offset from pi/2 (rad) and rate (rad/s)."""
-        return float(o[4] * self.cfg.end_stop_rad), float(o[5] * self.cfg.rate_scale)
+        return (float(o[GIMBAL_OFFSET] * self.cfg.end_stop_rad),
+                float(o[GIMBAL_RATE] * self.cfg.rate_scale))
 
     def moment_bound_Nm(self, m: _Model, offset: float) -> float:
         cmg = self.cfg.cmg
@@ -143,7 +144,7 @@ class MomentController(Controller):
 
     @staticmethod
     def submergence(o: np.ndarray) -> float:
-        return float(o[8] * SUBMERGENCE_SCALE_M)
+        return float(o[SUBMERGENCE] * SUBMERGENCE_SCALE_M)
 
 
 class StateFeedback(MomentController):
@@ -241,7 +242,7 @@ class PreviewMPC(MomentController):
         return qp
 
     def _forecast(self, m: _Model, sea: tuple[float, float]):
-        key = (id(m), sea)
+        key = id(m)                                  # a model is per depth and sea state
         f = self._forecasts.get(key)
         if f is None:
             from gyro_env.forecast import LoadForecast

@@ -176,8 +176,9 @@ def targets(summ: dict) -> list[str]:
     pd = c["PD (15 m)"]
     mpc = c.get("MPC (preview 4 s)")
     seeds = e["seeds"]
-    ratio_pd = float(np.mean([np.mean(np.array(r["per_case_ratio"]) * c["PD scheduled"]["mpm_wire_deg"]
-                                      / pd["mpm_wire_deg"]) for r in seeds.values()]))
+    pd_case = np.array(pd["per_case_ratio"])          # both ratios are to the scheduled PD
+    ratio_pd = float(np.mean([np.mean(np.array(r["per_case_ratio"]) / pd_case)
+                              for r in seeds.values()]))
     out.append(f"- {cfg} (preview 4 s) vs the MPC with the same preview: IQM ratio "
                f"{e['ratio_iqm']:.3f} against the MPC's {mpc['ratio']:.3f} -> "
                f"{'met' if mpc and e['ratio_iqm'] <= mpc['ratio'] else 'missed'}")
@@ -251,10 +252,11 @@ def plots(raw: dict, summ: dict, out: Path) -> None:
     labels = []
     for t in summ.values():
         for lab in list(t["controllers"]) + list(t["learned"]):
-            if lab not in labels and lab != "locked" and not lab.startswith("MPC (preview") \
-                    or lab == "MPC (preview 4 s)":
-                if lab not in labels:
-                    labels.append(lab)
+            # the lineup, not the preview curve's other points, and not locked (off scale)
+            keep = lab != "locked" and (not lab.startswith("MPC (preview")
+                                        or lab == "MPC (preview 4 s)")
+            if keep and lab not in labels:
+                labels.append(lab)
     fig, ax = plt.subplots(figsize=(max(6, 1.3 * len(names) + 2), 3.8))
     w = 0.8 / max(1, len(labels))
     for j, lab in enumerate(labels):
