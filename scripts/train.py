@@ -24,6 +24,12 @@ validation-best policy, same format), ``config.yaml`` (the resolved settings),
 ``command.txt``, ``training.json`` (executed steps, time, fps, validation figures),
 ``evaluations.npz``, ``learning_curve.png`` and ``checkpoints/`` (SB3's pickle-based
 checkpoints, for resuming only).
+
+``--teacher mpc`` starts PPO from a student of the preview MPC (DAgger,
+:mod:`gyro_env.agents.imitation`; ``imitation.json`` in the run folder): the student's
+weights and observation normalization are the policy's start, ``--critic-warmup`` steps of
+RL with the actor frozen teach the critic its values, and the rest of ``--timesteps`` fine-
+tunes both. The validation-best policy (``best/``) may be the student itself.
 """
 
 from __future__ import annotations
@@ -41,7 +47,7 @@ from gyro_env import cli
 from gyro_env.agents.training import (ENV_ID, VALIDATION_SEED_BASE, VALIDATION_TPS,
                                       EvalOnGrid, hyperparams_file, json_safe,
                                       learning_curve, load_hyperparams, make_callbacks,
-                                      resolve)
+                                      resolve, write_json)
 
 
 TRAINABLE = ("ppo", "sac", "recurrentppo")      # each has a shipped YAML
@@ -67,6 +73,30 @@ def parse(argv=None):
     ap.add_argument("--threads", type=cli.positive_int, default=1, help="torch threads")
     ap.add_argument("--device", default="cpu")
     ap.add_argument("--no-progress", action="store_true")
+    im = ap.add_argument_group(
+        "imitation first", "start from a student of a model-based teacher (DAgger; "
+        "gyro_env.agents.imitation), then fine-tune with RL (PPO only)")
+    im.add_argument("--teacher", choices=["mpc", "lqr"], default=None,
+                    help="the teacher: the preview MPC with the env's wave sensor, or the LQR")
+    im.add_argument("--student", default=None, metavar="AGENT",
+                    help="start from this saved student (an agent folder of the same policy "
+                    "shape, e.g. a run's student/) instead of running DAgger")
+    im.add_argument("--teacher-episodes", type=cli.positive_int, default=32,
+                    help="episodes per DAgger round")
+    im.add_argument("--teacher-episode-s", type=cli.positive_float, default=300.0,
+                    help="length of the teacher's episodes (s)")
+    im.add_argument("--dagger-rounds", type=cli.positive_int, default=3,
+                    help="rounds (1 = behaviour cloning only)")
+    im.add_argument("--teacher-workers", type=cli.positive_int, default=1,
+                    help="processes collecting the teacher's episodes")
+    im.add_argument("--student-log-std", type=cli.finite_float, default=-3.0,
+                    help="log standard deviation of the fine-tuning's exploration noise "
+                    "around the student (the YAML's log_std_init is for a policy from scratch)")
+    im.add_argument("--fine-tune-lr-scale", type=cli.positive_float, default=0.1,
+                    help="the YAML's learning rate times this for the fine-tuning")
+    im.add_argument("--critic-warmup", type=cli.nonnegative_int, default=0,
+                    help="env steps of RL with the cloned actor frozen, so the critic "
+                    "learns its values before the actor moves (part of --timesteps)")
     return ap.parse_args(argv)
 
 
@@ -110,7 +140,33 @@ def prepare(args) -> dict:
     if n_envs < 1 or total < 1:
         raise ValueError(f"n_envs ({n_envs}) and n_timesteps ({total}) must be positive")
     out = Path(args.out) if args.out else Path("results") / "train" / f"{args.algo}_{args.name}"
-    return {"conf": conf, "hp": hp, "run": run, "algo_kwargs": algo_kwargs,
+    imitation = None
+    if args.teacher is not None:
+        if args.algo != "ppo":
+            raise ValueError(f"--teacher needs --algo ppo (an actor-critic policy with a "
+                             f"Gaussian mean to fit); got {args.algo}")
+        if run["normalize"] is False:
+            raise ValueError("--teacher needs a configuration that normalizes observations")
+        from gyro_env.agents.imitation import ImitationSettings
+        imitation = ImitationSettings(teacher=args.teacher, episodes=args.teacher_episodes,
+                                      episode_s=args.teacher_episode_s,
+                                      rounds=args.dagger_rounds, workers=args.teacher_workers)
+    student = None
+    if args.student is not None:
+        if imitation is not None:
+            raise ValueError("give --teacher or --student, not both")
+        from gyro_env.agents.saved import load_agent
+        student = load_agent(args.student)
+        if student.obs_normalizer is None:
+            raise ValueError(f"--student {args.student}: the agent has no observation "
+                             "normalization to start from")
+    if args.critic_warmup and imitation is None and student is None:
+        raise ValueError("--critic-warmup only applies with --teacher or --student")
+    if args.critic_warmup and args.critic_warmup >= total:
+        raise ValueError(f"--critic-warmup ({args.critic_warmup}) must be below the "
+                         f"timesteps ({total})")
+    return {"imitation": imitation, "student": student, "critic_warmup": args.critic_warmup,
+            "conf": conf, "hp": hp, "run": run, "algo_kwargs": algo_kwargs,
             "env_kwargs": env_kwargs, "n_envs": n_envs, "total": total, "out": out}
 
 
@@ -168,7 +224,12 @@ def main(argv=None) -> Path:
         grid, ckpt = make_callbacks(out, env_kwargs, args.eval_every, args.checkpoint_every,
                                     n_envs, norm, args.algo, policy_name)
         t0 = time.time()
-        model.learn(total, callback=[grid, ckpt], progress_bar=not args.no_progress)
+        imitation = None
+        if p["imitation"] is not None or p["student"] is not None:
+            imitation = _imitate(model, norm, env_kwargs, p, args, out)
+            write_json(out / "imitation.json", imitation)
+        model.learn(total - p["critic_warmup"], callback=[grid, ckpt],
+                    progress_bar=not args.no_progress, reset_num_timesteps=imitation is None)
         elapsed = time.time() - t0
         grid._evaluate()
         executed = int(model.num_timesteps)
@@ -186,11 +247,70 @@ def main(argv=None) -> Path:
                 "final_validation_reward": records[-1, 1],
                 "final_validation_mpm_wire_deg": records[-1, 2], "pd_validation_reward": pd_r,
                 "pd_validation_mpm_wire_deg": pd_mpm, "best_validation_reward": grid.best}
+        if imitation is not None:
+            info["imitation"] = {k: imitation.get(k) for k in
+                                 ("teacher", "student", "samples", "rounds", "elapsed_s",
+                                  "critic_warmup")}
         (out / "training.json").write_text(json.dumps(json_safe(info), indent=1))
         venv.close()
     print(json.dumps(json_safe(info), indent=1))
     print(f"run folder: {p['out']}")
     return p["out"]
+
+
+def _imitate(model, norm, env_kwargs: dict, p: dict, args, out: Path) -> dict:
+    """The policy's start: DAgger from the teacher (the student kept in ``out/student``) or
+    a saved student's weights; its observation normalization handed to the training's
+    ``VecNormalize``; the exploration noise set to ``exp(--student-log-std)``; then
+    ``--critic-warmup`` steps of RL with the actor frozen (at the configured learning
+    rate), after which the fine-tuning runs at ``--fine-tune-lr-scale`` times that rate."""
+    from dataclasses import asdict
+
+    import torch
+
+    from gyro_env.agents.saved import save_agent
+    info: dict = {"teacher": None, "student": None}
+    if p["imitation"] is not None:
+        from gyro_env.agents.imitation import dagger
+        settings = p["imitation"]
+        res = dagger(model.policy, env_kwargs, settings, seed=args.seed,
+                     evaluator=EvalOnGrid(env_kwargs))
+        normalizer = res.normalizer
+        save_agent(out / "student", model.policy, normalizer, algo=args.algo,
+                   env_kwargs=env_kwargs, metadata={"teacher": settings.teacher,
+                                                    "samples": res.samples})
+        info.update(teacher=settings.teacher, settings=asdict(settings), samples=res.samples,
+                    rounds=res.rounds, best_round=res.best_round, elapsed_s=res.elapsed_s)
+    else:
+        student = p["student"]
+        try:
+            model.policy.load_state_dict(student.policy.state_dict(), strict=True)
+        except RuntimeError as exc:
+            raise ValueError(f"--student {args.student} does not fit this policy: "
+                             f"{str(exc).splitlines()[0]}") from None
+        normalizer = student.obs_normalizer
+        info.update(student=str(args.student), elapsed_s=0.0)
+    rms = norm.obs_rms
+    rms.mean = normalizer.mean.copy()
+    rms.var = normalizer.var.copy()
+    rms.count = normalizer.count
+    with torch.no_grad():
+        model.policy.log_std.fill_(args.student_log_std)
+    warmup = p["critic_warmup"]
+    if warmup:
+        actor = [q for n, q in model.policy.named_parameters() if "value" not in n]
+        for q in actor:
+            q.requires_grad_(False)
+        model.learn(warmup, progress_bar=not args.no_progress)
+        for q in actor:
+            q.requires_grad_(True)
+    lr = model.learning_rate
+    scale = args.fine_tune_lr_scale
+    model.learning_rate = (lambda f, _lr=lr: _lr(f) * scale) if callable(lr) else float(lr) * scale
+    model._setup_lr_schedule()
+    info.update(critic_warmup=warmup, student_log_std=args.student_log_std,
+                fine_tune_lr_scale=scale)
+    return info
 
 
 if __name__ == "__main__":
