@@ -36,7 +36,8 @@ from scipy import integrate
 from .params import check_number
 
 __all__ = ["dnv_gamma", "tp_range", "jonswap", "spectral_moment", "wave_number", "WaveTrain",
-           "irregular_waves", "regular_wave", "GRAVITY", "DEFAULT_COMPONENTS"]
+           "irregular_waves", "regular_wave", "cos2s_spreading", "spreading_directions",
+           "directional_tables", "GRAVITY", "DEFAULT_COMPONENTS"]
 
 GRAVITY = 9.81
 DEFAULT_COMPONENTS = 200
@@ -305,3 +306,56 @@ def regular_wave(height_m: float, period_s: float, *, depth: float = 40.0, phase
     om = np.array([w])
     return WaveTrain(np.array([_positive("height_m", height_m) / 2.0]), om,
                      wave_number(om, depth, g), np.array([phase]), depth, ramp_s)
+
+
+# ---------------------------------------------------------------- short-crested seas
+
+def cos2s_spreading(beta, s: float) -> np.ndarray:
+    """The cos-2s directional spreading function of DNV-RP-C205 (3.5.8):
+    ``D(beta) = Gamma(s + 1) / (2 sqrt(pi) Gamma(s + 1/2)) cos^(2s)(beta / 2)`` for
+    ``|beta| <= pi`` (rad from the mean heading); it integrates to one."""
+    from scipy.special import gammaln
+    s = check_number("s", s)
+    beta = np.asarray(beta, float)
+    c = math.exp(gammaln(s + 1.0) - gammaln(s + 0.5)) / (2.0 * math.sqrt(math.pi))
+    return np.where(np.abs(beta) <= math.pi, c * np.abs(np.cos(beta / 2.0)) ** (2.0 * s), 0.0)
+
+
+def spreading_directions(n: int, heading_deg: float, s: float | None,
+                         rng: np.random.Generator) -> np.ndarray:
+    """One direction (rad, from ``+x`` towards ``+y``) per wave component: all
+    ``heading_deg`` for a long-crested sea (``s=None``), else drawn from the cos-2s
+    spreading about the heading -- stratified over ``n`` equal-probability bins and shuffled,
+    so each frequency band's energy goes one way and the sea's directional distribution is
+    the spreading's (the single-direction-per-component method, which cannot phase-lock)."""
+    head = math.radians(check_number("heading_deg", heading_deg, low=-360.0, high=360.0,
+                                     strict=False, finite=True))
+    if s is None:
+        return np.full(int(n), head)
+    grid = np.linspace(-math.pi, math.pi, 20_001)
+    dens = cos2s_spreading(grid, s)
+    cdf = np.concatenate([[0.0], np.cumsum(0.5 * (dens[1:] + dens[:-1]) * np.diff(grid))])
+    cdf /= cdf[-1]
+    u = (np.arange(n) + rng.random(n)) / n
+    return head + rng.permutation(np.interp(u, cdf, grid))
+
+
+def directional_tables(train: WaveTrain, directions: np.ndarray, t0: float, dt: float,
+                       n: int, z: np.ndarray, *, diffraction_radius: float | None = None
+                       ) -> tuple[np.ndarray, np.ndarray]:
+    """The kinematics of a short-crested sea at the undisplaced pile axis (``x = y = 0``,
+    where a component's phase does not depend on its direction): the elevation ``(n,)``
+    and ``(4, n, n_z)`` = ``u_x, u_y, du_x/dt, du_y/dt`` at times ``t0 + i dt`` (each
+    component's horizontal kinematics split along its direction)."""
+    from dataclasses import replace
+    directions = np.asarray(directions, float)
+    if directions.shape != train.omega.shape:
+        raise ValueError(f"one direction per component: {train.omega.size}, got "
+                         f"{directions.shape}")
+    eta, _, _ = train.tables(t0, dt, n, np.zeros(1))
+    out = np.empty((4, n, np.atleast_1d(z).size))
+    for i, w in enumerate((np.cos(directions), np.sin(directions))):
+        _, u, a = replace(train, amplitude=train.amplitude * w).tables(
+            t0, dt, n, z, diffraction_radius=diffraction_radius)
+        out[i], out[2 + i] = u, a
+    return eta, out
