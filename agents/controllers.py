@@ -27,7 +27,7 @@ from gyro_env.core import EngineConfig
 from gyro_env.dynamics import HALF_PI, pd_torque
 from gyro_env.params import SystemParams, check_number
 
-__all__ = ["Controller", "PDController", "ScheduledPD", "ZeroTorque", "GIMBAL_OFFSET",
+__all__ = ["Controller", "PDController", "ScheduledPD", "ZeroTorque", "PDPerCMG", "GIMBAL_OFFSET",
            "GIMBAL_RATE", "SUBMERGENCE"]
 
 GIMBAL_OFFSET, GIMBAL_RATE, SUBMERGENCE = 4, 5, 8     # observation entries (see the env card)
@@ -152,3 +152,36 @@ def _config(env) -> EngineConfig:
     if not isinstance(cfg, EngineConfig):
         raise ValueError(f"expected a MonopileCMG env or its EngineConfig; got {type(env).__name__}")
     return cfg
+
+
+class PDPerCMG:
+    """The thesis' gimbal PD on every ring of ``MonopileCMG3D-v0``: ring ``k`` gets
+    ``M_k = K_p,k (pi/2 - phi_k) - K_d,k phidot_k`` from its own gimbal entries; gains
+    ``(n_cmg, 2)`` or, by default, each ring's loop shaping as if alone in the plane
+    (:func:`gyro_env.simulation3d.ring_pd_gains`). The SB3 ``predict`` interface, actions
+    ``(n_cmg,)`` or ``(n, n_cmg)``."""
+
+    name = "PD per CMG"
+
+    def __init__(self, env, gains=None, name: str = "PD per CMG"):
+        from gyro_env.simulation3d import ring_pd_gains
+        u = getattr(env, "unwrapped", env)
+        if not hasattr(u, "plant") or not hasattr(u.plant, "rings"):
+            raise ValueError(f"expected a MonopileCMG3D env; got {type(env).__name__}")
+        self.n_cmg = u.plant.n_cmg
+        g = ring_pd_gains(u.plant) if gains is None else np.asarray(gains, float)
+        if g.shape != (self.n_cmg, 2) or not np.all(np.isfinite(g)):
+            raise ValueError(f"gains must be finite, shape ({self.n_cmg}, 2); got {g!r}")
+        self.gains = g
+        self.offset = np.array([u.obs_names.index(f"gimbal{k + 1}_offset")
+                                for k in range(self.n_cmg)])
+        self.stop, self.rate, self.max_torque = u._stop, u._rate, u.max_torque_Nm
+        self.name = name
+
+    def predict(self, obs, state=None, episode_start=None, deterministic: bool = True):
+        o = np.atleast_2d(np.asarray(obs, float))
+        phi = HALF_PI + o[:, self.offset] * self.stop
+        rate = o[:, self.offset + 1] * self.rate
+        a = pd_torque(phi, rate, self.gains[:, 0], self.gains[:, 1]) / self.max_torque
+        a = a.astype(np.float32)
+        return (a[0] if np.ndim(obs) == 1 else a), state

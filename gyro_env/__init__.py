@@ -16,6 +16,10 @@ def _register() -> None:
             # wrapper would cut episode_s=1200 at 300 s, and make_vec would pass it on)
             register(id=env_id, entry_point="gyro_env.env:MonopileCMGEnv",
                      vector_entry_point="gyro_env.vector:MonopileCMGVectorEnv")
+    for env_id in ("MonopileCMG3D-v0", "gyro_env/MonopileCMG3D-v0"):
+        if env_id not in registry:
+            # vector form: Gymnasium's sync/async vectorization of the single env
+            register(id=env_id, entry_point="gyro_env.env3d:MonopileCMG3DEnv")
 
 
 _register()

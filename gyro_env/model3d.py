@@ -19,8 +19,10 @@ CMG configurations (:data:`CONFIGURATIONS`), the rings' axes in pile axes:
   drops), and the drive's torque reacts on the cross-plane tilt.
 * ``single_axial`` -- the gimbal axis along the pile, the spin axis along ``x``: the same
   in-plane moment, its leak into the cross-plane tilt instead of the yaw.
-* ``scissored`` -- two thesis rings gimballed about ``-x`` and ``+x``: with mirrored gimbal
-  angles the twisting parts cancel and the in-plane parts add.
+* ``scissored`` -- a thesis ring and its mirror image in the ``x-z`` plane (gimballed about
+  ``+x``, spinning the other way: angular momentum mirrors as a pseudovector); at equal
+  gimbal angles and rates -- which the symmetry keeps in head seas -- the twisting parts
+  cancel and the in-plane parts add.
 * ``orthogonal`` -- a thesis ring for the in-plane tilt and a second one gimballed about
   ``y`` for the cross-plane tilt.
 
@@ -64,7 +66,7 @@ __all__ = ["Ring", "MOUNTINGS", "CONFIGURATIONS", "Plant3D", "make_plant3d", "rh
 #: (gimbal axis, spin axis at phi = pi/2) in pile axes
 MOUNTINGS = {"thesis": ((-1.0, 0.0, 0.0), (0.0, 0.0, 1.0)),
              "axial": ((0.0, 0.0, 1.0), (1.0, 0.0, 0.0)),
-             "mirror": ((1.0, 0.0, 0.0), (0.0, 0.0, 1.0)),
+             "mirror": ((1.0, 0.0, 0.0), (0.0, 0.0, -1.0)),
              "roll": ((0.0, -1.0, 0.0), (0.0, 0.0, 1.0))}
 CONFIGURATIONS = {"single": ("thesis",), "single_axial": ("axial",),
                   "scissored": ("thesis", "mirror"), "orthogonal": ("thesis", "roll")}

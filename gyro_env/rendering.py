@@ -140,3 +140,62 @@ class Renderer:
         if self.window is not None:
             self.pg.display.quit()
         self.pg.font.quit()
+
+
+class Renderer3D(Renderer):
+    """Two views of ``MonopileCMG3D-v0``: from the side (``x-z``, the vessel's plane) and
+    from the front (``y-z``), each to scale (3.2 px/m), and a plan-view dial of the wire's
+    direction (angle x 10)."""
+
+    PX = 3.2
+
+    def _view(self, origin_px: tuple[int, int], h: float, z: float) -> tuple[int, int]:
+        return (int(round(origin_px[0] + h * self.PX)), int(round(origin_px[1] - z * self.PX)))
+
+    def draw(self, env):
+        pg = self.pg
+        surf = self.surf
+        surf.fill(SKY)
+        par = env.plant.params
+        s = env.state
+        x, y, z, th, ch = s[0], s[1], s[2], s[3], s[4]
+        lcg = env.plant.scenario.cg_from_top_m
+        a = np.array([-math.sin(th) * math.cos(ch), -math.sin(ch), math.cos(th) * math.cos(ch)])
+        r = np.array([x, y, z])
+        hook = r + lcg * a
+        bottom = hook - par.pile_length_m * a
+        mwl = -par.crane_height_m
+        eta = float(env._eta[2 * env.t_step * env.n_sub])
+        for k, (idx, label) in enumerate(((0, "side (x-z)"), (1, "front (y-z)"))):
+            o = (150 + 300 * k, 60)
+            sea_top = self._view(o, -45, mwl + eta)[1]
+            sea = pg.Surface((280, H - sea_top), pg.SRCALPHA)
+            sea.fill(SEA + (150,))
+            pg.draw.line(surf, WIRE, self._view(o, 0, 0), self._view(o, hook[idx], hook[2]), 2)
+            pg.draw.line(surf, STEEL, self._view(o, hook[idx], hook[2]),
+                         self._view(o, bottom[idx], bottom[2]),
+                         max(2, int(par.pile_diameter_m * self.PX)))
+            zg = -par.gripper_depth_below_tip_m
+            pg.draw.line(surf, VESSEL, self._view(o, -40, zg), self._view(o, -6, zg), 4)
+            surf.blit(sea, (o[0] - 140, sea_top))
+            surf.blit(self.font.render(label, True, TEXT), (o[0] - 40, H - 24))
+        info = env._info(np.zeros(3))
+        wi, wc = math.radians(info["wire_inplane_deg"]), math.radians(info["wire_crossplane_deg"])
+        c = (W - 70, 80)
+        pg.draw.circle(surf, (245, 245, 245), c, 45)
+        pg.draw.circle(surf, TEXT, c, 45, 1)
+        pg.draw.line(surf, TEXT, c, (c[0] + 45 * min(1, 10 * wi), c[1] - 45 * min(1, 10 * wc)), 3)
+        lines = [f"t = {info['t_s']:6.1f} s  Hs {info['hs_m']:.1f} m  Tp {info['tp_s']:.1f} s"
+                 f"  heading {info['heading_deg']:+.0f} deg",
+                 f"wire {info['wire_angle_deg']:.2f} deg   yaw {info['yaw_deg']:+.2f} deg",
+                 f"gripper {info['gripper_force_kN']:.0f} kN",
+                 "gimbals " + " ".join(f"{g:+.0f}" for g in info["gimbal_angle_deg"]) + " deg"]
+        for j, line in enumerate(lines):
+            surf.blit(self.font.render(line, True, TEXT), (10, 10 + 18 * j))
+        if self.mode == "human":
+            self.window.blit(surf, (0, 0))
+            pg.event.pump()
+            pg.display.flip()
+            self.clock.tick(self.fps)
+            return None
+        return np.transpose(np.array(pg.surfarray.pixels3d(surf)), (1, 0, 2)).copy()

@@ -22,7 +22,7 @@ from .params import check_number, check_seed
 from .waves import (DEFAULT_COMPONENTS, WaveTrain, directional_tables, irregular_waves,
                     spreading_directions)
 
-__all__ = ["Sea3D", "Run3D", "run3d", "SERIES_3D", "sea_tables"]
+__all__ = ["Sea3D", "Run3D", "run3d", "SERIES_3D", "sea_tables", "ring_pd_gains"]
 
 #: recorded per control step
 SERIES_3D = ("wire_angle_deg", "wire_inplane_deg", "wire_crossplane_deg", "gripper_force_kN",
@@ -170,3 +170,18 @@ def run3d(plant: Plant3D, sea: Sea3D, *, duration_s: float = 600.0, dt: float = 
             "duration_s": duration_s, "dt": dt, "control_dt": control_dt,
             "configuration": [r.mounting for r in plant.rings], "mode": plant.mode}
     return Run3D(np.arange(n_ctrl + 1) * control_dt, series, states, control_dt, meta)
+
+
+def ring_pd_gains(plant: Plant3D, crossover_hz: float = 0.3) -> np.ndarray:
+    """``(n_cmg, 2)`` PD gains ``(K_p, K_d)``: each ring's by the thesis' loop shaping
+    (:func:`gyro_env.linear.tune_pd`) as if it were alone on the pile in the plane, at the
+    plant's submergence (a ring of half the thickness gets the gains of half a ring)."""
+    from dataclasses import replace
+
+    from .linear import tune_pd
+    out = []
+    for r in plant.rings:
+        p = replace(plant.params, cmg_thickness_m=plant.params.cmg_thickness_m * r.ring_scale)
+        g = tune_pd(p, submergence_m=plant.scenario.submergence_m, crossover_hz=crossover_hz)
+        out.append((g["kp"], g["kd"]))
+    return np.array(out)

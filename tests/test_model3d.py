@@ -126,15 +126,16 @@ def test_single_cmg_moment_split_of_spec_section_9():
 
 
 def test_scissored_pair_cancels_the_twist():
-    """Mirrored gimbal angles and rates of the scissored pair: the in-plane loads add, the
-    twisting ones cancel."""
+    """The scissored pair at equal gimbal angles and rates (its mirror-symmetric motion):
+    the in-plane loads add, the twisting ones cancel. Breaks with the mirror ring spinning
+    the same way as the first (then the twist adds and the in-plane loads cancel)."""
     pl = make_plant3d(submergence_m=15.0, configuration="scissored", mode="passive",
                       rate_limit=math.inf, end_stop_deg=math.inf)
     from gyro_env.model3d import _assemble
     s = equilibrium_state3d(pl)
     s[6], s[7] = math.pi / 2 + 0.4, math.pi / 2 + 0.4
     s0 = s.copy()
-    s[8 + 6], s[8 + 7] = 0.1, -0.1
+    s[8 + 6], s[8 + 7] = 0.1, 0.1
     M, f, f0 = np.empty((8, 8)), np.empty(8), np.empty(8)
     _assemble(s[:8], s[8:], pl.vector, M, f)
     _assemble(s0[:8], s0[8:], pl.vector, M, f0)
@@ -166,3 +167,18 @@ def test_rhs_refuses_nothing_silently_for_two_rings():
         out = np.empty_like(s)
         rhs3d(s, pl.vector, np.zeros(6), np.zeros(2), out)
         assert np.all(np.isfinite(out))
+
+
+def test_scissored_pair_keeps_its_symmetry_in_head_seas():
+    """Head seas, one PD per ring: the two gimbals move alike and the pile does not twist
+    (the single ring twists it by about a degree)."""
+    from gyro_env.linear import tune_pd
+    g = tune_pd(submergence_m=15.0)
+    sea = Sea3D(2.0, 6.5, seed=11)
+    pair = run3d(make_plant3d(configuration="scissored", ring_scale=0.5), sea,
+                 duration_s=300.0, pd_gains=(g["kp"], g["kd"]))
+    one = run3d(make_plant3d(configuration="single"), sea, duration_s=300.0,
+                pd_gains=(g["kp"], g["kd"]))
+    assert np.abs(pair["gimbal1_deg"] - pair["gimbal2_deg"]).max() < 1e-6
+    assert pair.mpm("yaw_deg", absolute=True) < 1e-6
+    assert one.mpm("yaw_deg", absolute=True) > 0.3

@@ -1,0 +1,313 @@
+"""``MonopileCMG3D-v0``: the pile in three dimensions, in short-crested seas, with one or two
+CMGs (:mod:`gyro_env.model3d`). The environment only wires the model, the sea and the
+observation together; the physics is in the model modules."""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from numba import njit
+
+from .model3d import (CONFIGURATIONS, DEFAULT_YAW_STIFFNESS, MODES, equilibrium_state3d,
+                      make_plant3d, outputs3d, rk4_step3d)
+from .observation import GRIPPER_SCALE_N, RATE_SCALE_RAD_S, SUBMERGENCE_SCALE_M, WIRE_SCALE_RAD
+from .params import (SystemParams, check_bool, check_choice, check_int, check_number,
+                     check_seed, max_submergence_m)
+from .simulation3d import Sea3D, sea_tables
+from .waves import tp_range
+
+__all__ = ["MonopileCMG3DEnv", "obs_names_3d"]
+
+RENDER_FPS = 10
+
+
+def obs_names_3d(n_cmg: int, wave_sensor: bool) -> tuple[str, ...]:
+    names = ("pile_tilt_inplane", "pile_tilt_crossplane", "tilt_rate_inplane",
+             "tilt_rate_crossplane", "yaw", "yaw_rate", "x", "y", "xdot", "ydot",
+             "wire_angle_inplane", "wire_angle_crossplane", "gripper_force_x",
+             "gripper_force_y", "submergence")
+    for k in range(n_cmg):
+        names += (f"gimbal{k + 1}_offset", f"gimbal{k + 1}_rate")
+    if wave_sensor:
+        names += ("wave_elevation", "wave_elevation_rate")
+    return names
+
+
+@njit(cache=True)
+def _observe(s, p, o, sub, stop, rate, eta, etad, wave_sensor, obs):
+    n = s.shape[0] // 2
+    outputs3d(s, p, o)
+    obs[0] = s[3] / WIRE_SCALE_RAD
+    obs[1] = s[4] / WIRE_SCALE_RAD
+    obs[2] = s[n + 3] / RATE_SCALE_RAD_S
+    obs[3] = s[n + 4] / RATE_SCALE_RAD_S
+    obs[4] = s[5] / math.radians(1.0)
+    obs[5] = s[n + 5] / RATE_SCALE_RAD_S
+    obs[6] = s[0]
+    obs[7] = s[1]
+    obs[8] = s[n] / 0.5
+    obs[9] = s[n + 1] / 0.5
+    obs[10] = o[0] / WIRE_SCALE_RAD
+    obs[11] = o[1] / WIRE_SCALE_RAD
+    obs[12] = o[2] / GRIPPER_SCALE_N
+    obs[13] = o[3] / GRIPPER_SCALE_N
+    obs[14] = sub / SUBMERGENCE_SCALE_M
+    j = 15
+    for k in range(n - 6):
+        obs[j] = (s[6 + k] - 0.5 * math.pi) / stop
+        obs[j + 1] = s[n + 6 + k] / rate
+        j += 2
+    if wave_sensor:
+        obs[j] = eta
+        obs[j + 1] = etad
+
+
+@njit(cache=True)
+def _advance(s, p, torque, dt, n_sub, tab, row0, s_m, ci, cd):
+    for i in range(n_sub):
+        rk4_step3d(s, p, torque, dt, tab, row0 + 2 * i, s_m, ci, cd)
+
+
+class MonopileCMG3DEnv(gym.Env):
+    """The CMG-steadied monopile in three dimensions, in short-crested seas.
+
+    ## Description
+    The monopile of ``MonopileCMG-v0`` hanging from the crane wire and held by the gripper
+    ring, now free to tilt in and across the vessel's plane and to twist about its axis
+    (restrained by the gripper's rollers, ``yaw_stiffness_Nm_rad``), in waves from any
+    heading with directional spreading. One or two CMGs sit on its top
+    (``configuration``: ``"single"`` -- the thesis' mounting, gimbal along ``x``;
+    ``"single_axial"`` -- gimbal along the pile; ``"scissored"`` -- a mirrored pair;
+    ``"orthogonal"`` -- a second ring for the cross-plane tilt), each with the full
+    gyroscopic coupling of the 3-D Lagrangian (:mod:`gyro_env.derive3d`): a single ring
+    also twists the pile (``H cos(phi) phidot``) and is driven by its roll.
+
+    ## Action Space
+    ``Box(-1, 1, (n_cmg,), float32)``: one gimbal torque per ring as a fraction of
+    ``max_torque_Nm`` (4e5 N m), held over the control step; the drives saturate at
+    ``rate_limit`` (0.3 rad/s) and the gimbals stop at ``+-end_stop_deg`` (60 deg).
+    Finite values outside the box saturate; NaN or inf raise ``ValueError``.
+
+    ## Observation Space
+    ``Box(-inf, inf, (15 + 2 n_cmg [+ 2],), float32)``, scaled to order one
+    (``env.obs_names`` names them): in-plane and cross-plane tilt (2 deg) and their rates
+    (1 deg/s), yaw (1 deg) and its rate (1 deg/s), ``x``, ``y`` (1 m) and their rates
+    (0.5 m/s), the crane-wire angle in-plane and cross-plane (2 deg), the gripper force
+    ``F_x``, ``F_y`` (5000 kN), the submergence (30 m), per ring the gimbal offset from
+    pi/2 (end stop) and its rate (rate limit), and with ``wave_sensor`` the incident
+    elevation at the pile and its rate (1 m, 1 m/s).
+
+    ## Rewards
+    ``r = -(w_wire (wire / 2 deg)^2 + w_gripper (|F_g| / 5000 kN)^2 + w_rate sum_k
+    (phidot_k / 0.3)^2)`` per control step, ``wire`` the wire's angle from vertical (both
+    planes), ``|F_g|`` the magnitude of the gripper force; ``reward_weights`` (1.0, 0.5,
+    0.05); the terms in ``info["reward_terms"]``.
+
+    ## Starting State
+    Static equilibrium at rest, gimbals at pi/2; the waves build up over ``ramp_s`` (20 s).
+    Each reset draws Hs from ``hs_range``, Tp within the DNV range, the mean heading from
+    ``heading_range_deg`` and a wave seed; ``spreading_s`` is the cos-2s exponent (``None``:
+    long-crested). ``options`` (``hs``, ``tp``, ``heading_deg``, ``spreading_s``,
+    ``wave_seed``) fix any of them (``spreading_s=None`` in the options: long-crested).
+
+    ## Episode End
+    Terminated when the wire angle passes ``wire_angle_limit_deg`` (10 deg) or the state is
+    not finite; truncated after ``episode_s`` (300 s). ``step()`` after the end raises.
+
+    ## Arguments
+    ``configuration``, ``ring_scale`` (each ring's thickness relative to the thesis ring),
+    ``params`` (SystemParams), ``cmg_mode`` ("locked"/"passive"/"active"), ``rate_limit``,
+    ``end_stop_deg``, ``yaw_stiffness_Nm_rad``, ``yaw_damping_Nms_rad`` (None: 5 % of
+    critical), ``submergence_m`` (15), ``hs_range`` (1.5-2.5 m), ``heading_range_deg``
+    (-30 to 30), ``spreading_s`` (8), ``episode_s``, ``control_dt`` (0.1 s), ``dt`` (0.05 s),
+    ``max_torque_Nm``, ``wave_sensor``, ``n_wave_components`` (100), ``ramp_s``,
+    ``reward_weights``, ``wire_angle_limit_deg``, ``render_mode`` (None, "rgb_array",
+    "human").
+    """
+
+    metadata = {"render_modes": ["rgb_array", "human"], "render_fps": RENDER_FPS}
+
+    def __init__(self, *, configuration: str = "single", ring_scale: float = 1.0,
+                 params: SystemParams | None = None, cmg_mode: str = "active",
+                 rate_limit: float | None = None, end_stop_deg: float = 60.0,
+                 yaw_stiffness_Nm_rad: float = DEFAULT_YAW_STIFFNESS,
+                 yaw_damping_Nms_rad: float | None = None, submergence_m: float = 15.0,
+                 hs_range=(1.5, 2.5), heading_range_deg=(-30.0, 30.0),
+                 spreading_s: float | None = 8.0, episode_s: float = 300.0,
+                 control_dt: float = 0.1, dt: float = 0.05, max_torque_Nm: float = 4e5,
+                 wave_sensor: bool = False, n_wave_components: int = 100,
+                 ramp_s: float = 20.0, reward_weights=(1.0, 0.5, 0.05),
+                 wire_angle_limit_deg: float = 10.0, render_mode: str | None = None):
+        params = params or SystemParams()
+        check_choice("configuration", configuration, tuple(CONFIGURATIONS))
+        check_choice("cmg_mode", cmg_mode, MODES)
+        check_number("submergence_m", submergence_m, high=max_submergence_m(params),
+                     strict=False)
+        check_number("dt", dt, low=1e-3, strict=False, high=1.0)
+        check_number("control_dt", control_dt, low=dt, strict=False, high=1.0)
+        n_sub = round(control_dt / dt)
+        if abs(n_sub * dt - control_dt) > 1e-9:
+            raise ValueError(f"control_dt must be a multiple of dt={dt}; got {control_dt!r}")
+        check_number("episode_s", episode_s, low=control_dt, strict=False, high=1e5)
+        check_number("max_torque_Nm", max_torque_Nm, finite=True)
+        check_number("ramp_s", ramp_s, strict=False, finite=True)
+        check_number("wire_angle_limit_deg", wire_angle_limit_deg, high=90.0)
+        check_int("n_wave_components", n_wave_components, low=1)
+        self.wave_sensor = check_bool("wave_sensor", wave_sensor)
+        self.hs_range = _pair("hs_range", hs_range, 0.1, 10.0)
+        self.heading_range_deg = _pair("heading_range_deg", heading_range_deg, -180.0, 180.0)
+        self.spreading_s = None if spreading_s is None else check_number("spreading_s",
+                                                                         spreading_s)
+        w = np.asarray(reward_weights, float)
+        if w.shape != (3,) or not np.all(np.isfinite(w)) or np.any(w < 0):
+            raise ValueError(f"reward_weights must be three finite numbers >= 0; got "
+                             f"{reward_weights!r}")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be None or one of "
+                             f"{self.metadata['render_modes']}; got {render_mode!r}")
+        self.plant = make_plant3d(params, submergence_m=submergence_m,
+                                  configuration=configuration, ring_scale=ring_scale,
+                                  mode=cmg_mode, rate_limit=rate_limit,
+                                  end_stop_deg=end_stop_deg,
+                                  yaw_stiffness_Nm_rad=yaw_stiffness_Nm_rad,
+                                  yaw_damping_Nms_rad=yaw_damping_Nms_rad)
+        self.configuration, self.submergence_m = configuration, float(submergence_m)
+        self.dt, self.control_dt, self.n_sub = float(dt), float(control_dt), int(n_sub)
+        self.max_steps = int(round(episode_s / control_dt))
+        self.max_torque_Nm = float(max_torque_Nm)
+        self.n_components, self.ramp_s = int(n_wave_components), float(ramp_s)
+        self.reward_weights = w
+        self.wire_limit_rad = math.radians(wire_angle_limit_deg)
+        self.render_mode = render_mode
+        n = self.plant.n_cmg
+        self.action_space = spaces.Box(-1.0, 1.0, (n,), np.float32)
+        self.obs_names = obs_names_3d(n, self.wave_sensor)
+        self.observation_space = spaces.Box(-np.inf, np.inf, (len(self.obs_names),), np.float32)
+        self._p = self.plant.vector
+        self._stop = math.radians(end_stop_deg) if math.isfinite(end_stop_deg) else math.pi / 3
+        self._rate = self.plant.rate if math.isfinite(self.plant.rate) else 0.3
+        self._o = np.zeros(8)
+        self._obs = np.zeros(len(self.obs_names))
+        self._torque = np.zeros(2)
+        self._started = self._done = False
+        self._renderer = None
+
+    # -- reset ---------------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        opts = dict(options or {})
+        unknown = set(opts) - {"hs", "tp", "heading_deg", "spreading_s", "wave_seed"}
+        if unknown:
+            raise ValueError(f"unknown reset options {sorted(unknown)}; known: hs, tp, "
+                             "heading_deg, spreading_s, wave_seed")
+        rng = self.np_random
+        hs = float(opts["hs"]) if "hs" in opts else float(rng.uniform(*self.hs_range))
+        check_number("hs", hs, high=10.0)
+        if "tp" in opts:
+            tp = check_number("tp", opts["tp"], high=30.0)
+        else:
+            lo, hi = tp_range(hs)
+            tp = float(rng.uniform(lo, hi))
+        head = float(opts["heading_deg"]) if "heading_deg" in opts \
+            else float(rng.uniform(*self.heading_range_deg))
+        spread = opts.get("spreading_s", self.spreading_s)
+        wave_seed = check_seed("wave_seed", opts["wave_seed"]) if "wave_seed" in opts \
+            else int(rng.integers(0, 2 ** 62))
+        sea = Sea3D(hs, tp, head, None if spread is None else float(spread), wave_seed)
+        train = sea.train(n_components=self.n_components,
+                          depth=self.plant.params.water_depth_m, ramp_s=self.ramp_s)
+        n_rk = self.max_steps * self.n_sub
+        self._eta, self._tab, st = sea_tables(self.plant, *train, n_rk, self.dt)
+        self._strips = (st.s_m, st.inertia_coef, st.drag_coef)
+        self.sea = sea
+        self.state = equilibrium_state3d(self.plant)
+        self.t_step = 0
+        self._started, self._done = True, False
+        obs = self._observation()
+        return obs, self._info(np.zeros(3))
+
+    # -- step ----------------------------------------------------------------------------
+    def step(self, action):
+        if not self._started or self._done:
+            raise RuntimeError("step() before reset() or after the episode ended: call reset()")
+        a = np.asarray(action, dtype=np.float64).reshape(-1)
+        if a.shape != (self.plant.n_cmg,):
+            raise ValueError(f"action must have shape ({self.plant.n_cmg},); got "
+                             f"{np.shape(action)}")
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"action must be finite; got {action!r}")
+        a = np.clip(a, -1.0, 1.0)
+        self._torque[:a.size] = a * self.max_torque_Nm
+        row0 = 2 * self.t_step * self.n_sub
+        _advance(self.state, self._p, self._torque, self.dt, self.n_sub, self._tab, row0,
+                 *self._strips)
+        self.t_step += 1
+        finite = bool(np.all(np.isfinite(self.state)))
+        obs = self._observation() if finite else self._obs.astype(np.float32)
+        o = self._o
+        wire = math.atan(math.hypot(math.tan(o[0]), math.tan(o[1])))
+        rates = self.state[self.plant.nq + 6:] / 0.3
+        terms = self.reward_weights * np.array([(wire / WIRE_SCALE_RAD) ** 2,
+                                                (math.hypot(o[2], o[3]) / GRIPPER_SCALE_N) ** 2,
+                                                float(np.sum(rates ** 2))])
+        reward = -float(terms.sum()) if finite else -1e3
+        terminated = (not finite) or wire > self.wire_limit_rad
+        truncated = (not terminated) and self.t_step >= self.max_steps
+        self._done = terminated or truncated
+        info = self._info(terms)
+        if self.render_mode == "human":
+            self.render()
+        return obs, reward, terminated, truncated, info
+
+    def _observation(self) -> np.ndarray:
+        j = 2 * self.t_step * self.n_sub
+        eta = self._eta[j]
+        etad = (self._eta[j + 1] - self._eta[max(j - 1, 0)]) / (self.dt if j > 0 else self.dt / 2)
+        _observe(self.state, self._p, self._o, self.submergence_m, self._stop, self._rate,
+                 eta, etad, self.wave_sensor, self._obs)
+        return self._obs.astype(np.float32)
+
+    def _info(self, terms: np.ndarray) -> dict:
+        o, s, n = self._o, self.state, self.plant.nq
+        wire = math.atan(math.hypot(math.tan(o[0]), math.tan(o[1])))
+        return {"wire_angle_deg": math.degrees(wire), "wire_inplane_deg": math.degrees(o[0]),
+                "wire_crossplane_deg": math.degrees(o[1]),
+                "gripper_force_kN": math.hypot(o[2], o[3]) / 1e3,
+                "gripper_x_kN": o[2] / 1e3, "gripper_y_kN": o[3] / 1e3,
+                "yaw_deg": math.degrees(s[5]),
+                "gimbal_angle_deg": np.degrees(s[6:n] - 0.5 * math.pi),
+                "gimbal_rate_rad_s": s[n + 6:].copy(),
+                "surface_elevation_m": float(self._eta[2 * self.t_step * self.n_sub]),
+                "hs_m": self.sea.hs, "tp_s": self.sea.tp, "heading_deg": self.sea.heading_deg,
+                "spreading_s": self.sea.spreading_s, "wave_seed": self.sea.seed,
+                "reward_terms": {"wire": float(terms[0]), "gripper": float(terms[1]),
+                                 "gimbal_rate": float(terms[2])},
+                "t_s": self.t_step * self.control_dt}
+
+    # -- rendering -----------------------------------------------------------------------
+    def render(self):
+        if self.render_mode is None:
+            gym.logger.warn("render() without a render_mode: gym.make(..., render_mode=...)")
+            return None
+        if self._renderer is None:
+            from .rendering import Renderer3D
+            self._renderer = Renderer3D(self.render_mode, RENDER_FPS)
+        return self._renderer.draw(self)
+
+    def close(self):
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+
+def _pair(name: str, v, lo: float, hi: float) -> tuple[float, float]:
+    try:
+        a, b = (float(x) for x in v)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be two numbers (low, high); got {v!r}") from None
+    if not (lo <= a <= b <= hi):
+        raise ValueError(f"{name} must satisfy {lo} <= low <= high <= {hi}; got {v!r}")
+    return a, b
