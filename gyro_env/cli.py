@@ -9,6 +9,7 @@
     monopile-cmg analyze                                      # the thesis' linear analysis
     monopile-cmg agent-analysis ppo_thesis_cmg                # what an agent does differently
     monopile-cmg env-figures                                  # the environment's figures
+    monopile-cmg study3d                                      # the 3-D CMG configurations
     monopile-cmg benchmark                                    # speed
     monopile-cmg agents                                       # the shipped agents
 
@@ -57,6 +58,8 @@ COMMANDS = {
     "agent-analysis": ("gyro_env.scripts.agent_analysis",
                        "what a trained agent does differently from the PD"),
     "env-figures": ("gyro_env.scripts.env_figures", "the environment's README figures"),
+    "study3d": ("gyro_env.scripts.study3d",
+                "the 3-D model: does one CMG disturb the other axes, what a second ring buys"),
     "benchmark": ("gyro_env.scripts.benchmark", "speed of the simulator and the environment"),
     "agents": ("gyro_env.cli", "list the shipped agents"),
 }

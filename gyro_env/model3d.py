@@ -264,22 +264,39 @@ def _held(q, qd, p, acc_k, k) -> bool:
 
 @njit(cache=True)
 def _solve_free(M, f, free, out):
+    """``M[free, free] a = f[free]`` for the free accelerations (Cholesky: ``M`` is
+    symmetric positive definite), zero for the held ones."""
     n = f.shape[0]
-    idx = np.flatnonzero(free)
-    m = idx.shape[0]
+    idx = np.empty(n, np.int64)
+    m = 0
     for i in range(n):
         out[i] = 0.0
-    if m == 0:
-        return
-    A = np.empty((m, m))
-    b = np.empty(m)
+        if free[i]:
+            idx[m] = i
+            m += 1
+    L = np.empty((m, m))
+    y = np.empty(m)
     for a in range(m):
-        b[a] = f[idx[a]]
-        for c in range(m):
-            A[a, c] = M[idx[a], idx[c]]
-    x = np.linalg.solve(A, b)
+        for c in range(a + 1):
+            v = M[idx[a], idx[c]]
+            for k in range(c):
+                v -= L[a, k] * L[c, k]
+            if a == c:
+                L[a, a] = math.sqrt(v)
+            else:
+                L[a, c] = v / L[c, c]
     for a in range(m):
-        out[idx[a]] = x[a]
+        v = f[idx[a]]
+        for k in range(a):
+            v -= L[a, k] * y[k]
+        y[a] = v / L[a, a]
+    for a in range(m - 1, -1, -1):
+        v = y[a]
+        for k in range(a + 1, m):
+            v -= L[k, a] * y[k]
+        y[a] = v / L[a, a]
+    for a in range(m):
+        out[idx[a]] = y[a]
 
 
 @njit(cache=True)

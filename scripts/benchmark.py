@@ -9,8 +9,9 @@ included. ``--studies`` adds the thesis sweep and the default workability table 
 time); ``--training`` adds PPO with the shipped YAML and its periodic validation (env-steps/s
 over 2^18 steps). Each figure is printed with its target (:data:`TARGETS`, for the 2 cores
 of the development machine) and the ratio to it. The host is noisy: compare ratios
-measured in one run (each figure is the best of three). ``--json PATH`` saves the figures;
-``--only env`` runs the environment part.
+measured in one run (each figure is the best of three). The 3-D model's figures
+(:func:`bench_3d`) close the default run. ``--json PATH`` saves the figures; ``--only env``
+runs the environment part, ``--only 3d`` the 3-D part.
 """
 
 from __future__ import annotations
@@ -35,6 +36,8 @@ TARGETS = {
     "thesis_sweep_s": (30.0, "max"),
     "workability_table_s": (20.0, "max"),
     "ppo_with_eval_steps_per_s": (8000.0, "min"),
+    "step3d_per_s": (1.0e5, "min"),
+    "vector3d_env_steps_per_s": (3.0e5, "min"),
 }
 
 
@@ -173,16 +176,57 @@ def bench_env(n_single: int = 20_000, n_envs: int = 1024) -> dict:
             "vector_env_steps_per_s_30s_episodes": vec_short}
 
 
+def bench_3d(n_envs: int = 64) -> dict:
+    """The 3-D model (:mod:`gyro_env.model3d`): compiled control steps (2 RK4 steps of
+    0.05 s with the Morison loads and a PD per ring) per second on one core, the table
+    set-up of a 600 s run, ``gym.make("MonopileCMG3D-v0")`` steps/s and Gymnasium's sync
+    vectorization of it at ``n_envs`` (each sub-env holds its episode's kinematics table,
+    so 1024 envs would need 2.4 GB)."""
+    import gymnasium as gym
+
+    import gyro_env  # noqa: F401
+    from gyro_env.model3d import equilibrium_state3d, make_plant3d
+    from gyro_env.simulation3d import SERIES_3D, Sea3D, _loop, ring_pd_gains, sea_tables
+    plant = make_plant3d(configuration="single")
+    sea = Sea3D(2.0, 6.5, 30.0, 8.0, 1)
+    n_ctrl = 6000
+    t_tab = best_of(lambda: sea_tables(plant, *sea.train(), 2 * n_ctrl, 0.05))
+    eta, tab, st = sea_tables(plant, *sea.train(), 2 * n_ctrl, 0.05)
+    g = ring_pd_gains(plant)
+    kp, kd = np.zeros(2), np.zeros(2)
+    kp[:1], kd[:1] = g[:, 0], g[:, 1]
+    rec = np.zeros((n_ctrl + 1, len(SERIES_3D)))
+    states = np.zeros((n_ctrl + 1, 2 * plant.nq))
+
+    def go():
+        _loop(equilibrium_state3d(plant), plant.vector, n_ctrl, 2, 0.05, tab, eta, st.s_m,
+              st.inertia_coef, st.drag_coef, kp, kd, True, rec, states)
+    go()
+    t_loop = best_of(go)
+    env_rate = _gym_rate("MonopileCMG3D-v0", 6000)
+    venv = gym.make_vec("MonopileCMG3D-v0", num_envs=n_envs, vectorization_mode="sync")
+    venv.reset(seed=0)
+    acts = np.zeros((n_envs, 1), np.float32)
+    t_vec = best_of(lambda: [venv.step(acts) for _ in range(200)], 2)
+    return {"step3d_per_s": n_ctrl / t_loop, "tables3d_600s_s": t_tab,
+            "env3d_steps_per_s": env_rate, "vector3d_envs": n_envs,
+            "vector3d_env_steps_per_s": n_envs * 200 / t_vec}
+
+
 def main(argv=None) -> dict:
     ap = argparse.ArgumentParser(prog="monopile-cmg benchmark", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--json", default=None)
-    ap.add_argument("--only", choices=["env"], default=None)
+    ap.add_argument("--only", choices=["env", "3d"], default=None)
     ap.add_argument("--studies", "--sweep", action="store_true", dest="studies",
                     help="also time the thesis sweep and the workability table (2 min)")
     ap.add_argument("--training", action="store_true",
                     help="also time PPO training with its validation (1 min)")
     args = ap.parse_args(argv)
+    if args.only == "3d":
+        res = {"model3d": _print_3d(bench_3d())}
+        _save(args.json, res)
+        return res
     res = {"env": bench_env()}
     e = res["env"]
     print("environment (gym.make, one env, random actions, resets included)")
@@ -204,6 +248,7 @@ def main(argv=None) -> dict:
     print(f"  3-hour run (216,000)     {r['three_hour_run_s']:12.3f} s")
     print("3-hour run in waves (Hs 2 m, Tp 6.5 s, PD, 200 components, 12 strips)")
     print(f"  set-up + run on the engine {res['waves']['three_hour_wave_run_s']:10.3f} s")
+    res["model3d"] = _print_3d(bench_3d())
     if args.studies:
         res["studies"] = st = bench_thesis_sweep()
         print("studies, batched on the engine, all cores")
@@ -218,6 +263,17 @@ def main(argv=None) -> dict:
               f"{verdict('ppo_with_eval_steps_per_s', tr['ppo_with_eval_steps_per_s'])}")
     _save(args.json, res)
     return res
+
+
+def _print_3d(r: dict) -> dict:
+    print("3-D model (MonopileCMG3D-v0, one thesis ring, heading 30 deg, s = 8)")
+    print(f"  compiled control step    {r['step3d_per_s']:12,.0f} steps/s "
+          f"{verdict('step3d_per_s', r['step3d_per_s'])}")
+    print(f"  600 s kinematics tables  {r['tables3d_600s_s']:12.3f} s")
+    print(f"  gym.make                 {r['env3d_steps_per_s']:12,.0f} steps/s")
+    print(f"  sync vector, {r['vector3d_envs']} envs   {r['vector3d_env_steps_per_s']:12,.0f} "
+          f"env-steps/s {verdict('vector3d_env_steps_per_s', r['vector3d_env_steps_per_s'])}")
+    return r
 
 
 def _save(path, res) -> None:

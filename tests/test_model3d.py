@@ -182,3 +182,15 @@ def test_scissored_pair_keeps_its_symmetry_in_head_seas():
     assert np.abs(pair["gimbal1_deg"] - pair["gimbal2_deg"]).max() < 1e-6
     assert pair.mpm("yaw_deg", absolute=True) < 1e-6
     assert one.mpm("yaw_deg", absolute=True) > 0.3
+
+
+def test_generated_code_is_the_derivation():
+    """gyro_env/_eom3d.py is what gyro_env/derive3d.py generates today: breaks when the
+    derivation changed without re-running it, or the generated file was edited by hand."""
+    pytest.importorskip("sympy")
+    from pathlib import Path
+
+    import gyro_env
+    from gyro_env.derive3d import generate
+    text = (Path(gyro_env.__file__).with_name("_eom3d.py")).read_text()
+    assert generate() == text
