@@ -10,6 +10,9 @@ A campaign file (YAML) names the configurations and the seeds::
       ppo_blind:                   # the same without the wave sensor
         algo: ppo
         env_kwargs: {wave_sensor: false}
+      ppo_mpc_teacher:             # DAgger from the preview MPC, then PPO fine-tuning
+        algo: ppo
+        imitation: {teacher: mpc, episodes: 32, rounds: 3}
 
 Each (configuration, seed) is one run folder ``<root>/<config>/seed<k>``, written as a whole
 when its training ends (:func:`gyro_env.cli.atomic_output_dir`), so a folder that exists is
@@ -31,7 +34,12 @@ from gyro_env.params import check_int
 
 __all__ = ["RunSpec", "Campaign", "load_campaign", "campaign_file", "train_run", "run_campaign"]
 
-_RUN_KEYS = {"algo", "conf_file", "timesteps", "env_kwargs", "n_envs", "eval_every"}
+_RUN_KEYS = {"algo", "conf_file", "timesteps", "env_kwargs", "n_envs", "eval_every", "imitation"}
+#: a configuration's ``imitation`` mapping -> ``monopile-cmg train`` options (PPO only)
+_IMITATION_KEYS = {"teacher": "--teacher", "episodes": "--teacher-episodes",
+                   "rounds": "--dagger-rounds", "critic_warmup": "--critic-warmup",
+                   "student_log_std": "--student-log-std",
+                   "fine_tune_lr_scale": "--fine-tune-lr-scale"}
 
 
 @dataclass(frozen=True)
@@ -45,6 +53,7 @@ class RunSpec:
     conf_file: str | None = None
     n_envs: int | None = None
     eval_every: int = 50_000
+    imitation: dict = field(default_factory=dict)
 
     @property
     def folder(self) -> str:
@@ -61,6 +70,8 @@ class RunSpec:
             a += ["--n-envs", str(self.n_envs)]
         if self.env_kwargs:
             a += ["--env-kwargs", json.dumps(self.env_kwargs, sort_keys=True)]
+        for k, v in sorted(self.imitation.items()):
+            a += [_IMITATION_KEYS[k], str(v)]
         return a
 
 
@@ -142,13 +153,19 @@ def load_campaign(path: str | Path, *, only: list[str] | None = None,
         env_kwargs = cfg.get("env_kwargs") or {}
         if not isinstance(env_kwargs, dict):
             raise ValueError(f"{path}: configuration {name!r}: env_kwargs must be a mapping")
+        imitation = cfg.get("imitation") or {}
+        if not isinstance(imitation, dict) or set(imitation) - set(_IMITATION_KEYS):
+            raise ValueError(f"{path}: configuration {name!r}: imitation must be a mapping "
+                             f"with keys among {sorted(_IMITATION_KEYS)}")
+        if imitation and "teacher" not in imitation:
+            raise ValueError(f"{path}: configuration {name!r}: imitation needs a teacher")
         conf = cfg.get("conf_file")
         if conf is not None:
             conf = str((path.parent / conf).resolve()) if not Path(conf).is_absolute() else conf
         for seed in run_seeds:
             runs.append(RunSpec(config=name, seed=seed, algo=algo, timesteps=steps,
                                 env_kwargs=dict(env_kwargs), conf_file=conf,
-                                n_envs=cfg.get("n_envs"),
+                                n_envs=cfg.get("n_envs"), imitation=dict(imitation),
                                 eval_every=_steps("eval_every",
                                                   cfg.get("eval_every",
                                                           data.get("eval_every", 50_000)))))

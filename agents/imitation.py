@@ -113,7 +113,7 @@ def collect(env_kwargs: dict, *, teacher: str, seed: int, n_envs: int, episode_s
         alive &= ~(te | tr)                 # no labels from an autoreset step
     venv.close()
     from gyro_env import stats as st
-    skip = int(round(2 * venv.cfg.ramp_s / venv.cfg.control_dt))
+    skip = min(int(round(2 * venv.cfg.ramp_s / venv.cfg.control_dt)), steps // 2)
     mpm = np.array([st.mpm(wire[skip:, i], venv.cfg.control_dt) for i in range(n_envs)])
     out = {"teacher_mpm_wire_deg": float(mpm[by_teacher].mean()) if by_teacher.any() else math.nan,
            "student_mpm_wire_deg": float(mpm[~by_teacher].mean()) if (~by_teacher).any()
