@@ -66,9 +66,25 @@ def _observe(s, p, o, sub, stop, rate, eta, etad, wave_sensor, obs):
 
 
 @njit(cache=True)
-def _advance(s, p, torque, dt, n_sub, tab, row0, s_m, ci, cd):
+def _step(s, p, torque, dt, n_sub, tab, row0, s_m, ci, cd, o, sub, stop, rate, eta, etad,
+          wave_sensor, weights, terms, obs):
+    """One control step: the RK4 steps, then (if the state is finite) the observation and
+    the reward's terms; returns ``(finite, wire angle in rad)``."""
     for i in range(n_sub):
         rk4_step3d(s, p, torque, dt, tab, row0 + 2 * i, s_m, ci, cd)
+    for v in s:
+        if not math.isfinite(v):
+            return False, math.nan
+    _observe(s, p, o, sub, stop, rate, eta, etad, wave_sensor, obs)
+    wire = math.atan(math.sqrt(math.tan(o[0]) ** 2 + math.tan(o[1]) ** 2))
+    n = s.shape[0] // 2
+    rr = 0.0
+    for k in range(6, n):
+        rr += (s[n + k] / 0.3) ** 2
+    terms[0] = weights[0] * (wire / WIRE_SCALE_RAD) ** 2
+    terms[1] = weights[1] * (o[2] * o[2] + o[3] * o[3]) / (GRIPPER_SCALE_N * GRIPPER_SCALE_N)
+    terms[2] = weights[2] * rr
+    return True, wire
 
 
 class MonopileCMG3DEnv(gym.Env):
@@ -192,6 +208,7 @@ class MonopileCMG3DEnv(gym.Env):
         self._o = np.zeros(8)
         self._obs = np.zeros(len(self.obs_names))
         self._torque = np.zeros(2)
+        self._terms = np.zeros(3)
         self._started = self._done = False
         self._renderer = None
 
@@ -226,8 +243,9 @@ class MonopileCMG3DEnv(gym.Env):
         self.state = equilibrium_state3d(self.plant)
         self.t_step = 0
         self._started, self._done = True, False
+        self._terms[:] = 0.0
         obs = self._observation()
-        return obs, self._info(np.zeros(3))
+        return obs, self._info(self._terms)
 
     # -- step ----------------------------------------------------------------------------
     def step(self, action):
@@ -237,30 +255,29 @@ class MonopileCMG3DEnv(gym.Env):
         if a.shape != (self.plant.n_cmg,):
             raise ValueError(f"action must have shape ({self.plant.n_cmg},); got "
                              f"{np.shape(action)}")
-        if not np.all(np.isfinite(a)):
-            raise ValueError(f"action must be finite; got {action!r}")
-        a = np.clip(a, -1.0, 1.0)
-        self._torque[:a.size] = a * self.max_torque_Nm
+        for k, v in enumerate(a):
+            if not math.isfinite(v):
+                raise ValueError(f"action must be finite; got {action!r}")
+            self._torque[k] = min(max(v, -1.0), 1.0) * self.max_torque_Nm
         row0 = 2 * self.t_step * self.n_sub
-        _advance(self.state, self._p, self._torque, self.dt, self.n_sub, self._tab, row0,
-                 *self._strips)
+        j = row0 + 2 * self.n_sub                        # the kinematics at the step's end
+        eta = self._eta[j]
+        etad = (self._eta[j + 1] - self._eta[j - 1]) / self.dt
+        finite, wire = _step(self.state, self._p, self._torque, self.dt, self.n_sub, self._tab,
+                             row0, *self._strips, self._o, self.submergence_m, self._stop,
+                             self._rate, eta, etad, self.wave_sensor, self.reward_weights,
+                             self._terms, self._obs)
         self.t_step += 1
-        finite = bool(np.all(np.isfinite(self.state)))
-        obs = self._observation() if finite else self._obs.astype(np.float32)
-        o = self._o
-        wire = math.atan(math.hypot(math.tan(o[0]), math.tan(o[1])))
-        rates = self.state[self.plant.nq + 6:] / 0.3
-        terms = self.reward_weights * np.array([(wire / WIRE_SCALE_RAD) ** 2,
-                                                (math.hypot(o[2], o[3]) / GRIPPER_SCALE_N) ** 2,
-                                                float(np.sum(rates ** 2))])
-        reward = -float(terms.sum()) if finite else -1e3
+        obs = self._obs.astype(np.float32)
+        terms = self._terms
+        reward = -(terms[0] + terms[1] + terms[2]) if finite else -1e3
         terminated = (not finite) or wire > self.wire_limit_rad
         truncated = (not terminated) and self.t_step >= self.max_steps
         self._done = terminated or truncated
         info = self._info(terms)
         if self.render_mode == "human":
             self.render()
-        return obs, reward, terminated, truncated, info
+        return obs, float(reward), terminated, truncated, info
 
     def _observation(self) -> np.ndarray:
         j = 2 * self.t_step * self.n_sub
