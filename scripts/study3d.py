@@ -76,7 +76,11 @@ def run_case(cfg: Config, hs: float, tp: float, heading: float, spread, seed: in
     r = run3d(plant, Sea3D(hs, tp, heading, spread, seed), duration_s=duration, pd_gains=gains)
     rates = np.abs(r.states[:, plant.nq + 6:])
     skip = int(round(2 * r.meta["ramp_s"] / r.dt))
+    from gyro_env import stats
+    twist = plant.yaw_stiffness_Nm_rad * r.states[:, 5] + plant.yaw_damping * \
+        r.states[:, plant.nq + 5]
     return {"wire": r.mpm("wire_angle_deg"),
+            "twist_kNm": stats.mpm(np.abs(twist[skip:]) / 1e3, r.dt),
             "cross": r.mpm("wire_crossplane_deg", absolute=True),
             "yaw": r.mpm("yaw_deg", absolute=True),
             "gripper": r.mpm("gripper_force_kN"),
@@ -84,19 +88,38 @@ def run_case(cfg: Config, hs: float, tp: float, heading: float, spread, seed: in
 
 
 def _work_hs(cfg: Config, tp: float, heading: float, spread, seeds: int, duration: float):
-    """Workable Hs at ``tp``: the Hs whose MPM wire angle (mean over the seeds) is the 2 deg
-    limit, by a secant search in Hs (the response is nearly linear in Hs)."""
+    """Workable Hs at ``tp``: the largest Hs whose MPM wire angle (mean over held-out wave
+    seeds) stays within the 2 deg limit, by the bracketing Illinois search of
+    :mod:`gyro_env.agents.workability`, up to the steepest sea the 2-D workability allows
+    and at most 8 m (``min(8 m, (2 Tp)^2 / 13)``; a result at that end is marked capped)."""
+    from gyro_env.seeds import HELD_OUT_SEED_BASE
+
     def f(hs):
-        return float(np.mean([run_case(cfg, hs, tp, heading, spread, 100 + k, duration)["wire"]
-                              for k in range(seeds)])) - WIRE_LIMIT_DEG
-    h0, h1 = 1.0, 2.0
-    f0, f1 = f(h0), f(h1)
-    for _ in range(6):
-        if abs(f1) < 1e-3 or f1 == f0:
-            break
-        h0, h1, f0 = h1, max(0.1, h1 - f1 * (h1 - h0) / (f1 - f0)), f1
-        f1 = f(h1)
-    return h1
+        return float(np.mean([run_case(cfg, hs, tp, heading, spread, HELD_OUT_SEED_BASE + k,
+                                       duration)["wire"] for k in range(seeds)])) \
+            - WIRE_LIMIT_DEG
+    a, b = 0.1, min(8.0, 0.999 * (2.0 * tp) ** 2 / 13.0)
+    fa, fb = f(a), f(b)
+    if fb < 0:
+        return {"hs": b, "capped": True}
+    if fa > 0:
+        return {"hs": a, "capped": False}
+    last = 0
+    while b - a > 0.02:
+        c = b - fb * (b - a) / (fb - fa)
+        c = min(max(c, a + 0.02 * (b - a)), b - 0.02 * (b - a))
+        fc = f(c)
+        if fc < 0:
+            a, fa = c, fc
+            if last == -1:
+                fb *= 0.5
+            last = -1
+        else:
+            b, fb = c, fc
+            if last == 1:
+                fa *= 0.5
+            last = 1
+    return {"hs": 0.5 * (a + b), "capped": False}
 
 
 def _task(kind, *a):
@@ -105,20 +128,23 @@ def _task(kind, *a):
 
 def main(argv=None) -> dict:
     args = parse(argv)
-    from gyro_env.agents._pool import map_tasks
     from gyro_env._optional import progress_bar
+    from gyro_env.agents._pool import map_tasks
+    from gyro_env.seeds import HELD_OUT_SEED_BASE
     t0 = time.time()
     tasks, keys = [], []
     for ci, c in enumerate(CONFIGS):
         for h in HEADINGS:
             for s in SPREADS:
                 for k in range(args.seeds):
-                    tasks.append(("case", c, args.hs, args.tp, h, s, k, args.duration))
+                    tasks.append(("case", c, args.hs, args.tp, h, s, HELD_OUT_SEED_BASE + k,
+                                  args.duration))
                     keys.append(("sea", ci, h, s, k))
     single = CONFIGS[1]
     for yk in YAW_STIFFNESS:
         for k in range(args.seeds):
-            tasks.append(("case", single, args.hs, args.tp, 30.0, 8.0, k, args.duration, yk))
+            tasks.append(("case", single, args.hs, args.tp, 30.0, 8.0, HELD_OUT_SEED_BASE + k,
+                          args.duration, yk))
             keys.append(("yaw", yk, k))
     with cli.atomic_output_dir(args.out) as out:
         bar = progress_bar(total=len(tasks), desc="3-D study", unit="run")
@@ -187,27 +213,30 @@ def report(d: dict) -> str:
              "shaping as if alone in the plane); physical CMG limits (0.3 rad/s, +-60 deg); "
              "gripper yaw restraint 1e8 N m/rad, 5 % damping. MPM = most probable maximum "
              "over the run (first 100 s left out); *wire*: the wire's angle from vertical, "
-             "*cross*: its cross-plane part, *yaw*: the pile's twist about its axis.", ""]
+             "*cross*: its cross-plane part, *yaw*: the pile's twist about its axis, "
+             "*twist*: the moment the gripper's yaw restraint takes.", ""]
     for s in SPREADS:
         lines += [f"## {_spread_label(s).capitalize()}", "",
                   "| configuration | " + " | ".join(
-                      f"{h:g} deg: wire / cross / yaw (deg), gripper (kN)" for h in HEADINGS)
+                      f"{h:g} deg: wire / cross / yaw (deg); gripper, twist (kN, kN m)"
+                      for h in HEADINGS)
                   + " |", "|---|" + "---|" * len(HEADINGS)]
         for c in CONFIGS:
             cells = []
             for h in HEADINGS:
                 r = next(x for x in d["seas"] if x["config"] == c.label
                          and x["heading_deg"] == h and x["spreading_s"] == s)
-                cells.append(f"{r['wire']:.2f} / {r['cross']:.2f} / {r['yaw']:.2f}, "
-                             f"{r['gripper']:.0f}")
+                cells.append(f"{r['wire']:.2f} / {r['cross']:.2f} / {r['yaw']:.2f}; "
+                             f"{r['gripper']:.0f}, {r['twist_kNm']:.0f}")
             lines.append(f"| {c.label} | " + " | ".join(cells) + " |")
         lines.append("")
     lines += ["## The answer", ""] + answer(d) + [""]
     lines += ["## The gripper's yaw restraint (single ring, heading 30 deg, s = 8)", "",
-              "| torsional stiffness (N m/rad) | wire (deg) | yaw (deg) | gripper (kN) |",
-              "|---|---|---|---|"]
+              "| torsional stiffness (N m/rad) | wire (deg) | yaw (deg) | gripper (kN) | "
+              "twist on the gripper (kN m) |", "|---|---|---|---|---|"]
     for k, r in d["yaw_stiffness"].items():
-        lines.append(f"| {k} | {r['wire']:.3f} | {r['yaw']:.3f} | {r['gripper']:.0f} |")
+        lines.append(f"| {k} | {r['wire']:.3f} | {r['yaw']:.3f} | {r['gripper']:.0f} | "
+                     f"{r['twist_kNm']:.0f} |")
     lines.append("")
     if d["workability"]:
         w = d["settings"]["workability"]
@@ -217,8 +246,11 @@ def report(d: dict) -> str:
                                                    next(iter(d["workability"].values())))
                   + " |", "|---|" + "---|" * len(WORK_TPS)]
         for lab, row in d["workability"].items():
-            lines.append(f"| {lab} | " + " | ".join(f"{v:.2f} m" for v in row.values()) + " |")
-        lines.append("")
+            lines.append(f"| {lab} | " + " | ".join(
+                f"{v['hs']:.2f} m" + (" (cap)" if v["capped"] else "")
+                for v in row.values()) + " |")
+        lines += ["", "*(cap)*: workable up to the largest Hs searched, min(8 m, (2 Tp)^2 / 13) "
+                  "(the steepest sea the 2-D workability searches).", ""]
     lines += ["![3-D study](study3d.png)", "",
               f"*{d['elapsed_s'] / 60:.1f} min on this machine: `monopile-cmg study3d`.*", ""]
     return "\n".join(lines)
@@ -238,7 +270,8 @@ def answer(d: dict) -> list[str]:
     ob = {c.label: _row(d, c.label, 30.0, 8.0) for c in CONFIGS}
     out.append(f"- **Head seas, long-crested** (the 2-D case): the single ring takes the wire "
                f"angle from {h0[lk]['wire']:.2f} (locked) to {h0[one]['wire']:.2f} deg, and "
-               f"twists the pile by {h0[one]['yaw']:.2f} deg (MPM) and tilts it sideways "
+               f"twists the pile by {h0[one]['yaw']:.2f} deg (MPM; a twisting moment of "
+               f"{h0[one]['twist_kNm']:.0f} kN m on the gripper) and tilts it sideways "
                f"(cross-plane wire {h0[one]['cross']:.2f} deg) where the locked pile does "
                f"neither: yes, one CMG disturbs the other axes.")
     out.append(f"- Mounted with its gimbal along the pile, the same ring gives "

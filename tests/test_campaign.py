@@ -74,9 +74,19 @@ def test_shipped_campaign_and_bad_files(tmp_path):
                       ("configs: {a: {algo: ppo, lr: 1}}", "unknown keys"),
                       ("seeds: [0, 0]\nconfigs: {a: {algo: ppo}}", "repeated seeds"),
                       ("configs: {'a/b': {algo: ppo}}", "plain name"),
-                      ("colors: 1\nconfigs: {a: {algo: ppo}}", "unknown top-level")):
+                      ("colors: 1\nconfigs: {a: {algo: ppo}}", "unknown top-level"),
+                      ("configs: {a: {algo: ppo, imitation: {rounds: 2}}}", "needs a teacher"),
+                      ("configs: {a: {algo: ppo, imitation: {teacher: mpc, beta: 1}}}",
+                       "imitation must be")):
         bad.write_text(text)
         with pytest.raises((ValueError, TypeError), match=msg):
             load_campaign(bad)
     with pytest.raises(ValueError, match="no configuration"):
         load_campaign(campaign_file("benchmark"), only=["nope"])
+    # the MPC-teacher configuration becomes train's imitation options, checked by train
+    teach = load_campaign(campaign_file("benchmark"), only=["ppo_mpc_teacher"], seeds=[1])
+    argv = teach.runs[0].argv(tmp_path)
+    assert argv[argv.index("--teacher") + 1] == "mpc"
+    assert argv[argv.index("--dagger-rounds") + 1] == "3"
+    from gyro_env.scripts import train
+    assert train.prepare(train.parse(argv))["imitation"].episodes == 32
