@@ -307,9 +307,11 @@ def plots(d: dict, out: Path) -> None:
         a.set_title(_spread_label(s))
         a.grid(alpha=0.3, axis="y")
     axes[0].set_ylabel("MPM wire angle (deg); dots: cross-plane part")
-    axes[0].legend(fontsize=7, loc="upper left")
-    fig.suptitle("CMG configurations in 3-D (Hs 2 m, Tp 6.5 s, 15 m)", fontsize=10)
-    fig.tight_layout()
+    h, lab = axes[0].get_legend_handles_labels()
+    fig.legend(h, lab, loc="lower center", ncol=4, fontsize=8, frameon=False)
+    fig.suptitle("CMG configurations in 3-D (Hs 2 m, Tp 6.5 s, 15 m), by mean heading",
+                 fontsize=10)
+    fig.tight_layout(rect=(0, 0.1, 1, 1))
     fig.savefig(out / "study3d.png", dpi=110)
     plt.close(fig)
 
