@@ -223,7 +223,8 @@ def run_benchmark(tasks: dict[str, Task], classical: list[ControllerSpec],
         a = load_agent(runs[0].path)
         info[c] = {"algo": a.algo, "wave_sensor": bool(a.env_kwargs.get("wave_sensor", False)),
                    "preview_s": list(a.env_kwargs.get("wave_preview_s") or []),
-                   "gravity_lever": a.physics_kwargs["gravity_lever"]}
+                   "gravity_lever": a.physics_kwargs["gravity_lever"],
+                   "teacher": _teacher(runs[0].path)}
     out = {"tasks": {}, "agents": {c: [s.label for s in runs] for c, runs in agents.items()},
            "agent_info": info}
     for name, t in tasks.items():
@@ -235,6 +236,17 @@ def run_benchmark(tasks: dict[str, Task], classical: list[ControllerSpec],
                               "controllers": ctrl, "bound": bound or None,
                               "agents_skipped": skipped.get(name, [])}
     return out
+
+
+def _teacher(path: str) -> str | None:
+    """The teacher a run's policy started from (``imitation.json`` beside or above the
+    agent folder: ``best/`` sits in its run folder), ``None`` for RL from scratch."""
+    for folder in (Path(path), Path(path).parent):
+        f = folder / "imitation.json"
+        if f.is_file():
+            d = json.loads(f.read_text())
+            return d.get("teacher") or ("student" if d.get("student") else None)
+    return None
 
 
 def _cost(job, tasks) -> float:

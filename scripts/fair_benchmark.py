@@ -107,8 +107,13 @@ def report(raw: dict, summ: dict, elapsed_s: float) -> str:
         c, lr = th["controllers"], th["learned"]
 
         def learned(algo, sensor):
+            """RL from scratch by ``algo``, or (``algo="teacher"``) a student of the MPC; at
+            the shipped preview when with the sensor."""
             return [k for k, e in lr.items()
-                    if e.get("algo") == algo and e.get("wave_sensor") == sensor]
+                    if (bool(e.get("teacher")) if algo == "teacher"
+                        else e.get("algo") == algo and not e.get("teacher"))
+                    and e.get("wave_sensor") == sensor
+                    and (not sensor or tuple(e.get("preview_s") or ()) == AGENT_PREVIEW_S)]
 
         def cell(lab):
             if isinstance(lab, tuple):
@@ -126,8 +131,9 @@ def report(raw: dict, summ: dict, elapsed_s: float) -> str:
             if lab in c:
                 return f"{c[lab]['ratio']:.3f} (score {_fmt(c[lab].get('score', np.nan), 2)})"
             return "not run"
-        methods = ("scheduled PD", "LQR", "MPC", "PPO", "SAC", "recurrent PPO")
-        algos = ("ppo", "sac", "recurrentppo")
+        methods = ("scheduled PD", "LQR", "MPC", "PPO", "SAC", "recurrent PPO",
+                   "student of the MPC (DAgger)")
+        algos = ("ppo", "sac", "recurrentppo", "teacher")
         blind = (REFERENCE, "LQR", "MPC (no sensor)") + tuple((a, False) for a in algos)
         prev = (None, None, "MPC (preview 4 s)") + tuple((a, True) for a in algos)
         lines += ["| information | " + " | ".join(methods) + " |",
@@ -144,6 +150,17 @@ def report(raw: dict, summ: dict, elapsed_s: float) -> str:
                              f"{_fmt(c[lab].get('score', np.nan))} |")
         if "bound" in c:
             lines.append(f"| clairvoyant bound | {c['bound']['ratio']:.3f} | 1 |")
+        curve = [(k, e) for k, e in lr.items() if e.get("wave_sensor")
+                 and tuple(e.get("preview_s") or ()) != AGENT_PREVIEW_S]
+        if curve:
+            lines += ["", "Learned configurations at other previews (IQM ratio, 95 % "
+                      "interval):", "", "| configuration | preview (s) | ratio | MPC with that "
+                      "preview |", "|---|---|---|---|"]
+            for k, e in curve:
+                tau = max(e.get("preview_s") or [0.0])
+                m = c.get(f"MPC (preview {tau:g} s)")
+                lines.append(f"| {k} | {tau:g} | {_ci(e['ratio_iqm'], e['ratio_ci'])} | "
+                             f"{'–' if m is None else format(m['ratio'], '.3f')} |")
         lines += ["", "![value of preview](value_of_preview.png)", ""]
         comp = {lab: r["compute"] for lab, r in c.items() if "compute" in r}
         if comp:
@@ -163,33 +180,43 @@ def report(raw: dict, summ: dict, elapsed_s: float) -> str:
 
 
 def targets(summ: dict) -> list[str]:
-    """The issue's targets for the agent with the shipped preview, checked."""
+    """The issue's targets, checked for every learned configuration with the wave sensor:
+    at the shipped preview, against the MPC with it, the PD and the gripper limit and on
+    every case of every task; at other previews, within 2 % of the MPC with that preview."""
+    from gyro_env.agents.benchmark import AGENT_PREVIEW_S
     out = []
     th = summ.get("thesis")
-    cfgs = [k for k, e in (th or {}).get("learned", {}).items()
-            if e.get("wave_sensor") and e.get("algo") == "ppo"]
+    lr = (th or {}).get("learned", {})
+    cfgs = [k for k, e in lr.items() if e.get("wave_sensor")]
     if not cfgs:
-        return ["(no PPO agent with the wave sensor in this run)"]
-    cfg = cfgs[0]
-    e = th["learned"][cfg]
+        return ["(no learned configuration with the wave sensor in this run)"]
     c = th["controllers"]
-    pd = c["PD (15 m)"]
-    mpc = c.get("MPC (preview 4 s)")
-    seeds = e["seeds"]
-    pd_case = np.array(pd["per_case_ratio"])          # both ratios are to the scheduled PD
-    ratio_pd = float(np.mean([np.mean(np.array(r["per_case_ratio"]) / pd_case)
-                              for r in seeds.values()]))
-    out.append(f"- {cfg} (preview 4 s) vs the MPC with the same preview: IQM ratio "
-               f"{e['ratio_iqm']:.3f} against the MPC's {mpc['ratio']:.3f} -> "
-               f"{'met' if mpc and e['ratio_iqm'] <= mpc['ratio'] else 'missed'}")
-    out.append(f"- agent at most 0.93x the PD: {ratio_pd:.3f} (mean over seeds, vs the 15 m PD) -> "
-               f"{'met' if ratio_pd <= 0.93 else 'missed'}")
-    out.append(f"- gripper force no more than 2 % above the PD's: {e['gripper_ratio_mean']:.3f} -> "
-               f"{'met' if e['gripper_ratio_mean'] <= 1.02 else 'missed'}")
-    worst = max((t["learned"][cfg]["worst_ratio"], name)
-                for name, t in summ.items() if cfg in t["learned"])
-    out.append(f"- on no case of any task worse than the scheduled PD: worst ratio "
-               f"{worst[0]:.3f} ({worst[1]}) -> {'met' if worst[0] <= 1.0 else 'missed'}")
+    pd_case = np.array(c["PD (15 m)"]["per_case_ratio"])   # both ratios: to the scheduled PD
+    for cfg in cfgs:
+        e = lr[cfg]
+        tau = max(e.get("preview_s") or [0.0])
+        mpc = c.get(f"MPC (preview {tau:g} s)")
+        if tuple(e.get("preview_s") or ()) != AGENT_PREVIEW_S:
+            if mpc is not None:
+                ok = e["ratio_iqm"] <= 1.02 * mpc["ratio"]
+                out.append(f"- {cfg} (preview {tau:g} s) within 2 % of the MPC with that "
+                           f"preview: {e['ratio_iqm']:.3f} against {mpc['ratio']:.3f} -> "
+                           f"{'met' if ok else 'missed'}")
+            continue
+        ratio_pd = float(np.mean([np.mean(np.array(r["per_case_ratio"]) / pd_case)
+                                  for r in e["seeds"].values()]))
+        out.append(f"- {cfg} (preview 4 s) vs the MPC with the same preview: IQM ratio "
+                   f"{e['ratio_iqm']:.3f} against the MPC's {mpc['ratio']:.3f} -> "
+                   f"{'met' if mpc and e['ratio_iqm'] <= mpc['ratio'] else 'missed'}")
+        out.append(f"- {cfg} at most 0.93x the PD: {ratio_pd:.3f} (mean over seeds, vs the "
+                   f"15 m PD) -> {'met' if ratio_pd <= 0.93 else 'missed'}")
+        out.append(f"- {cfg} gripper force no more than 2 % above the PD's: "
+                   f"{e['gripper_ratio_mean']:.3f} -> "
+                   f"{'met' if e['gripper_ratio_mean'] <= 1.02 else 'missed'}")
+        worst = max((t["learned"][cfg]["worst_ratio"], name)
+                    for name, t in summ.items() if cfg in t["learned"])
+        out.append(f"- {cfg} on no case of any task worse than the scheduled PD: worst ratio "
+                   f"{worst[0]:.3f} ({worst[1]}) -> {'met' if worst[0] <= 1.0 else 'missed'}")
     return out
 
 

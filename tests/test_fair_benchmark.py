@@ -55,3 +55,38 @@ def test_tasks_and_their_agents():
     assert not tasks["thesis"].accepts({"gravity_lever": "reference_point"})
     with pytest.raises(ValueError, match="unknown task"):
         benchmark_tasks(only=["storm"])
+
+
+def test_targets_cover_every_sensor_configuration_and_the_preview_curve():
+    """targets() checks each learned configuration with the sensor: the shipped preview's
+    four targets, and for another preview 'within 2 % of the MPC with it'; a teacher-taught
+    configuration is told apart in the information table. Breaks if only the first
+    configuration is checked, or a preview-16 agent is held to the 4 s MPC."""
+    from gyro_env.scripts.fair_benchmark import targets
+
+    def cfg(ratio, preview, teacher=None):
+        return {"wave_sensor": True, "preview_s": preview, "algo": "ppo", "teacher": teacher,
+                "ratio_iqm": ratio, "ratio_ci": [ratio, ratio], "worst_ratio": ratio,
+                "gripper_ratio_mean": 1.0, "n_seeds": 1,
+                "seeds": {"s": {"per_case_ratio": [ratio, ratio]}}}
+    lr = {"ppo_preview": cfg(0.99, [1.0, 2.0, 3.0, 4.0]),
+          "dagger": cfg(0.91, [1.0, 2.0, 3.0, 4.0], "mpc"),
+          "dagger16": cfg(0.895, [float(t) for t in range(1, 17)], "mpc")}
+    summ = {"thesis": {"learned": lr, "controllers": {
+        "PD (15 m)": {"per_case_ratio": [1.0, 1.0]}, "MPC (preview 4 s)": {"ratio": 0.92},
+        "MPC (preview 16 s)": {"ratio": 0.88}}}}
+    lines = targets(summ)
+    assert sum("vs the MPC with the same preview" in x for x in lines) == 2
+    assert any("dagger (preview 4 s)" in x and "-> met" in x for x in lines)
+    assert any("ppo_preview (preview 4 s)" in x and "-> missed" in x for x in lines)
+    assert any("dagger16 (preview 16 s) within 2 %" in x and "0.880" in x and "-> met" in x
+               for x in lines)
+
+
+def test_a_run_started_from_the_teacher_is_recognised(tmp_path):
+    from gyro_env.agents.benchmark import _teacher
+    run = tmp_path / "run"
+    (run / "best").mkdir(parents=True)
+    assert _teacher(str(run / "best")) is None
+    (run / "imitation.json").write_text(json.dumps({"teacher": "mpc"}))
+    assert _teacher(str(run / "best")) == "mpc"
