@@ -12,7 +12,7 @@ from gymnasium import spaces
 from numba import njit
 
 from .model3d import (CONFIGURATIONS, DEFAULT_YAW_STIFFNESS, MODES, equilibrium_state3d,
-                      make_plant3d, outputs3d, rk4_step3d)
+                      make_plant3d, outputs3d, rk4_step3d, work3d)
 from .observation import GRIPPER_SCALE_N, RATE_SCALE_RAD_S, SUBMERGENCE_SCALE_M, WIRE_SCALE_RAD
 from .params import (SystemParams, check_bool, check_choice, check_int, check_number,
                      check_seed, max_submergence_m)
@@ -67,11 +67,11 @@ def _observe(s, p, o, sub, stop, rate, eta, etad, wave_sensor, obs):
 
 @njit(cache=True)
 def _step(s, p, torque, dt, n_sub, tab, row0, s_m, ci, cd, o, sub, stop, rate, eta, etad,
-          wave_sensor, weights, terms, obs):
+          wave_sensor, weights, terms, obs, ws):
     """One control step: the RK4 steps, then (if the state is finite) the observation and
     the reward's terms; returns ``(finite, wire angle in rad)``."""
     for i in range(n_sub):
-        rk4_step3d(s, p, torque, dt, tab, row0 + 2 * i, s_m, ci, cd)
+        rk4_step3d(s, p, torque, dt, tab, row0 + 2 * i, s_m, ci, cd, ws)
     for v in s:
         if not math.isfinite(v):
             return False, math.nan
@@ -209,6 +209,7 @@ class MonopileCMG3DEnv(gym.Env):
         self._obs = np.zeros(len(self.obs_names))
         self._torque = np.zeros(2)
         self._terms = np.zeros(3)
+        self._ws = work3d()
         self._started = self._done = False
         self._renderer = None
 
@@ -266,7 +267,7 @@ class MonopileCMG3DEnv(gym.Env):
         finite, wire = _step(self.state, self._p, self._torque, self.dt, self.n_sub, self._tab,
                              row0, *self._strips, self._o, self.submergence_m, self._stop,
                              self._rate, eta, etad, self.wave_sensor, self.reward_weights,
-                             self._terms, self._obs)
+                             self._terms, self._obs, self._ws)
         self.t_step += 1
         obs = self._obs.astype(np.float32)
         terms = self._terms

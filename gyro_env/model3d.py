@@ -61,7 +61,7 @@ __all__ = ["Ring", "MOUNTINGS", "CONFIGURATIONS", "Plant3D", "make_plant3d", "rh
            "rk4_step3d", "energy3d", "outputs3d", "equilibrium_state3d", "STATE_NAMES_3D",
            "DEFAULT_YAW_STIFFNESS", "DEFAULT_YAW_DAMPING_RATIO", "linear_model3d",
            "numerical_jacobian3d", "natural_frequencies_hz", "project3d", "morison3d",
-           "free_motion3d"]
+           "free_motion3d", "work3d", "assemble3d", "WORK_SIZE"]
 
 #: (gimbal axis, spin axis at phi = pi/2) in pile axes
 MOUNTINGS = {"thesis": ((-1.0, 0.0, 0.0), (0.0, 0.0, 1.0)),
@@ -223,14 +223,25 @@ _X0 = _NB + 2 * _NC
 # compiled physics
 # ----------------------------------------------------------------------------------------
 
+#: scratch floats the compiled right-hand side and RK4 step need (``work3d``)
+def work3d() -> np.ndarray:
+    """A scratch array for :func:`rk4_step3d` / :func:`rhs3d` (reused: no allocation in
+    the hot loop)."""
+    return np.empty(WORK_SIZE)
+
+
+_NMAX = 8                                    # the most degrees of freedom (two rings)
+_RHS_WORK = 2 * _NMAX * _NMAX + 7 * _NMAX    # M, L; f, three gradients, y, free, index
+WORK_SIZE = 5 * 2 * _NMAX + 6 + _RHS_WORK    # k1..k4, tmp, loads; the rhs's
+_NO_WORK = np.zeros(0)
+
+
 @njit(cache=True)
-def _assemble(q, qd, p, M, f):
+def _assemble(q, qd, p, M, f, g):
     """Mass matrix and forcing without loads and torques: the generated smooth part, the
-    tension-only wire, the buoyancy and the yaw damping."""
+    tension-only wire, the buoyancy and the yaw damping (``g``: (3, n) scratch)."""
     n = q.shape[0]
-    g_lw = np.empty(n)
-    g_d = np.empty(n)
-    g_az = np.empty(n)
+    g_lw, g_d, g_az = g[0], g[1], g[2]
     if n == 7:
         _eom3d.mass_f_1(q, qd, p, M, f)
         lw, d, az = _eom3d.geometry_1(q, p, g_lw, g_d, g_az)
@@ -249,6 +260,14 @@ def _assemble(q, qd, p, M, f):
     f[5] -= p[_X0 + X_CPSI] * qd[5]
 
 
+def assemble3d(s: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(M, f)`` of a state (no loads, no torque): for checks and analysis."""
+    n = s.shape[0] // 2
+    M, f, g = np.empty((n, n)), np.empty(n), np.empty((3, n))
+    _assemble(s[:n], s[n:], p, M, f, g)
+    return M, f
+
+
 @njit(cache=True)
 def _held(q, qd, p, acc_k, k) -> bool:
     """Whether gimbal ``k``'s acceleration ``acc_k`` pushes past its rate limit or end stop."""
@@ -263,22 +282,21 @@ def _held(q, qd, p, acc_k, k) -> bool:
 
 
 @njit(cache=True)
-def _solve_free(M, f, free, out):
+def _solve_free(M, f, free, out, L, y, idx):
     """``M[free, free] a = f[free]`` for the free accelerations (Cholesky: ``M`` is
-    symmetric positive definite), zero for the held ones."""
+    symmetric positive definite), zero for the held ones (``free`` > 0 where free; ``L``,
+    ``y``, ``idx``: scratch)."""
     n = f.shape[0]
-    idx = np.empty(n, np.int64)
     m = 0
     for i in range(n):
         out[i] = 0.0
-        if free[i]:
+        if free[i] > 0.0:
             idx[m] = i
             m += 1
-    L = np.empty((m, m))
-    y = np.empty(m)
     for a in range(m):
+        ia = int(idx[a])
         for c in range(a + 1):
-            v = M[idx[a], idx[c]]
+            v = M[ia, int(idx[c])]
             for k in range(c):
                 v -= L[a, k] * L[c, k]
             if a == c:
@@ -286,7 +304,7 @@ def _solve_free(M, f, free, out):
             else:
                 L[a, c] = v / L[c, c]
     for a in range(m):
-        v = f[idx[a]]
+        v = f[int(idx[a])]
         for k in range(a):
             v -= L[a, k] * y[k]
         y[a] = v / L[a, a]
@@ -296,50 +314,61 @@ def _solve_free(M, f, free, out):
             v -= L[k, a] * y[k]
         y[a] = v / L[a, a]
     for a in range(m):
-        out[idx[a]] = y[a]
+        out[int(idx[a])] = y[a]
 
 
 @njit(cache=True)
-def rhs3d(s, p, loads, torque, out):
+def rhs3d(s, p, loads, torque, out, ws=_NO_WORK):
     """``ds/dt`` into ``out`` for the generalized loads ``loads`` (6: on x, y, z, theta,
-    chi, psi) and the gimbal torques ``torque`` (one per ring; ignored unless active)."""
+    chi, psi) and the gimbal torques ``torque`` (one per ring; ignored unless active);
+    ``ws`` scratch (:func:`work3d`; allocated here if not given)."""
     n = s.shape[0] // 2
     nc = n - 6
+    if ws.shape[0] < _RHS_WORK:
+        ws = np.empty(_RHS_WORK)
+    M = ws[:n * n].reshape((n, n))
+    L = ws[n * n:2 * n * n].reshape((n, n))
+    o = 2 * n * n
+    f = ws[o:o + n]
+    g = ws[o + n:o + 4 * n].reshape((3, n))
+    y = ws[o + 4 * n:o + 5 * n]
+    free = ws[o + 5 * n:o + 6 * n]
+    idx = ws[o + 6 * n:o + 7 * n]
     q = s[:n]
     qd = s[n:]
-    M = np.empty((n, n))
-    f = np.empty(n)
-    _assemble(q, qd, p, M, f)
+    _assemble(q, qd, p, M, f, g)
     for i in range(6):
         f[i] += loads[i]
     mode = p[_X0 + X_MODE]
     tmax = p[_X0 + X_TMAX]
-    free = np.ones(n, np.bool_)
-    if p[_X0 + X_PLANAR] != 0.0:
-        free[1] = False
-        free[4] = False
-        free[5] = False
+    planar = p[_X0 + X_PLANAR] != 0.0
+    for i in range(n):
+        free[i] = 1.0
+    if planar:
+        free[1] = 0.0
+        free[4] = 0.0
+        free[5] = 0.0
     for k in range(nc):
         if mode == 0.0:
-            free[6 + k] = False
+            free[6 + k] = 0.0
         elif mode == 2.0:
             t = torque[k]
             f[6 + k] += min(max(t, -tmax), tmax)
-    moving = free.copy()                 # planar and locked DOFs stay where they are
     acc = out[n:]
-    _solve_free(M, f, free, acc)
+    _solve_free(M, f, free, acc, L, y, idx)
     if mode != 0.0:
         for _ in range(nc):              # hold each gimbal that would pass a limit
             changed = False
             for k in range(nc):
-                if free[6 + k] and _held(q, qd, p, acc[6 + k], k):
-                    free[6 + k] = False
+                if free[6 + k] > 0.0 and _held(q, qd, p, acc[6 + k], k):
+                    free[6 + k] = 0.0
                     changed = True
             if not changed:
                 break
-            _solve_free(M, f, free, acc)
-    for i in range(n):
-        out[i] = qd[i] if moving[i] else 0.0
+            _solve_free(M, f, free, acc, L, y, idx)
+    for i in range(n):                   # planar and locked DOFs stay where they are
+        held = (planar and (i == 1 or i == 4 or i == 5)) or (mode == 0.0 and i >= 6)
+        out[i] = 0.0 if held else qd[i]
 
 
 @njit(cache=True)
@@ -400,37 +429,41 @@ def morison3d(s, lcg, ux, uy, ax, ay, s_m, ci, cd, loads):
 
 
 @njit(cache=True)
-def _stage(s, p, torque, tab, row, s_m, ci, cd, loads, out):
+def _stage(s, p, torque, tab, row, s_m, ci, cd, loads, out, ws):
     if s_m.shape[0] > 0:
         morison3d(s, p[4], tab[0, row], tab[1, row], tab[2, row], tab[3, row], s_m, ci, cd,
                   loads)
     else:
         for i in range(6):
             loads[i] = 0.0
-    rhs3d(s, p, loads, torque, out)
+    rhs3d(s, p, loads, torque, out, ws)
 
 
 @njit(cache=True)
-def rk4_step3d(s, p, torque, dt, tab, row, s_m, ci, cd):
+def rk4_step3d(s, p, torque, dt, tab, row, s_m, ci, cd, ws=_NO_WORK):
     """One RK4 step in place, torques held; ``tab`` (4, rows, strips): ``u_x, u_y, du_x/dt,
-    du_y/dt`` every ``dt/2`` (rows ``row``, ``row + 1``, ``row + 2`` are the stage times)."""
+    du_y/dt`` every ``dt/2`` (rows ``row``, ``row + 1``, ``row + 2`` are the stage times);
+    ``ws`` scratch (:func:`work3d`; allocated here if not given)."""
     m = s.shape[0]
-    k1 = np.empty(m)
-    k2 = np.empty(m)
-    k3 = np.empty(m)
-    k4 = np.empty(m)
-    tmp = np.empty(m)
-    loads = np.empty(6)
-    _stage(s, p, torque, tab, row, s_m, ci, cd, loads, k1)
+    if ws.shape[0] < WORK_SIZE:
+        ws = np.empty(WORK_SIZE)
+    k1 = ws[:m]
+    k2 = ws[m:2 * m]
+    k3 = ws[2 * m:3 * m]
+    k4 = ws[3 * m:4 * m]
+    tmp = ws[4 * m:5 * m]
+    loads = ws[5 * m:5 * m + 6]
+    rw = ws[5 * m + 6:]
+    _stage(s, p, torque, tab, row, s_m, ci, cd, loads, k1, rw)
     for i in range(m):
         tmp[i] = s[i] + 0.5 * dt * k1[i]
-    _stage(tmp, p, torque, tab, row + 1, s_m, ci, cd, loads, k2)
+    _stage(tmp, p, torque, tab, row + 1, s_m, ci, cd, loads, k2, rw)
     for i in range(m):
         tmp[i] = s[i] + 0.5 * dt * k2[i]
-    _stage(tmp, p, torque, tab, row + 1, s_m, ci, cd, loads, k3)
+    _stage(tmp, p, torque, tab, row + 1, s_m, ci, cd, loads, k3, rw)
     for i in range(m):
         tmp[i] = s[i] + dt * k3[i]
-    _stage(tmp, p, torque, tab, row + 2, s_m, ci, cd, loads, k4)
+    _stage(tmp, p, torque, tab, row + 2, s_m, ci, cd, loads, k4, rw)
     for i in range(m):
         s[i] = s[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
     project3d(s, p)
@@ -571,11 +604,12 @@ def free_motion3d(s0, p, dt, n_steps, record_every):
     tab = np.zeros((4, 3, 0))
     none = np.zeros(0)
     torque = np.zeros(2)
+    ws = np.empty(WORK_SIZE)
     out[0] = s
     en[0] = energy3d(s, p)
     r = 1
     for k in range(1, n_steps + 1):
-        rk4_step3d(s, p, torque, dt, tab, 0, none, none, none)
+        rk4_step3d(s, p, torque, dt, tab, 0, none, none, none, ws)
         if k % record_every == 0:
             out[r] = s
             en[r] = energy3d(s, p)

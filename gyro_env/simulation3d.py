@@ -17,7 +17,7 @@ from numba import njit
 
 from . import stats
 from .hydro import HydroConfig, strips
-from .model3d import Plant3D, equilibrium_state3d, outputs3d, rk4_step3d
+from .model3d import WORK_SIZE, Plant3D, equilibrium_state3d, outputs3d, rk4_step3d
 from .params import check_number, check_seed
 from .waves import (DEFAULT_COMPONENTS, WaveTrain, directional_tables, irregular_waves,
                     spreading_directions)
@@ -79,6 +79,7 @@ def _loop(s, p, n_ctrl, n_sub, dt, tab, eta, s_m, ci, cd, kp, kd, pd, rec, state
     nc = n - 6
     o = np.empty(8)
     torque = np.zeros(2)
+    ws = np.empty(WORK_SIZE)
     half_pi = 0.5 * math.pi
     deg = 180.0 / math.pi
     for j in range(n_ctrl + 1):
@@ -106,7 +107,7 @@ def _loop(s, p, n_ctrl, n_sub, dt, tab, eta, s_m, ci, cd, kp, kd, pd, rec, state
         for k in range(nc):
             torque[k] = kp[k] * (half_pi - s[6 + k]) - kd[k] * s[n + 6 + k] if pd else 0.0
         for i in range(n_sub):
-            rk4_step3d(s, p, torque, dt, tab, 2 * (j * n_sub + i), s_m, ci, cd)
+            rk4_step3d(s, p, torque, dt, tab, 2 * (j * n_sub + i), s_m, ci, cd, ws)
     return n_ctrl
 
 

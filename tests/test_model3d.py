@@ -110,13 +110,11 @@ def test_single_cmg_moment_split_of_spec_section_9():
         s = equilibrium_state3d(pl)
         s[6] = math.pi / 2 + math.radians(d_deg)
         s[13] = 0.1
-        from gyro_env.model3d import _assemble
-        M, f = np.empty((7, 7)), np.empty(7)
-        _assemble(s[:7], s[7:], pl.vector, M, f)
+        from gyro_env.model3d import assemble3d
+        _, f = assemble3d(s, pl.vector)
         s_rest = s.copy()
         s_rest[13] = 0.0
-        M0, f0 = np.empty((7, 7)), np.empty(7)
-        _assemble(s_rest[:7], s_rest[7:], pl.vector, M0, f0)
+        _, f0 = assemble3d(s_rest, pl.vector)
         gyro = f - f0                                         # the loads of the gimbal rate
         phi = s[6]
         assert gyro[3] == pytest.approx(H * math.sin(phi) * 0.1, rel=1e-9)
@@ -131,14 +129,13 @@ def test_scissored_pair_cancels_the_twist():
     the same way as the first (then the twist adds and the in-plane loads cancel)."""
     pl = make_plant3d(submergence_m=15.0, configuration="scissored", mode="passive",
                       rate_limit=math.inf, end_stop_deg=math.inf)
-    from gyro_env.model3d import _assemble
+    from gyro_env.model3d import assemble3d
     s = equilibrium_state3d(pl)
     s[6], s[7] = math.pi / 2 + 0.4, math.pi / 2 + 0.4
     s0 = s.copy()
     s[8 + 6], s[8 + 7] = 0.1, 0.1
-    M, f, f0 = np.empty((8, 8)), np.empty(8), np.empty(8)
-    _assemble(s[:8], s[8:], pl.vector, M, f)
-    _assemble(s0[:8], s0[8:], pl.vector, M, f0)
+    _, f = assemble3d(s, pl.vector)
+    _, f0 = assemble3d(s0, pl.vector)
     g = f - f0
     H = pl.spin_momentum(0)
     assert g[3] == pytest.approx(2 * H * math.sin(math.pi / 2 + 0.4) * 0.1, rel=1e-9)
