@@ -192,6 +192,7 @@ def targets(summ: dict) -> list[str]:
         return ["(no learned configuration with the wave sensor in this run)"]
     c = th["controllers"]
     pd_case = np.array(c["PD (15 m)"]["per_case_ratio"])   # both ratios: to the scheduled PD
+    longest = max((max(lr[k].get("preview_s") or [0.0]), k) for k in cfgs)
     for cfg in cfgs:
         e = lr[cfg]
         tau = max(e.get("preview_s") or [0.0])
@@ -202,6 +203,11 @@ def targets(summ: dict) -> list[str]:
                 out.append(f"- {cfg} (preview {tau:g} s) within 2 % of the MPC with that "
                            f"preview: {e['ratio_iqm']:.3f} against {mpc['ratio']:.3f} -> "
                            f"{'met' if ok else 'missed'}")
+            if cfg == longest[1] and "bound" in c:
+                ok = e["ratio_iqm"] <= 1.05 * c["bound"]["ratio"]
+                out.append(f"- {cfg}, the longest preview ({tau:g} s), within 5 % of the "
+                           f"clairvoyant bound: {e['ratio_iqm']:.3f} against "
+                           f"{c['bound']['ratio']:.3f} -> {'met' if ok else 'missed'}")
             continue
         ratio_pd = float(np.mean([np.mean(np.array(r["per_case_ratio"]) / pd_case)
                                   for r in e["seeds"].values()]))
@@ -217,6 +223,14 @@ def targets(summ: dict) -> list[str]:
                     for name, t in summ.items() if cfg in t["learned"])
         out.append(f"- {cfg} on no case of any task worse than the scheduled PD: worst ratio "
                    f"{worst[0]:.3f} ({worst[1]}) -> {'met' if worst[0] <= 1.0 else 'missed'}")
+    x3 = summ.get("cmg3x")                  # the 3x CMG: the 4 s target against its MPC
+    if x3 and "MPC (preview 4 s)" in x3["controllers"]:
+        m = x3["controllers"]["MPC (preview 4 s)"]["ratio"]
+        for cfg, e in x3["learned"].items():
+            if e.get("wave_sensor") and tuple(e.get("preview_s") or ()) == AGENT_PREVIEW_S:
+                out.append(f"- {cfg} (3x CMG, preview 4 s) vs the MPC with the same preview: "
+                           f"{e['ratio_iqm']:.3f} against {m:.3f} -> "
+                           f"{'met' if e['ratio_iqm'] <= m else 'missed'}")
     return out
 
 
@@ -232,18 +246,22 @@ def plots(raw: dict, summ: dict, out: Path) -> None:
     if th:
         c = th["controllers"]
         taus = [t for t in PREVIEW_CURVE_S if f"MPC (preview {t:g} s)" in c]
-        fig, ax = plt.subplots(figsize=(6, 3.8))
+        fig, ax = plt.subplots(figsize=(8.6, 4.0))
         ax.plot(taus, [c[f"MPC (preview {t:g} s)"]["ratio"] for t in taus], "o-",
                 label="preview MPC (forecast from the sensor)")
         if "MPC (no sensor)" in c:
             ax.axhline(c["MPC (no sensor)"]["ratio"], color="C0", ls=":", lw=1,
                        label="MPC without a sensor")
+        # each learned configuration at its own preview (none: at 0), spread a little
+        # around it when several share one
+        at = {k: max(e.get("preview_s") or [0.0]) for k, e in th["learned"].items()}
         for j, (cfg, e) in enumerate(th["learned"].items()):
-            # a learned configuration at its own preview (none: at 0, marked apart)
-            x = max(e.get("preview_s") or [0.0]) + 0.15 * j
+            group = [k for k in at if at[k] == at[cfg]]
+            x = at[cfg] + 0.3 * (group.index(cfg) - (len(group) - 1) / 2)
             ax.errorbar([x], [e["ratio_iqm"]], yerr=[[e["ratio_iqm"] - e["ratio_ci"][0]],
                                                     [e["ratio_ci"][1] - e["ratio_iqm"]]],
-                        fmt="s" if e.get("wave_sensor") else "v", color=f"C{3 + j}",
+                        fmt="s" if e.get("wave_sensor") else "v",
+                        color=f"C{(1, 2, 3, 4, 5, 6, 7, 8, 9)[(2 + j) % 9]}",
                         capsize=3, label=f"{cfg} (IQM, 95 % CI)")
         if "bound" in c:
             ax.axhline(c["bound"]["ratio"], color="k", ls="--", lw=1, label="clairvoyant bound")
@@ -252,7 +270,7 @@ def plots(raw: dict, summ: dict, out: Path) -> None:
         ax.set_ylabel("MPM wire angle / scheduled PD's")
         ax.set_title("What seeing the waves ahead is worth (Hs 2 m, 15 m, Tp 5-8 s)", fontsize=9)
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7, loc="center right")
+        ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
         fig.tight_layout()
         fig.savefig(out / "value_of_preview.png", dpi=120)
         plt.close(fig)
