@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Set up (if needed) and run the main job: the fair benchmark's headline -- the shipped
-# thesis-CMG agent against the classical controllers with the same wave information (the
+# thesis-CMG agents (PPO, and the preview MPC's DAgger student) against the classical
+# controllers with the same wave information (the
 # PD, the PD scheduled by submergence, LQR, the preview MPC without and with the agent's
 # sensor) and the clairvoyant bound, on the thesis sweep (Hs 2 m, 15 m, Tp 5-8 s) with a
 # held-out wave seed per sea state. Writes results/main/ (report.md, results.json, PNGs).
@@ -9,5 +10,6 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 export NUMBA_CACHE_DIR=${NUMBA_CACHE_DIR:-$PWD/.numba_cache}
-exec .venv/bin/monopile-cmg fair-benchmark --agent ppo_thesis_cmg --tasks thesis --seeds 1 \
+exec .venv/bin/monopile-cmg fair-benchmark --agent ppo_thesis_cmg --agent mpc_student_thesis_cmg \
+    --tasks thesis --seeds 1 \
     --no-preview-curve --out results/main "$@"

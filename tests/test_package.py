@@ -89,7 +89,7 @@ def test_agent_json_may_name_only_allow_listed_classes(tmp_path):
         load_agent(folder)
 
 
-@pytest.mark.parametrize("name", ["ppo_thesis_cmg", "ppo_3x_cmg"])
+@pytest.mark.parametrize("name", ["ppo_thesis_cmg", "ppo_3x_cmg", "mpc_student_thesis_cmg"])
 def test_shipped_agents_load_by_name_and_reproduce_their_reported_rows(name):
     """Loaded from the safe format, each shipped agent reproduces the MPM wire angles that
     the committed evaluation (docs/results/eval_*: the README's rows) reports for it, every
@@ -99,9 +99,11 @@ def test_shipped_agents_load_by_name_and_reproduce_their_reported_rows(name):
     assert name in shipped_agents()
     agent = load_agent(name)
     assert agent.algo == "ppo" and agent.obs_normalizer is not None
-    # the thesis-CMG agent was retrained on the physical lever (the fair benchmark's
-    # campaign); the 3x agent is the earlier one, trained with gravity at the reference point
-    lever = {"ppo_thesis_cmg": "steel_cg", "ppo_3x_cmg": "reference_point"}[name]
+    # the thesis-CMG agents were trained on the physical lever (the fair benchmark's
+    # campaign: PPO, and the MPC's DAgger student); the 3x agent is the earlier one,
+    # trained with gravity at the reference point
+    lever = {"ppo_thesis_cmg": "steel_cg", "ppo_3x_cmg": "reference_point",
+             "mpc_student_thesis_cmg": "steel_cg"}[name]
     assert agent.physics_kwargs == {"gravity_lever": lever}
     assert not list(agent_folder(name).glob("*.pkl")) and not list(agent_folder(name).glob("*.zip"))
     summary = ROOT / "docs" / "results" / f"eval_{name.removeprefix('ppo_')}" / "summary.json"
@@ -216,7 +218,7 @@ env = gym.make("MonopileCMG-v0", episode_s=20.0)
 ep = run_episode(env, PDController.thesis(env), seed=0, options={"hs": 2.0, "tp": 7.0})
 assert ep.length == 200
 names = shipped_agents()
-assert names == ["ppo_3x_cmg", "ppo_thesis_cmg"], names
+assert names == ["mpc_student_thesis_cmg", "ppo_3x_cmg", "ppo_thesis_cmg"], names
 for name in names:
     agent = load_agent(name)
     e = agent.make_env(episode_s=10.0)

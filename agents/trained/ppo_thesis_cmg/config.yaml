@@ -39,7 +39,7 @@ hyperparams:
   clip_range: 0.2
   ent_coef: 0.0
   max_grad_norm: 0.5
-conf_file: /work/main/agents/hyperparams/ppo.yml
+conf_file: gyro_env/agents/hyperparams/ppo.yml
 validation:
   tps:
   - 5.0
