@@ -84,9 +84,9 @@ def test_shipped_campaign_and_bad_files(tmp_path):
     with pytest.raises(ValueError, match="no configuration"):
         load_campaign(campaign_file("benchmark"), only=["nope"])
     # the MPC-teacher configuration becomes train's imitation options, checked by train
-    teach = load_campaign(campaign_file("benchmark"), only=["ppo_mpc_teacher"], seeds=[1])
+    teach = load_campaign(campaign_file("benchmark"), only=["dagger_mpc_wide"], seeds=[1])
     argv = teach.runs[0].argv(tmp_path)
     assert argv[argv.index("--teacher") + 1] == "mpc"
-    assert argv[argv.index("--dagger-rounds") + 1] == "3"
+    assert argv[argv.index("--dagger-rounds") + 1] == "4"
     from gyro_env.scripts import train
-    assert train.prepare(train.parse(argv))["imitation"].episodes == 32
+    assert train.prepare(train.parse(argv))["imitation"].episodes == 64

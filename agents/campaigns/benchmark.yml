@@ -3,9 +3,9 @@
 # without the wave sensor, five training seeds each, on the physical gravity lever (the
 # default), on the shipped agents' training distribution (Hs 1.5-2.5 m at 15 m, Tp over
 # the DNV range). The validation set that picks each run's best checkpoint is the thesis
-# sea states on validation seeds, never the test seeds. ppo_mpc_teacher starts PPO from a
-# student of the preview MPC with the same sensor (gyro_env.agents.imitation). SAC and
-# recurrent PPO were run for
+# sea states on validation seeds, never the test seeds. dagger_mpc_wide is a student of the
+# preview MPC with the same sensor (gyro_env.agents.imitation), trained over the tasks'
+# depths and sea states. SAC and recurrent PPO were run for
 # the committed report on shorter budgets (--timesteps 150000 / 400000; README). A first
 # try on the whole task range (Hs 1-3 m, 5-25 m) fell below the PD on the validation set
 # within 0.8 M steps on two seeds; a curriculum over depths is the way there (README).
@@ -18,10 +18,11 @@ configs:
   ppo_blind:              # no wave sensor: the PD's information
     algo: ppo
     env_kwargs: {wave_sensor: false, wave_preview_s: []}
-  ppo_mpc_teacher:        # the preview MPC as teacher: DAgger (3 rounds of 32 episodes of
-    algo: ppo             # 300 s), a 0.1 M-step critic warm-up, then PPO fine-tuning
-    timesteps: 3e5
-    imitation: {teacher: mpc, episodes: 32, rounds: 3, critic_warmup: 100000}
+  dagger_mpc_wide:        # the preview MPC as teacher: DAgger, 4 rounds of 64 episodes of
+    algo: ppo             # 300 s over the tasks' range (Hs 1-3 m, 3-30 m), then one PPO
+    timesteps: 16384      # iteration (the validation picks the best round or it)
+    env_kwargs: {hs_range: [1.0, 3.0], submergence_range: [3.0, 30.0]}
+    imitation: {teacher: mpc, episodes: 64, rounds: 4}
   sac_preview:            # SAC (agents/hyperparams/sac.yml: 8 envs, 4e5 steps by default)
     algo: sac
     timesteps: 4e5
