@@ -23,6 +23,21 @@ configs:
     timesteps: 16384      # iteration (the validation picks the best round or it)
     env_kwargs: {hs_range: [1.0, 3.0], submergence_range: [3.0, 30.0]}
     imitation: {teacher: mpc, episodes: 64, rounds: 4}
+  dagger_preview0:        # students along the value-of-preview curve, at 15 m (the YAML's
+    algo: ppo             # sea states): the elevation and its rate only ...
+    timesteps: 16384
+    env_kwargs: {wave_preview_s: []}
+    imitation: {teacher: mpc, episodes: 48, rounds: 3}
+  dagger_preview16:       # ... and a 16 s preview (16 samples, 1 s apart)
+    algo: ppo
+    timesteps: 16384
+    env_kwargs: {wave_preview_s: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16]}
+    imitation: {teacher: mpc, episodes: 48, rounds: 3}
+  dagger_3x:              # the 3x CMG's student (the MPC with the 3x CMG as teacher)
+    algo: ppo
+    timesteps: 16384
+    env_kwargs: {spin_momentum_scale: 3.0}
+    imitation: {teacher: mpc, episodes: 48, rounds: 3}
   sac_preview:            # SAC (agents/hyperparams/sac.yml: 8 envs, 4e5 steps by default)
     algo: sac
     timesteps: 4e5
