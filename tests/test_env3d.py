@@ -151,3 +151,23 @@ def test_vector_form_through_make_vec():
     obs, _ = venv.reset(seed=0)
     obs, r, te, tr, _ = venv.step(np.zeros((3, 2), np.float32))
     assert obs.shape == (3, 19) and r.shape == (3,)
+
+
+def test_wave_sensor_reads_the_incident_elevation():
+    """With the wave sensor the last two entries are the incident elevation at the pile
+    (the info's) and its rate (the elevation's slope). Breaks with the sensor reading a
+    stale or shifted table row."""
+    env = gym.make("MonopileCMG3D-v0", wave_sensor=True)
+    assert env.unwrapped.obs_names[-2:] == ("wave_elevation", "wave_elevation_rate")
+    obs, info = env.reset(seed=0, options=SEA)
+    eta, seen, rate = [info["surface_elevation_m"]], [obs[-2]], [obs[-1]]
+    for _ in range(600):
+        obs, _, _, _, info = env.step(np.zeros(1))
+        eta.append(info["surface_elevation_m"])
+        seen.append(obs[-2])
+        rate.append(obs[-1])
+    eta = np.array(eta)
+    np.testing.assert_allclose(seen, eta, atol=1e-6)
+    slope = np.gradient(eta, 0.1)[300:-1]
+    assert np.corrcoef(np.array(rate)[300:-1], slope)[0, 1] > 0.99
+    assert np.std(eta[300:]) > 0.2
