@@ -4,7 +4,9 @@
 Runs ``MonopileCMG-v0`` at the issue's fixed sea state (Hs 2 m, Tp 7.5 s, 15 m, wave seed
 1, 600 s) with the locked CMG, the passive gimbal and the thesis PD under the physical
 limits, and writes ``docs/img/env_frame.png`` (``render_mode="rgb_array"`` at t = 120 s,
-PD) and ``docs/img/env_episode.png`` (wire angle, gimbal angle and rate, CMG moment).
+PD), ``docs/img/env_episode.png`` (wire angle, gimbal angle and rate, CMG moment) and
+``docs/img/env3d_frame.png`` (``MonopileCMG3D-v0`` from the side and the front at t = 120 s,
+the thesis ring under its PD, waves from 40 deg, cos-2s spreading s = 8).
 """
 
 from __future__ import annotations
@@ -41,6 +43,15 @@ def main(argv=None) -> dict:
         a = pd.predict(obs)[0] if obs is not None else np.zeros(1, np.float32)
         obs, *_ = env.step(a)
     plt.imsave(out / "env_frame.png", env.render())
+    # the 3-D env: the single thesis ring under its PD in an oblique short-crested sea
+    from gyro_env.agents.controllers import PDPerCMG
+    env3 = gym.make("MonopileCMG3D-v0", render_mode="rgb_array")
+    pd3 = PDPerCMG(env3)
+    obs3, _ = env3.reset(seed=0, options={"hs": 2.0, "tp": 7.5, "heading_deg": 40.0,
+                                          "spreading_s": 8.0, "wave_seed": 1})
+    for _ in range(1200):
+        obs3, *_ = env3.step(pd3.predict(obs3)[0])
+    plt.imsave(out / "env3d_frame.png", env3.render())
 
     runs = {"locked": run_episode(gym.make("MonopileCMG-v0", cmg_mode="locked", **kw),
                                   ZeroTorque(), options=FIXED),
