@@ -11,8 +11,9 @@ import numpy as np
 from gymnasium import spaces
 from numba import njit
 
-from .model3d import (CONFIGURATIONS, DEFAULT_YAW_STIFFNESS, MODES, equilibrium_state3d,
-                      make_plant3d, outputs3d, rk4_step3d, work3d)
+from .core import _range
+from .model3d import (CONFIGURATIONS, DEFAULT_YAW_STIFFNESS, MODES, N_OUT,
+                      equilibrium_state3d, make_plant3d, outputs3d, rk4_step3d, work3d)
 from .observation import GRIPPER_SCALE_N, RATE_SCALE_RAD_S, SUBMERGENCE_SCALE_M, WIRE_SCALE_RAD
 from .params import (SystemParams, check_bool, check_choice, check_int, check_number,
                      check_seed, max_submergence_m)
@@ -76,7 +77,7 @@ def _step(s, p, torque, dt, n_sub, tab, row0, s_m, ci, cd, o, sub, stop, rate, e
         if not math.isfinite(v):
             return False, math.nan
     _observe(s, p, o, sub, stop, rate, eta, etad, wave_sensor, obs)
-    wire = math.atan(math.sqrt(math.tan(o[0]) ** 2 + math.tan(o[1]) ** 2))
+    wire = o[8]
     n = s.shape[0] // 2
     rr = 0.0
     for k in range(6, n):
@@ -173,8 +174,8 @@ class MonopileCMG3DEnv(gym.Env):
         check_number("wire_angle_limit_deg", wire_angle_limit_deg, high=90.0)
         check_int("n_wave_components", n_wave_components, low=1)
         self.wave_sensor = check_bool("wave_sensor", wave_sensor)
-        self.hs_range = _pair("hs_range", hs_range, 0.1, 10.0)
-        self.heading_range_deg = _pair("heading_range_deg", heading_range_deg, -180.0, 180.0)
+        self.hs_range = _range("hs_range", hs_range, 0.1, 10.0)
+        self.heading_range_deg = _range("heading_range_deg", heading_range_deg, -180.0, 180.0)
         self.spreading_s = None if spreading_s is None else check_number("spreading_s",
                                                                          spreading_s)
         w = np.asarray(reward_weights, float)
@@ -205,7 +206,7 @@ class MonopileCMG3DEnv(gym.Env):
         self._p = self.plant.vector
         self._stop = math.radians(end_stop_deg) if math.isfinite(end_stop_deg) else math.pi / 3
         self._rate = self.plant.rate if math.isfinite(self.plant.rate) else 0.3
-        self._o = np.zeros(8)
+        self._o = np.zeros(N_OUT)
         self._obs = np.zeros(len(self.obs_names))
         self._torque = np.zeros(2)
         self._terms = np.zeros(3)
@@ -290,8 +291,7 @@ class MonopileCMG3DEnv(gym.Env):
 
     def _info(self, terms: np.ndarray) -> dict:
         o, s, n = self._o, self.state, self.plant.nq
-        wire = math.atan(math.hypot(math.tan(o[0]), math.tan(o[1])))
-        return {"wire_angle_deg": math.degrees(wire), "wire_inplane_deg": math.degrees(o[0]),
+        return {"wire_angle_deg": math.degrees(o[8]), "wire_inplane_deg": math.degrees(o[0]),
                 "wire_crossplane_deg": math.degrees(o[1]),
                 "gripper_force_kN": math.hypot(o[2], o[3]) / 1e3,
                 "gripper_x_kN": o[2] / 1e3, "gripper_y_kN": o[3] / 1e3,
@@ -320,12 +320,3 @@ class MonopileCMG3DEnv(gym.Env):
             self._renderer.close()
             self._renderer = None
 
-
-def _pair(name: str, v, lo: float, hi: float) -> tuple[float, float]:
-    try:
-        a, b = (float(x) for x in v)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be two numbers (low, high); got {v!r}") from None
-    if not (lo <= a <= b <= hi):
-        raise ValueError(f"{name} must satisfy {lo} <= low <= high <= {hi}; got {v!r}")
-    return a, b

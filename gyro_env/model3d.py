@@ -219,6 +219,8 @@ def _vector(plant: Plant3D) -> np.ndarray:
 _X0 = _NB + 2 * _NC
 
 
+N_OUT = 9                                    # entries that :func:`outputs3d` writes
+
 # ----------------------------------------------------------------------------------------
 # compiled physics
 # ----------------------------------------------------------------------------------------
@@ -493,9 +495,9 @@ def energy3d(s, p):
 
 @njit(cache=True)
 def outputs3d(s, p, out):
-    """Into ``out``: wire angle in-plane and cross-plane (rad; the wire's direction from the
-    crane tip, as the 2-D ``atan2(h_x, -h_z)``), gripper force ``(F_x, F_y)`` (N), wire
-    tension (N), the pile's body rates (rad/s, 3)."""
+    """Into ``out`` (9): wire angle in-plane and cross-plane (rad; the wire's direction from
+    the crane tip, as the 2-D ``atan2(h_x, -h_z)``), gripper force ``(F_x, F_y)`` (N), wire
+    tension (N), the pile's body rates (rad/s, 3), the wire's angle from vertical (rad)."""
     n = s.shape[0] // 2
     x, y, z, th, ch = s[0], s[1], s[2], s[3], s[4]
     lcg = p[4]
@@ -510,6 +512,7 @@ def outputs3d(s, p, out):
     out[3] = p[7] * (y + t * ay)
     le = math.sqrt(hx * hx + hy * hy + hz * hz) - p[5]
     out[4] = p[6] * le if le > 0.0 else 0.0
+    out[8] = math.atan2(math.sqrt(hx * hx + hy * hy), -hz)
     w = out[5:8]
     if n == 7:
         _eom3d.body_rates_1(s[:n], s[n:], p, w)
@@ -517,8 +520,8 @@ def outputs3d(s, p, out):
         _eom3d.body_rates_2(s[:n], s[n:], p, w)
 
 
-def equilibrium_state3d(plant: Plant3D, *, theta_deg: float = 0.0, chi_deg: float = 0.0,
-                        mirrored: bool = True) -> np.ndarray:
+def equilibrium_state3d(plant: Plant3D, *, theta_deg: float = 0.0,
+                        chi_deg: float = 0.0) -> np.ndarray:
     """The static equilibrium (gimbals at ``pi/2``), optionally tilted."""
     s = np.zeros(2 * plant.nq)
     s[2] = plant.scenario.z_eq

@@ -112,13 +112,17 @@ class Renderer:
                  + ("  [rate limit]" if info["at_rate_limit"] else "")]
         for j, line in enumerate(lines):
             surf.blit(self.font.render(line, True, TEXT), (10, 10 + 18 * j))
+        return self._present()
+
+    def _present(self):
+        """Show the drawn surface (``human``) or return it as an ``(H, W, 3)`` array."""
         if self.mode == "human":
-            self.window.blit(surf, (0, 0))
-            pg.event.pump()
-            pg.display.flip()
+            self.window.blit(self.surf, (0, 0))
+            self.pg.event.pump()
+            self.pg.display.flip()
             self.clock.tick(self.fps)
             return None
-        return np.transpose(np.array(pg.surfarray.pixels3d(surf)), (1, 0, 2)).copy()
+        return np.transpose(np.array(self.pg.surfarray.pixels3d(self.surf)), (1, 0, 2)).copy()
 
     def _dial(self, centre, angle: float, label: str, stop: float | None) -> None:
         pg = self.pg
@@ -192,10 +196,4 @@ class Renderer3D(Renderer):
                  "gimbals " + " ".join(f"{g:+.0f}" for g in info["gimbal_angle_deg"]) + " deg"]
         for j, line in enumerate(lines):
             surf.blit(self.font.render(line, True, TEXT), (10, 10 + 18 * j))
-        if self.mode == "human":
-            self.window.blit(surf, (0, 0))
-            pg.event.pump()
-            pg.display.flip()
-            self.clock.tick(self.fps)
-            return None
-        return np.transpose(np.array(pg.surfarray.pixels3d(surf)), (1, 0, 2)).copy()
+        return self._present()

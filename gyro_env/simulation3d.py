@@ -17,7 +17,8 @@ from numba import njit
 
 from . import stats
 from .hydro import HydroConfig, strips
-from .model3d import WORK_SIZE, Plant3D, equilibrium_state3d, outputs3d, rk4_step3d
+from .dynamics import pd_torque
+from .model3d import N_OUT, WORK_SIZE, Plant3D, equilibrium_state3d, outputs3d, rk4_step3d
 from .params import check_number, check_seed
 from .waves import (DEFAULT_COMPONENTS, WaveTrain, directional_tables, irregular_waves,
                     spreading_directions)
@@ -77,7 +78,7 @@ def sea_tables(plant: Plant3D, train: WaveTrain, directions: np.ndarray, n_steps
 def _loop(s, p, n_ctrl, n_sub, dt, tab, eta, s_m, ci, cd, kp, kd, pd, rec, states):
     n = s.shape[0] // 2
     nc = n - 6
-    o = np.empty(8)
+    o = np.empty(N_OUT)
     torque = np.zeros(2)
     ws = np.empty(WORK_SIZE)
     half_pi = 0.5 * math.pi
@@ -85,7 +86,7 @@ def _loop(s, p, n_ctrl, n_sub, dt, tab, eta, s_m, ci, cd, kp, kd, pd, rec, state
     for j in range(n_ctrl + 1):
         outputs3d(s, p, o)
         wi, wc = o[0], o[1]
-        rec[j, 0] = math.degrees(math.atan(math.sqrt(math.tan(wi) ** 2 + math.tan(wc) ** 2)))
+        rec[j, 0] = o[8] * deg
         rec[j, 1] = wi * deg
         rec[j, 2] = wc * deg
         rec[j, 3] = math.sqrt(o[2] * o[2] + o[3] * o[3]) / 1e3
@@ -105,7 +106,7 @@ def _loop(s, p, n_ctrl, n_sub, dt, tab, eta, s_m, ci, cd, kp, kd, pd, rec, state
         if not np.all(np.isfinite(s)):
             return j
         for k in range(nc):
-            torque[k] = kp[k] * (half_pi - s[6 + k]) - kd[k] * s[n + 6 + k] if pd else 0.0
+            torque[k] = pd_torque(s[6 + k], s[n + 6 + k], kp[k], kd[k]) if pd else 0.0
         for i in range(n_sub):
             rk4_step3d(s, p, torque, dt, tab, 2 * (j * n_sub + i), s_m, ci, cd, ws)
     return n_ctrl
