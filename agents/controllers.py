@@ -166,14 +166,16 @@ class PDPerCMG:
     def __init__(self, env, gains=None, name: str = "PD per CMG"):
         from gyro_env.simulation3d import ring_pd_gains
         u = getattr(env, "unwrapped", env)
-        if not hasattr(u, "plant") or not hasattr(u.plant, "rings"):
+        cfg = getattr(u, "cfg", None)
+        if not isinstance(cfg, EngineConfig) or cfg.model3d is None:
             raise ValueError(f"expected a MonopileCMG3D env; got {type(env).__name__}")
-        self.n_cmg = u.plant.n_cmg
-        g = ring_pd_gains(u.plant) if gains is None else np.asarray(gains, float)
+        plant = u.plant
+        self.n_cmg = plant.n_cmg
+        g = ring_pd_gains(plant) if gains is None else np.asarray(gains, float)
         if g.shape != (self.n_cmg, 2) or not np.all(np.isfinite(g)):
             raise ValueError(f"gains must be finite, shape ({self.n_cmg}, 2); got {g!r}")
         self.gains = g
-        self.layout, self.max_torque = u.obs_layout, u.max_torque_Nm
+        self.layout, self.max_torque = cfg.obs_layout, cfg.max_torque_Nm
         self.name = name
 
     def predict(self, obs, state=None, episode_start=None, deterministic: bool = True):

@@ -36,15 +36,17 @@ from .dynamics import (CMGConfig, HALF_PI, N_P, P_L0, P_L0DOT, P_LCG, advance,
                        pd_torque)
 from .hydro import HydroConfig, strips
 from .lowering import winch_payout, winch_profile
+from .model3d import WORK_SIZE, Model3DConfig, equilibrium_state3d
 from .observation import (GRIPPER_SCALE_N, OBS_BASE, PILE_ONLY, WIRE_SCALE_RAD, ObsLayout,
-                          obs_layout, obs_names, observe)
+                          obs_layout, obs_layout_3d, obs_names, observe)
+from . import core3d
 from .params import (SystemParams, check_bool, check_choice, check_fields, check_instance,
                      check_int, check_nonnegative, check_number, check_numbers,
                      check_positive, check_seed, check_sequence, depth_note,
                      max_submergence_m, optional, wire_length_for)
 from .seeds import HELD_OUT_SEED_BASE, TRAINING_SEEDS
 from .synthesis import ANCHOR_EVERY, anchor, elevation_rate, fill_rows, ramp_factor, rotate, sample
-from .waves import irregular_waves, tp_range
+from .waves import irregular_waves, spreading_directions, tp_range
 from .wave_prediction import BuoyConfig, RadarConfig, SensorBank, WavePredictor
 
 __all__ = ["Engine", "EngineConfig", "ENGINE_CHECKS", "EpisodeSpec", "draw_episode",
@@ -65,12 +67,16 @@ RESET_OPTIONS = ("hs", "tp", "wave_seed", "submergence_m")
 
 @dataclass(frozen=True)
 class EpisodeSpec:
-    """What a reset draws: sea state, wave seed and (initial) submergence."""
+    """What a reset draws: sea state, wave seed and (initial) submergence; for the 3-D model
+    also the sea's mean heading (deg from the gripper's axis ``x``) and its cos-2s
+    spreading exponent (``None``: long-crested)."""
 
     hs: float
     tp: float
     wave_seed: int
     submergence_m: float
+    heading_deg: float = 0.0
+    spreading_s: float | None = None
 
 
 def _range(name: str, v, lo: float, hi: float, what: str = "") -> tuple[float, float]:
@@ -81,23 +87,40 @@ def _range(name: str, v, lo: float, hi: float, what: str = "") -> tuple[float, f
     return a, b
 
 
-def check_reset_options(options) -> dict:
-    """The reset ``options`` checked for kind: a mapping with keys from
-    :data:`RESET_OPTIONS`, ``hs``/``tp``/``submergence_m`` finite real numbers, ``wave_seed``
-    an integer in ``[0, 2^63)`` (ranges are checked by :func:`draw_episode`)."""
+#: the largest cos-2s exponent: the spreading is sampled on a grid of 2 pi / 20000, which
+#: resolves a spread of ~2 / sqrt(s) rad up to about this (beyond it every direction is the
+#: grid's nearest to the heading; at 1e308 the spreading's normalization is NaN)
+SPREADING_S_MAX = 1e6
+#: the sea's direction (3-D): its checks, for the env's arguments, reset options and Sea3D
+DIRECTION_CHECKS = {
+    "heading_deg": functools.partial(check_number, low=-360.0, strict=False, high=360.0,
+                                     finite=True, what=" (deg from the gripper's axis x)"),
+    "spreading_s": optional(functools.partial(
+        check_number, high=SPREADING_S_MAX,
+        what=" (the cos-2s exponent; None: long-crested)"))}
+RESET_OPTIONS_3D = RESET_OPTIONS + tuple(DIRECTION_CHECKS)
+
+
+def check_reset_options(options, known: tuple = RESET_OPTIONS) -> dict:
+    """The reset ``options`` checked for kind: a mapping with keys from ``known``
+    (:data:`RESET_OPTIONS`, or :data:`RESET_OPTIONS_3D`), ``hs``/``tp``/``submergence_m``
+    finite real numbers, ``wave_seed`` an integer in ``[0, 2^63)`` (ranges are checked by
+    :func:`draw_episode`), ``heading_deg`` and ``spreading_s`` by :data:`DIRECTION_CHECKS`."""
     if options is None:
         return {}
     if not isinstance(options, Mapping):
         raise TypeError(f"options must be a dict such as {{'hs': 2.0, 'tp': 7.5}}; "
                         f"got {options!r}")
-    unknown = set(options) - set(RESET_OPTIONS)
+    unknown = set(options) - set(known)
     if unknown:
         raise ValueError(f"unknown reset options {sorted(map(str, unknown))}; "
-                         f"known: {list(RESET_OPTIONS)}")
+                         f"known: {list(known)}")
     out = {}
     for key, value in options.items():
         if key == "wave_seed":
             out[key] = check_seed("reset option wave_seed", value)
+        elif key in DIRECTION_CHECKS:
+            out[key] = DIRECTION_CHECKS[key](f"reset option {key}", value)
         else:
             if isinstance(value, (bool, np.bool_)) or not isinstance(
                     value, (int, float, np.integer, np.floating)):
@@ -110,13 +133,16 @@ def check_reset_options(options) -> dict:
 def draw_episode(rng: np.random.Generator, hs_range: tuple[float, float],
                  submergence_range: tuple[float, float], options: dict | None = None,
                  seed_range: tuple[int, int] = TRAINING_SEEDS,
-                 max_submergence: float = math.inf) -> EpisodeSpec:
+                 max_submergence: float = math.inf,
+                 directional: tuple | None = None) -> EpisodeSpec:
     """Draw Hs, Tp (uniform in the DNV range for that Hs), a wave seed (from ``seed_range``,
     by default ``[0, 2^30)``: the seeds from :data:`HELD_OUT_SEED_BASE` on are never drawn,
-    which keeps evaluation sea states out of training) and the submergence; ``options``
-    (keys :data:`RESET_OPTIONS`) fix any of them. The draws are made in a fixed order
-    whatever is fixed, so fixing one leaves the others' values unchanged."""
-    options = check_reset_options(options)
+    which keeps evaluation sea states out of training) and the submergence; for the 3-D
+    model (``directional = (heading_range_deg, spreading_s)``) then the mean heading, the
+    spreading being the env's unless fixed. ``options`` (keys :data:`RESET_OPTIONS`, and
+    :data:`RESET_OPTIONS_3D` when ``directional``) fix any of them. The draws are made in
+    a fixed order whatever is fixed, so fixing one leaves the others' values unchanged."""
+    options = check_reset_options(options, RESET_OPTIONS_3D if directional else RESET_OPTIONS)
     u_hs, u_tp = rng.random(), rng.random()
     seed = int(rng.integers(seed_range[0], seed_range[1]))
     u_sub = rng.random()
@@ -136,14 +162,31 @@ def draw_episode(rng: np.random.Generator, hs_range: tuple[float, float],
     if not 0.0 <= sub <= max_submergence:
         raise ValueError(f"submergence_m must be within [0, {max_submergence:g}] m (the "
                          f"deepest the pile can go: params.max_submergence_m); got {sub!r}")
-    return EpisodeSpec(hs, tp, wave_seed, sub)
+    if directional is None:
+        return EpisodeSpec(hs, tp, wave_seed, sub)
+    (lo, hi), spread = directional
+    u_head = rng.random()
+    head = options.get("heading_deg", lo + u_head * (hi - lo))
+    spread = options.get("spreading_s", spread)
+    return EpisodeSpec(hs, tp, wave_seed, sub, float(head),
+                       None if spread is None else float(spread))
 
 
 def episode_train(cfg: "EngineConfig", spec: EpisodeSpec):
-    """The wave train of an episode: the same for the env, the evaluation and the bound."""
+    """The wave train of an episode: the same for the env, the evaluation and the bound
+    (and, in 3-D, the same components as in 2-D for the same seed)."""
     return irregular_waves(spec.hs, spec.tp, np.random.default_rng(spec.wave_seed),
                            n_components=cfg.n_components, depth=cfg.params.water_depth_m,
                            ramp_s=cfg.ramp_s)
+
+
+def episode_directions(n_components: int, spec: EpisodeSpec) -> np.ndarray:
+    """One direction (rad) per wave component of a 3-D episode: the cos-2s spreading about
+    the heading, drawn from its own stream of the wave seed (``[seed, 3]``), so that the
+    components' amplitudes and phases are the 2-D train's and the long-crested limit is the
+    2-D sea."""
+    return spreading_directions(n_components, spec.heading_deg, spec.spreading_s,
+                                np.random.default_rng([spec.wave_seed, 3]))
 
 
 DEFAULT_LOWERING_TO_M = 30.0
@@ -183,9 +226,21 @@ class EngineConfig:
     #: the preview's sensor (:mod:`gyro_env.wave_prediction`): None, the exact preview; a
     #: RadarConfig or BuoyConfig, the preview entries predicted from that sensor's readings
     wave_prediction: RadarConfig | BuoyConfig | None = None
+    #: the physics model: None, the 2-D pile (:mod:`gyro_env.dynamics`); a Model3DConfig,
+    #: the 3-D pile (:mod:`gyro_env.model3d`, stepped by :mod:`gyro_env.core3d`)
+    model3d: Model3DConfig | None = None
 
     def __post_init__(self) -> None:
         check_fields(self, ENGINE_CHECKS)
+        if self.model3d is not None:
+            self.model3d.plant(self.params, self.cmg, 0.0)        # the CMG the model takes
+            for name, given in (("lowering_speed_m_s", self.lowering_speed_m_s > 0.0),
+                                ("reward_baseline", self.reward_baseline is not None),
+                                ("wave_prediction", self.wave_prediction is not None),
+                                ("gimbal_only_obs", self.gimbal_only_obs)):
+                if given:
+                    raise ValueError(f"{name}: not in the 3-D model yet (the 2-D model "
+                                     "has it); leave it at its default")
         if self.lowering_speed_m_s > 0.0:
             check_lowering_to(self.lowering_to_m, self.params)
         if self.reward_baseline == "pd" and self.pd_gains is None:
@@ -195,6 +250,16 @@ class EngineConfig:
                 raise ValueError("a wave_prediction (radar or buoy) needs wave_sensor=True")
             WavePredictor(self.wave_prediction, depth_m=self.params.water_depth_m,
                           preview_s=self.preview_s, step_s=self.control_dt)   # checks
+
+    @property
+    def model(self) -> str:
+        """``"2d"`` or ``"3d"``."""
+        return "2d" if self.model3d is None else "3d"
+
+    @property
+    def n_actions(self) -> int:
+        """One gimbal torque per ring."""
+        return 1 if self.model3d is None else self.model3d.n_cmg
 
     @property
     def sensor_kind(self) -> str | None:
@@ -209,7 +274,7 @@ class EngineConfig:
 
     @property
     def n_obs(self) -> int:
-        return len(OBS_BASE) + 2 * self.wave_sensor + len(self.preview_s)
+        return len(self.obs_layout)
 
     @property
     def rate_limit(self) -> float:
@@ -230,6 +295,9 @@ class EngineConfig:
     @property
     def obs_layout(self) -> ObsLayout:
         """The observation's entries, their scales and units (:class:`ObsLayout`)."""
+        if self.model3d is not None:
+            return obs_layout_3d(self.model3d.n_cmg, self.wave_sensor, self.end_stop_rad,
+                                 self.rate_scale, tuple(self.preview_s))
         return obs_layout(end_stop_rad=self.end_stop_rad, rate_scale=self.rate_scale,
                           wave_sensor=self.wave_sensor, preview_s=tuple(self.preview_s))
 
@@ -274,6 +342,7 @@ ENGINE_CHECKS = {
     "pd_gains": optional(functools.partial(check_numbers, length=2, strict=False,
                                            finite=True, what=" (kp, kd)")),
     "wave_prediction": optional(_check_sensor_config),
+    "model3d": optional(functools.partial(check_instance, cls=Model3DConfig)),
 }
 
 
@@ -539,10 +608,21 @@ class Engine:
         nh = len(cfg.preview_s)
         rows = 2 * cfg.n_sub + 1
         f8 = np.float64
-        self.state = np.zeros((n, 8))
-        self.pvec = np.zeros((n, N_P))
-        self.work = np.zeros((n, 5, 8))
-        self.prev = np.zeros((n, 8))
+        self._3d = cfg.model3d is not None
+        if self._3d:                    # the 3-D model's state, plant vector and scratch
+            width = len(cfg.model3d.plant(cfg.params, cfg.cmg, 0.0).vector)
+            nx = 2 * (6 + cfg.model3d.n_cmg)
+            self.state = np.zeros((n, nx))
+            self.pvec = np.zeros((n, width))
+            self.work = np.zeros((n, WORK_SIZE))
+            self.prev = np.zeros((n, nx))
+            self.torque = np.zeros((n, 2))
+            self.directions = np.zeros((n, nc))
+        else:
+            self.state = np.zeros((n, 8))
+            self.pvec = np.zeros((n, N_P))
+            self.work = np.zeros((n, 5, 8))
+            self.prev = np.zeros((n, 8))
         # strips: zero coefficients stand for "no strip" (a shallower submergence than
         # n_strips needs none, and in air there are none)
         self.s_m = np.zeros((n, ns))
@@ -555,13 +635,21 @@ class Engine:
         self.amp = np.zeros((n, nc))
         self.omega = np.zeros((n, nc))
         self.phase = np.zeros((n, nc))
-        self.cu = np.zeros((n, nc, ns))
         self.wk = np.zeros((n, 4, nc))
-        self.raw = np.zeros((n, 2, 3, ns))      # [start, end of step] x [u, du/dt, d2u/dt2]
         self.pvr = np.zeros((n, nc, nh))
         self.pvi = np.zeros((n, nc, nh))
-        self.ku = np.zeros((n, rows, ns))
-        self.ka = np.zeros((n, rows, ns))
+        self.cu = np.zeros((n, nc, ns))
+        if self._3d:
+            # cos and sin of each component's direction; the raw samples [start, end of
+            # step] x [x, y] x [u, du/dt, d2u/dt2]; the rows u_x, u_y, du_x/dt, du_y/dt at
+            # the RK4 stage times
+            self.dirs = np.zeros((n, 2, nc))
+            self.raw = np.zeros((n, 2, 2, 3, ns))
+            self.tab = np.zeros((n, 4, rows, ns))
+        else:
+            self.raw = np.zeros((n, 2, 3, ns))  # [start, end of step] x [u, du/dt, d2u/dt2]
+            self.ku = np.zeros((n, rows, ns))
+            self.ka = np.zeros((n, rows, ns))
         self.k = np.zeros(n, np.int64)
         self.sub = np.zeros(n)
         self.sub0 = np.zeros(n)
@@ -570,15 +658,17 @@ class Engine:
         self.preview = np.asarray(cfg.preview_s, f8)
         self.weights = np.asarray(cfg.reward_weights, f8)
         self.scal = np.array([cfg.dt, cfg.max_torque_Nm, cfg.ramp_s, cfg.wire_limit_rad,
-                              cfg.rate_scale])
+                              cfg.rate_scale, cfg.end_stop_rad])
         self.iscal = np.array([cfg.n_sub, cfg.gimbal_only_obs, cfg.wave_sensor], np.int64)
         self.obs = np.zeros((n, cfg.n_obs))
         self.reward = np.zeros(n)
         self.terms = np.zeros((n, 4))
         self.terminated = np.zeros(n, np.bool_)
-        self.outs = np.zeros((n, 4))
+        self.outs = np.zeros((n, core3d.N_OUT if self._3d else 4))
         self.eta = np.zeros((n, 2))
         self.sea = np.zeros((n, 2))              # hs, tp per episode
+        self.heading = np.zeros(n)               # the sea's heading (deg) and spreading
+        self.spreading = np.full(n, np.nan)      # (NaN: long-crested) per episode, 3-D
         self.seed = np.zeros(n, np.int64)        # wave seed per episode (exact)
         self.trains = [None] * n
         self.plants = [None] * n
@@ -632,7 +722,23 @@ class Engine:
         self.plants[i] = h["plant"]
 
     def _observe_row(self, i: int) -> None:
-        _observe_one(i, *self._records())
+        if self._3d:
+            core3d.observe_one3d(i, *self._flat)
+        else:
+            _observe_one(i, *self._records())
+
+    def set_state(self, i: int, state: np.ndarray) -> None:
+        """Put episode ``i`` in ``state`` (its model's layout) at its current time and
+        observe it there (a whole run from a displaced state)."""
+        self._state[i] = state
+        self._observe_row(i)
+
+    def plant_at(self, submergence_m: float):
+        """The configuration's plant at a submergence (2-D or 3-D)."""
+        cfg = self.cfg
+        if self._3d:
+            return cfg.model3d.plant(cfg.params, cfg.cmg, submergence_m)
+        return make_plant(cfg.params, submergence_m=submergence_m, cmg=cfg.cmg)
 
     def prepare(self, spec: EpisodeSpec, *, plant=None, train=None) -> dict:
         """Everything an episode on ``spec`` needs, computed without touching the engine
@@ -645,9 +751,18 @@ class Engine:
             raise ValueError(f"the wave train has {train.omega.size} components; this engine "
                              f"holds {cfg.n_components}")
         if plant is None:
-            plant = make_plant(cfg.params, submergence_m=spec.submergence_m, cmg=cfg.cmg)
+            plant = self.plant_at(spec.submergence_m)
+        if self._3d:
+            if 2 * plant.nq != self.state.shape[1]:
+                raise ValueError(f"a plant with {plant.n_cmg} rings on an engine for "
+                                 f"{cfg.model3d.n_cmg}")
+            state = equilibrium_state3d(plant)
+        else:
+            state = equilibrium_state(plant)
         prep = {"spec": spec, "train": train, "hydro": self._hydro_rows(plant, train),
-                "state": equilibrium_state(plant)}
+                "state": state}
+        if self._3d:
+            prep["directions"] = episode_directions(cfg.n_components, spec)
         target = cfg.lowering_to_m
         if cfg.lowering_speed_m_s > 0.0 and target < spec.submergence_m:
             raise ValueError(f"lowering_to_m={target:g} is shallower than this reset's "
@@ -677,6 +792,9 @@ class Engine:
         cfg = self.cfg
         spec, train = prep["spec"], prep["train"]
         self.trains[i] = train
+        if self._3d:                 # each component's kinematics along its direction
+            self.directions[i] = prep["directions"]
+            self.dirs[i] = np.cos(prep["directions"]), np.sin(prep["directions"])
         self.amp[i] = train.amplitude
         self.omega[i] = train.omega
         self.phase[i] = train.phase
@@ -692,6 +810,8 @@ class Engine:
         self.low[i] = prep["low"]
         self._state[i] = prep["state"]
         self._sea[i] = (spec.hs, spec.tp)
+        self.heading[i] = spec.heading_deg
+        self.spreading[i] = math.nan if spec.spreading_s is None else spec.spreading_s
         self._seed[i] = spec.wave_seed
         self._commit_hydro(i, prep["hydro"], spec.submergence_m)
         self._observe_row(i)
@@ -727,7 +847,16 @@ class Engine:
         return flat
 
     def _records(self) -> tuple:
-        """The arrays as the kernels take them: (body, sea, setup, out), all rows."""
+        """The arrays as the kernels take them: (body, sea, setup, out), all rows (the 3-D
+        model's: :mod:`gyro_env.core3d`)."""
+        if self._3d:
+            return ((self._state, self.pvec, self.work, self.prev, self.s_m, self.ci, self.cd,
+                     self._k, self._sub, self.torque),
+                    (self.pre, self.pim, self.rre, self.rim, self.amp, self.omega, self.phase,
+                     self.wk, self.cu, self.dirs, self.raw, self.tab, self.pvr, self.pvi),
+                    (self.preview, self.weights, self.scal, self.iscal),
+                    (self._obs, self._reward, self._terms, self._terminated, self._outs,
+                     self._eta))
         return ((self._state, self.pvec, self.work, self.prev, self.s_m, self.ci, self.cd,
                  self._k, self._sub),
                 (self.pre, self.pim, self.rre, self.rim, self.amp, self.omega, self.phase,
@@ -738,9 +867,18 @@ class Engine:
 
     # -- stepping -----------------------------------------------------------------------
     def step(self, actions: np.ndarray, active: np.ndarray | None = None) -> None:
+        """Advance the episodes marked ``active`` (all by default) by one control step;
+        ``actions``: one per episode (2-D) or ``(n, n_cmg)`` (3-D), as fractions of
+        ``max_torque_Nm`` (clipped to [-1, 1] inside)."""
         n = self.n
-        act = np.ascontiguousarray(actions, dtype=np.float64).reshape(n)
         act_mask = self._all if active is None else np.asarray(active, np.bool_)
+        if self._3d:
+            act = np.ascontiguousarray(actions, dtype=np.float64).reshape(
+                n, self.cfg.model3d.n_cmg)
+            kernel = core3d.step_parallel3d if n >= PARALLEL_FROM else core3d.step_serial3d
+            kernel(act_mask, act, *self._flat)
+            return
+        act = np.ascontiguousarray(actions, dtype=np.float64).reshape(n)
         if self.m > n:                   # the shadows: the PD on their own state
             s = self._state[n:]
             act = np.concatenate([act, pd_action(s, self._pd, self.cfg.max_torque_Nm)])
@@ -762,17 +900,21 @@ class Engine:
 
     def run(self, n_steps: int, *, kind: np.ndarray, kp: np.ndarray | None = None,
             kd: np.ndarray | None = None, moment_Nm: np.ndarray | None = None,
-            moment_every: int = 1, record_every: int = 1) -> tuple[np.ndarray, np.ndarray]:
+            moment_every: int = 1, record_every: int = 1, states: bool = False) -> tuple:
         """Every loaded episode for ``n_steps`` control steps in one compiled call, each with
         its controller inside the loop (``kind`` ``CTRL_ZERO``/``CTRL_PD`` per episode, PD
         gains ``kp``, ``kd``; ``CTRL_MOMENT``: the moment history ``moment_Nm`` (n, m), one
-        value per ``moment_every`` steps), in parallel over the episodes. Returns the records
-        ``(n, n_rec, len(RUN_SERIES))`` and the steps each episode completed."""
+        value per ``moment_every`` steps, 2-D only), in parallel over the episodes. Returns
+        the records ``(n, n_rec, len(RUN_SERIES))`` (3-D: :data:`gyro_env.core3d.SERIES_3D`,
+        the PD per ring with ``kp``, ``kd`` of shape ``(n, n_cmg)`` or ``(n,)``), the steps
+        each episode completed and, with ``states`` (3-D), the states ``(n, n_rec, 2 nq)``."""
         if self.m != self.n or self.cfg.lowering_speed_m_s > 0.0 \
                 or math.isfinite(self.cfg.wire_limit_rad):
             raise ValueError("whole runs take no reward baseline, no lowering and no wire "
                              "limit (wire_limit_rad=inf)")
         n_rec = n_steps // record_every + 1
+        if self._3d:
+            return self._run3d(n_steps, n_rec, kind, kp, kd, record_every, states)
         rec = np.full((self.n, n_rec, len(RUN_SERIES)), np.nan)
         done = np.zeros(self.n, np.int64)
         act = np.zeros(self.n)
@@ -786,7 +928,28 @@ class Engine:
         kernel = _run_parallel if self.n > 1 else _run_serial
         kernel(int(n_steps), int(record_every), np.asarray(kind, np.int64), kp, kd, m_ref,
                int(moment_every), act, rec, done, *self._flat)
-        return rec, done
+        return (rec, done, None) if states else (rec, done)
+
+    def _run3d(self, n_steps, n_rec, kind, kp, kd, record_every, states) -> tuple:
+        kind = np.asarray(kind, np.int64).reshape(self.n)
+        if np.any((kind != CTRL_ZERO) & (kind != CTRL_PD)):
+            raise ValueError("3-D whole runs take CTRL_ZERO or CTRL_PD (a PD per ring)")
+        nc = self.cfg.model3d.n_cmg
+        gains = []
+        for g in (kp, kd):
+            g = np.zeros(self.n) if g is None else np.asarray(g, np.float64)
+            g = np.broadcast_to(g.reshape(self.n, -1), (self.n, nc))
+            full = np.zeros((self.n, 2))
+            full[:, :nc] = g
+            gains.append(full)
+        rec = np.full((self.n, n_rec, len(core3d.SERIES_3D)), np.nan)
+        srec = np.full((self.n, n_rec, self.state.shape[1]), np.nan)
+        done = np.zeros(self.n, np.int64)
+        act = np.zeros((self.n, nc))
+        kernel = core3d.run_parallel3d if self.n > 1 else core3d.run_serial3d
+        kernel(int(n_steps), int(record_every), kind == CTRL_PD, gains[0], gains[1], act,
+               rec, srec, done, *self._flat)
+        return (rec, done, srec) if states else (rec, done)
 
     @classmethod
     def for_runs(cls, plants: list, trains: list, *, dt: float, n_sub: int,
@@ -802,6 +965,34 @@ class Engine:
         for i, (plant, train) in enumerate(zip(plants, trains)):
             spec = EpisodeSpec(0.0, 0.0, 0, plant.scenario.submergence_m)
             eng.load(i, spec, eng.prepare(spec, plant=plant, train=train))
+        return eng
+
+    @classmethod
+    def for_runs3d(cls, plants: list, trains: list, directions: list, *, dt: float,
+                   n_sub: int, hydro: HydroConfig, n_components: int, ramp_s: float
+                   ) -> "Engine":
+        """:meth:`for_runs` for 3-D plants (:class:`gyro_env.model3d.Plant3D`, all with as
+        many rings), episode ``i`` with ``trains[i]`` and one direction per component
+        ``directions[i]``. The plants bring their own mode, limits and yaw restraint."""
+        n_cmg = {p.n_cmg for p in plants}
+        if len(n_cmg) != 1:
+            raise ValueError("3-D whole runs in one engine need plants with as many rings")
+        config = "single" if n_cmg.pop() == 1 else "scissored"      # sizes the arrays
+        cfg = EngineConfig(params=plants[0].params, hydro=hydro, dt=dt, n_sub=n_sub,
+                           max_torque_Nm=1e15, wire_limit_rad=math.inf,
+                           n_components=n_components, ramp_s=ramp_s,
+                           reward_weights=(0.0, 0.0, 0.0, 0.0),
+                           model3d=Model3DConfig(configuration=config))
+        eng = cls(cfg, len(plants))
+        for i, (plant, train, d) in enumerate(zip(plants, trains, directions)):
+            d = np.asarray(d, np.float64)
+            if d.shape != train.omega.shape:
+                raise ValueError(f"one direction per component: {train.omega.size}, got "
+                                 f"{d.shape}")
+            spec = EpisodeSpec(0.0, 0.0, 0, plant.scenario.submergence_m)
+            prep = eng.prepare(spec, plant=plant, train=train)
+            prep["directions"] = d
+            eng.load(i, spec, prep)
         return eng
 
     def _winch(self, mask: np.ndarray) -> None:
@@ -843,6 +1034,8 @@ class Engine:
 
     def info(self, i: int) -> dict:
         """The single environment's ``info`` for episode ``i`` (plain Python numbers)."""
+        if self._3d:
+            return self._info3d_one(i)
         s = self.state[i]
         wire, fg, ten, mc = self.outs[i]
         hs, tp = self.sea[i]
@@ -882,8 +1075,80 @@ class Engine:
             return self.sensor.std
         return np.zeros((self.n, len(self.cfg.preview_s)))
 
+    def _info3d(self, rows: slice) -> dict:
+        """The 3-D model's ``info`` quantities for the episodes ``rows``, as arrays: the 2-D
+        names where the quantity is the same (the wire's angle is from vertical, the gripper
+        force its magnitude, the pile angle the in-plane tilt; the gimbals' entries one
+        column per ring)."""
+        s, o, cfg = self.state[rows], self.outs[rows], self.cfg
+        nq = s.shape[1] // 2
+        g, gd = s[:, 6:nq], s[:, nq + 6:]
+        t = self.terms[rows]
+        n_h = len(cfg.preview_s)
+        return {"time_s": self.k[rows] * cfg.control_dt,
+                "wire_angle_deg": np.degrees(o[:, 8]),
+                "wire_inplane_deg": np.degrees(o[:, 0]),
+                "wire_crossplane_deg": np.degrees(o[:, 1]),
+                "gripper_force_kN": np.sqrt(o[:, 2] * o[:, 2] + o[:, 3] * o[:, 3]) * 1e-3,
+                "gripper_x_kN": o[:, 2] * 1e-3, "gripper_y_kN": o[:, 3] * 1e-3,
+                "wire_tension_kN": o[:, 4] * 1e-3,
+                "pile_angle_deg": np.degrees(s[:, 3]),
+                "pile_crossplane_deg": np.degrees(s[:, 4]),
+                "yaw_deg": np.degrees(s[:, 5]),
+                "gimbal_angle_deg": np.degrees(g - HALF_PI), "gimbal_rate_rad_s": gd.copy(),
+                "surface_elevation_m": self.eta[rows, 0].copy(),
+                "hs_m": self.sea[rows, 0].copy(), "tp_s": self.sea[rows, 1].copy(),
+                "heading_deg": self.heading[rows].copy(),
+                "spreading_s": self.spreading[rows].copy(),
+                "wave_seed": self.seed[rows].copy(), "submergence_m": self.sub[rows].copy(),
+                "baseline_reward": self.baseline_reward[rows].copy(),
+                "reward_terms": {"wire": t[:, 0].copy(), "gripper": t[:, 1].copy(),
+                                 "rate": t[:, 2].copy(), "torque": t[:, 3].copy()},
+                "at_rate_limit": np.abs(gd) >= cfg.rate_limit * (1 - 1e-9),
+                "at_end_stop": self._has_stops
+                & (np.abs(g - HALF_PI) >= cfg.end_stop_rad * (1 - 1e-9)),
+                "preview_elevation_m": self.obs[rows, self.obs.shape[1] - n_h:].copy(),
+                "preview_std_m": np.zeros((s.shape[0], n_h))}
+
+    def _info3d_one(self, i: int) -> dict:
+        """:meth:`_info3d` for one episode in plain Python numbers (the single env's hot
+        path; the same quantities, a test holds them equal)."""
+        cfg = self.cfg
+        st = self.state[i]
+        s = st.tolist()
+        o = self.outs[i].tolist()
+        nq = len(s) // 2
+        g = st[6:nq] - HALF_PI
+        gd = st[nq + 6:]
+        t = self.terms[i].tolist()
+        hs, tp = self.sea[i].tolist()
+        spread = float(self.spreading[i])
+        n_h = len(cfg.preview_s)
+        deg = math.degrees
+        return {"time_s": float(self.k[i]) * cfg.control_dt,
+                "wire_angle_deg": deg(o[8]), "wire_inplane_deg": deg(o[0]),
+                "wire_crossplane_deg": deg(o[1]),
+                "gripper_force_kN": math.sqrt(o[2] * o[2] + o[3] * o[3]) * 1e-3,
+                "gripper_x_kN": o[2] * 1e-3, "gripper_y_kN": o[3] * 1e-3,
+                "wire_tension_kN": o[4] * 1e-3,
+                "pile_angle_deg": deg(s[3]), "pile_crossplane_deg": deg(s[4]),
+                "yaw_deg": deg(s[5]),
+                "gimbal_angle_deg": np.degrees(g), "gimbal_rate_rad_s": gd.copy(),
+                "surface_elevation_m": float(self.eta[i, 0]), "hs_m": hs, "tp_s": tp,
+                "heading_deg": float(self.heading[i]),
+                "spreading_s": None if math.isnan(spread) else spread,
+                "wave_seed": int(self.seed[i]), "submergence_m": float(self.sub[i]),
+                "baseline_reward": float(self.baseline_reward[i]),
+                "reward_terms": {"wire": t[0], "gripper": t[1], "rate": t[2], "torque": t[3]},
+                "at_rate_limit": np.abs(gd) >= cfg.rate_limit * (1 - 1e-9),
+                "at_end_stop": (np.abs(g) >= cfg.end_stop_rad * (1 - 1e-9)) & self._has_stops,
+                "preview_elevation_m": self.obs[i, self.obs.shape[1] - n_h:].copy(),
+                "preview_std_m": self._zero_std.copy()}
+
     def info_arrays(self) -> dict:
         """Per-episode arrays of the main ``info`` quantities (the vector env's ``info``)."""
+        if self._3d:
+            return self._info3d(slice(0, self.n))
         s = self.state
         cfg = self.cfg
         return {"time_s": self.k * cfg.control_dt,

@@ -20,7 +20,7 @@ from .params import (SystemParams, check_choice, check_instance, check_int, chec
                      check_seed, depth_note, max_submergence_m, scale_spin)
 from .wave_prediction import sensor_config, sensor_kind
 
-__all__ = ["MonopileCMGEnv", "engine_config"]
+__all__ = ["MonopileCMGEnv", "engine_config", "action_space", "check_action"]
 
 RENDER_FPS = 10
 
@@ -132,17 +132,24 @@ def observation_space(cfg: EngineConfig) -> spaces.Box:
 ACTION_SPACE = spaces.Box(-1.0, 1.0, (1,), np.float32)
 
 
-def check_action(action, n: int) -> np.ndarray:
+def action_space(cfg: EngineConfig) -> spaces.Box:
+    """One gimbal torque per ring, as a fraction of ``max_torque_Nm``."""
+    return ACTION_SPACE if cfg.n_actions == 1 else \
+        spaces.Box(-1.0, 1.0, (cfg.n_actions,), np.float32)
+
+
+def check_action(action, n: int, what: str | None = None) -> np.ndarray:
     """Actions as ``n`` finite float64 numbers; ``TypeError`` for strings, booleans, complex
-    or object values, ``ValueError`` for the wrong count or NaN/inf."""
+    or object values, ``ValueError`` for the wrong count (``what`` says what they are) or
+    NaN/inf."""
     a = action if type(action) is np.ndarray else np.asarray(action)
     if a.dtype.kind not in "fiu":
         raise TypeError(f"actions must be real numbers (floats or integers); got {action!r} "
                         f"(dtype {a.dtype})")
     a = a.reshape(-1)
     if a.size != n:
-        raise ValueError(f"expected {n} action value{'s' if n > 1 else ''} "
-                         f"({'one per env' if n > 1 else 'the gimbal torque'}); "
+        what = what or ("one per env" if n > 1 else "the gimbal torque")
+        raise ValueError(f"expected {n} action value{'s' if n > 1 else ''} ({what}); "
                          f"got shape {np.shape(action)}")
     if n == 1:                                   # the single env's hot path
         if not math.isfinite(a[0]):
@@ -310,24 +317,40 @@ class MonopileCMGEnv(gym.Env):
 
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": RENDER_FPS}
 
-    def __init__(self, *, hs_range=DEFAULT_HS_RANGE, submergence_range=None,
-                 render_mode: str | None = None, **kwargs):
-        self.cfg = engine_config(**kwargs)
-        self.hs_range, self.submergence_range = episode_ranges(self.cfg, hs_range,
-                                                               submergence_range)
+    def __init__(self, *, render_mode: str | None = None, **kwargs):
+        self._configure(**kwargs)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be None or one of "
                              f"{self.metadata['render_modes']}; got {render_mode!r}")
         self.render_mode = render_mode
-        self.action_space = ACTION_SPACE
+        self.action_space = action_space(self.cfg)
         self.observation_space = observation_space(self.cfg)
         self.obs_layout = self.cfg.obs_layout          # names, scales, units of the entries
         self.obs_names = self.obs_layout.names
         self.engine = Engine(self.cfg, 1)
-        self._act = np.zeros(1)
+        self._act = np.zeros(self.cfg.n_actions)
         self._started = False
         self._done = False
         self._renderer = None
+
+    # -- the model's side (the 3-D env overrides these) ------------------------------------
+    def _configure(self, *, hs_range=DEFAULT_HS_RANGE, submergence_range=None,
+                   **kwargs) -> None:
+        """Check the arguments; set ``cfg`` and what a reset draws from."""
+        self.cfg = engine_config(**kwargs)
+        self.hs_range, self.submergence_range = episode_ranges(self.cfg, hs_range,
+                                                               submergence_range)
+
+    def _draw(self, rng: np.random.Generator, options: dict | None) -> EpisodeSpec:
+        """The next episode (:func:`gyro_env.core.draw_episode`), checked."""
+        return draw_episode(rng, self.hs_range, self.submergence_range, options,
+                            max_submergence=max_submergence_m(self.cfg.params))
+
+    _action_what = None              # what the actions are, for check_action's message
+
+    def _renderer_class(self):
+        from .rendering import Renderer
+        return Renderer
 
     # convenient read-only views
     @property
@@ -342,9 +365,7 @@ class MonopileCMGEnv(gym.Env):
         """The episode that ``reset(options=options)`` would start when its options fix
         everything it draws, checked (``ValueError``/``TypeError`` as reset would raise);
         the env is not changed."""
-        rng = np.random.default_rng(0)
-        spec = draw_episode(rng, self.hs_range, self.submergence_range, options,
-                            max_submergence=max_submergence_m(self.cfg.params))
+        spec = self._draw(np.random.default_rng(0), options)
         self.engine.prepare(spec)
         return spec
 
@@ -352,8 +373,7 @@ class MonopileCMGEnv(gym.Env):
         """Start an episode. A refused reset (bad ``seed`` or ``options``) raises and leaves
         the env exactly as it was, its random generator included."""
         with seeded_transaction(self, seed):
-            spec = draw_episode(self.np_random, self.hs_range, self.submergence_range,
-                                options, max_submergence=max_submergence_m(self.cfg.params))
+            spec = self._draw(self.np_random, options)
             prep = self.engine.prepare(spec)
         self.engine.load(0, spec, prep)
         self._started = True
@@ -371,10 +391,10 @@ class MonopileCMGEnv(gym.Env):
         if self._done:
             raise RuntimeError("the episode has ended (terminated or truncated): call "
                                "reset() before step()")
-        a = check_action(action, 1)
-        saturated = bool(abs(a[0]) > 1.0)
+        a = check_action(action, self._act.size, self._action_what)
+        saturated = bool(abs(a[0]) > 1.0) if a.size == 1 else bool(np.any(np.abs(a) > 1.0))
         self._n_sat += saturated
-        self._act[0] = a[0]
+        self._act[:] = a
         eng = self.engine
         eng.step(self._act)
         info = eng.info(0)
@@ -394,8 +414,8 @@ class MonopileCMGEnv(gym.Env):
         if not self._started:
             raise RuntimeError("call reset() before render()")
         if self._renderer is None:
-            from .rendering import Renderer
-            self._renderer = Renderer(self.render_mode, self.metadata["render_fps"])
+            self._renderer = self._renderer_class()(self.render_mode,
+                                                    self.metadata["render_fps"])
         return self._renderer.draw(self.engine, 0)
 
     def close(self):

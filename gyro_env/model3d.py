@@ -60,7 +60,7 @@ from .params import (Scenario, SystemParams, check_bool, check_choice, check_fie
                      check_instance, check_nonnegative, check_number, check_positive,
                      cmg_ring, optional, scenario)
 
-__all__ = ["Ring", "MOUNTINGS", "CONFIGURATIONS", "Plant3D", "make_plant3d", "rhs3d",
+__all__ = ["Ring", "Model3DConfig", "MOUNTINGS", "CONFIGURATIONS", "Plant3D", "make_plant3d", "rhs3d",
            "rk4_step3d", "energy3d", "outputs3d", "equilibrium_state3d", "STATE_NAMES_3D",
            "DEFAULT_YAW_STIFFNESS", "DEFAULT_YAW_DAMPING_RATIO", "linear_model3d",
            "numerical_jacobian3d", "natural_frequencies_hz", "project3d", "morison3d",
@@ -185,6 +185,48 @@ _PLANT3D_CHECKS = {
     "yaw_stiffness_Nm_rad": check_nonnegative,
     "yaw_damping_Nms_rad": optional(check_nonnegative), "planar": check_bool,
     "_cache": functools.partial(check_instance, cls=dict)}
+
+
+@dataclass(frozen=True)
+class Model3DConfig:
+    """The 3-D model's own settings for the engine (``EngineConfig.model3d``; the CMG's mode
+    and limits come from the engine's ``CMGConfig`` as in 2-D): the CMG ``configuration``
+    (:data:`CONFIGURATIONS`), each ring's thickness scale ``ring_scale`` and the gripper's
+    yaw restraint (``yaw_damping_Nms_rad`` None: 5 % of critical)."""
+
+    configuration: str = "single"
+    ring_scale: float = 1.0
+    yaw_stiffness_Nm_rad: float = DEFAULT_YAW_STIFFNESS
+    yaw_damping_Nms_rad: float | None = None
+
+    def __post_init__(self) -> None:
+        check_fields(self, _MODEL3D_CHECKS)
+
+    @property
+    def n_cmg(self) -> int:
+        return len(CONFIGURATIONS[self.configuration])
+
+    def plant(self, params: SystemParams, cmg, submergence_m: float) -> Plant3D:
+        """The plant at ``submergence_m`` with the CMG's mode and limits of ``cmg`` (a
+        :class:`gyro_env.dynamics.CMGConfig`: the nonlinear CMG, no moment cap)."""
+        if cmg.model != "nonlinear" or math.isfinite(cmg.moment_cap_Nm):
+            raise ValueError("the 3-D model is the nonlinear CMG without a moment cap "
+                             f"(cmg_model='nonlinear', moment_cap_Nm=inf); got {cmg!r}")
+        return make_plant3d(params, submergence_m=submergence_m,
+                            configuration=self.configuration, ring_scale=self.ring_scale,
+                            mode=cmg.mode, rate_limit=cmg.rate_limit,
+                            end_stop_deg=cmg.end_stop_deg, torque_limit_Nm=cmg.torque_limit_Nm,
+                            yaw_stiffness_Nm_rad=self.yaw_stiffness_Nm_rad,
+                            yaw_damping_Nms_rad=self.yaw_damping_Nms_rad)
+
+
+_MODEL3D_CHECKS = {
+    "configuration": functools.partial(check_choice, choices=tuple(CONFIGURATIONS)),
+    "ring_scale": functools.partial(check_positive, what=" (each ring's thickness relative "
+                                    "to the thesis ring)"),
+    "yaw_stiffness_Nm_rad": functools.partial(check_nonnegative, what=" N m/rad"),
+    "yaw_damping_Nms_rad": optional(functools.partial(
+        check_nonnegative, what=" N m s/rad (None: 5 % of critical)"))}
 
 
 def make_plant3d(params: SystemParams | None = None, *, submergence_m: float = 15.0,

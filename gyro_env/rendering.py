@@ -158,20 +158,22 @@ class Renderer3D(Renderer):
     def _view(self, origin_px: tuple[int, int], h: float, z: float) -> tuple[int, int]:
         return (int(round(origin_px[0] + h * self.PX)), int(round(origin_px[1] - z * self.PX)))
 
-    def draw(self, env):
+    def draw(self, engine, i: int = 0):
         pg = self.pg
         surf = self.surf
         surf.fill(SKY)
-        par = env.plant.params
-        s = env.state
+        plant = engine.plants[i]
+        par = plant.params
+        s = engine.state[i]
         x, y, z, th, ch = s[0], s[1], s[2], s[3], s[4]
-        lcg = env.plant.scenario.cg_from_top_m
+        lcg = plant.scenario.cg_from_top_m
         a = np.array([-math.sin(th) * math.cos(ch), -math.sin(ch), math.cos(th) * math.cos(ch)])
         r = np.array([x, y, z])
         hook = r + lcg * a
         bottom = hook - par.pile_length_m * a
         mwl = -par.crane_height_m
-        eta = float(env._eta[2 * env.t_step * env.n_sub])
+        info = engine.info(i)
+        eta = info["surface_elevation_m"]
         for k, (idx, label) in enumerate(((0, "side (x-z)"), (1, "front (y-z)"))):
             o = (150 + 300 * k, 60)
             sea_top = self._view(o, -45, mwl + eta)[1]
@@ -185,7 +187,6 @@ class Renderer3D(Renderer):
             pg.draw.line(surf, VESSEL, self._view(o, -40, zg), self._view(o, -6, zg), 4)
             surf.blit(sea, (o[0] - 140, sea_top))
             surf.blit(self.font.render(label, True, TEXT), (o[0] - 40, H - 24))
-        info = env._info(np.zeros(3))
         wi, wc = math.radians(info["wire_inplane_deg"]), math.radians(info["wire_crossplane_deg"])
         c = (W - 70, 80)
         pg.draw.circle(surf, (245, 245, 245), c, 45)

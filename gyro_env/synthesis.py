@@ -17,8 +17,8 @@ import math
 
 from ._jit import njit
 
-__all__ = ["ANCHOR_EVERY", "ramp_factor", "anchor", "rotate", "sample", "fill_rows",
-           "elevation_rate"]
+__all__ = ["ANCHOR_EVERY", "ramp_factor", "anchor", "rotate", "sample", "sample_directional",
+           "fill_rows", "elevation_rate"]
 
 ANCHOR_EVERY = 64                       # control steps between exact phasor re-anchoring
 
@@ -74,6 +74,40 @@ def sample(pre, pim, amp, wk, cu, raw):
             raw[0, j] += q * x
             raw[1, j] -= q * ya
             raw[2, j] -= q * xj
+    return eta
+
+
+@njit(cache=True)
+def sample_directional(pre, pim, amp, wk, cu, cosd, sind, rawx, rawy):
+    """:func:`sample` for a short-crested sea at the undisplaced pile axis, where a
+    component's phase does not depend on its direction: each component's horizontal
+    kinematics split along its direction (``cosd``, ``sind`` per component) into ``rawx``
+    and ``rawy`` in one pass over ``cu``; the 3-D model's. With ``cosd = 1``, ``sind = 0``
+    ``rawx`` is :func:`sample`'s bit for bit (a test holds them so)."""
+    ns = rawx.shape[1]
+    for j in range(ns):
+        for q in range(3):
+            rawx[q, j] = 0.0
+            rawy[q, j] = 0.0
+    eta = 0.0
+    for c in range(pre.shape[0]):
+        x = pre[c]
+        y = pim[c]
+        eta += amp[c] * x
+        ya = wk[0, c] * y - wk[1, c] * x
+        xj = wk[2, c] * x + wk[3, c] * y
+        cx = cosd[c]
+        sy = sind[c]
+        x0, x1, x2 = cx * x, cx * ya, cx * xj
+        y0, y1, y2 = sy * x, sy * ya, sy * xj
+        for j in range(ns):
+            q = cu[c, j]
+            rawx[0, j] += q * x0
+            rawx[1, j] -= q * x1
+            rawx[2, j] -= q * x2
+            rawy[0, j] += q * y0
+            rawy[1, j] -= q * y1
+            rawy[2, j] -= q * y2
     return eta
 
 

@@ -28,7 +28,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from .core import Engine, check_reset_options, draw_episode
-from .env import (ACTION_SPACE, DEFAULT_HS_RANGE, check_action, engine_config,
+from .env import (DEFAULT_HS_RANGE, action_space, check_action, engine_config,
                   episode_ranges, observation_space)
 from .params import check_int, check_seed, max_submergence_m
 
@@ -50,8 +50,7 @@ class MonopileCMGVectorEnv(VectorEnv):
 
     metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
 
-    def __init__(self, num_envs: int = 1, *, hs_range=DEFAULT_HS_RANGE,
-                 submergence_range=None, autoreset_mode="next_step",
+    def __init__(self, num_envs: int = 1, *, autoreset_mode="next_step",
                  render_mode: str | None = None, **kwargs):
         n = check_int("num_envs", num_envs, low=1)
         if autoreset_mode not in _MODES:
@@ -60,14 +59,12 @@ class MonopileCMGVectorEnv(VectorEnv):
         if render_mode is not None:
             raise ValueError("the vector env does not render; render a single env "
                              "(render_mode='rgb_array')")
-        self.cfg = engine_config(**kwargs)
-        self.hs_range, self.submergence_range = episode_ranges(self.cfg, hs_range,
-                                                               submergence_range)
+        self._configure(**kwargs)
         self.num_envs = n
         self.autoreset_mode = _MODES[autoreset_mode]
         self.metadata = dict(self.metadata, autoreset_mode=self.autoreset_mode)
         self.render_mode = None
-        self.single_action_space = ACTION_SPACE
+        self.single_action_space = action_space(self.cfg)
         self.single_observation_space = observation_space(self.cfg)
         self.action_space = batch_space(self.single_action_space, n)
         self.observation_space = batch_space(self.single_observation_space, n)
@@ -79,7 +76,21 @@ class MonopileCMGVectorEnv(VectorEnv):
         self._ever_reset = np.zeros(n, np.bool_)        # an env never reset has no episode
         self._n_sat = np.zeros(n, np.int64)
         self._started = False
-        self._act = np.zeros(n)
+        self._act = np.zeros((n, self.cfg.n_actions))
+
+    # -- the model's side (the 3-D vector env overrides these) ---------------------------
+    def _configure(self, *, hs_range=DEFAULT_HS_RANGE, submergence_range=None,
+                   **kwargs) -> None:
+        """Check the arguments; set ``cfg`` and what a reset draws from."""
+        self.cfg = engine_config(**kwargs)
+        self.hs_range, self.submergence_range = episode_ranges(self.cfg, hs_range,
+                                                               submergence_range)
+
+    def _draw_spec(self, rng: np.random.Generator, options: dict | None):
+        return draw_episode(rng, self.hs_range, self.submergence_range, options,
+                            max_submergence=max_submergence_m(self.cfg.params))
+
+    _action_what = None              # what the actions are, for check_action's message
 
     # -- helpers -------------------------------------------------------------------------
     def _draw(self, i: int, options: dict | None, rng: np.random.Generator):
@@ -87,8 +98,7 @@ class MonopileCMGVectorEnv(VectorEnv):
         if options:
             options = {k: (v[i] if isinstance(v, (list, tuple, np.ndarray)) else v)
                        for k, v in options.items()}
-        spec = draw_episode(rng, self.hs_range, self.submergence_range, options,
-                            max_submergence=max_submergence_m(self.cfg.params))
+        spec = self._draw_spec(rng, options)
         return spec, self.engine.prepare(spec)
 
     def _load(self, i: int, options: dict | None) -> None:
@@ -154,9 +164,9 @@ class MonopileCMGVectorEnv(VectorEnv):
     def step(self, actions):
         if not self._started:
             raise RuntimeError("call reset() before step()")
-        a = check_action(actions, self.num_envs)
+        a = check_action(actions, self._act.size, self._action_what).reshape(self._act.shape)
         eng = self.engine
-        saturated = np.abs(a) > 1.0
+        saturated = np.any(np.abs(a) > 1.0, axis=1)
         self._n_sat += saturated
         self._act[:] = a
         if self.autoreset_mode == AutoresetMode.NEXT_STEP and self._needs_reset.any():

@@ -10,7 +10,8 @@ time); ``--training`` adds PPO with the shipped YAML and its periodic validation
 over 2^18 steps). Each figure is printed with its target (:data:`TARGETS`, for the 2 cores
 of the development machine) and the ratio to it. The host is noisy: compare ratios
 measured in one run (each figure is the best of three). The 3-D model's figures
-(:func:`bench_3d`) close the default run. ``--json PATH`` saves the figures; ``--only env``
+(:func:`bench_3d`: the engine's 3-D kernels, whole run, ``gym.make``, the native vector
+env, memory) close the default run. ``--json PATH`` saves the figures; ``--only env``
 runs the environment part, ``--only 3d`` the 3-D part.
 """
 
@@ -37,7 +38,8 @@ TARGETS = {
     "workability_table_s": (20.0, "max"),
     "ppo_with_eval_steps_per_s": (8000.0, "min"),
     "step3d_per_s": (1.0e5, "min"),
-    "vector3d_env_steps_per_s": (3.0e5, "min"),
+    "env3d_steps_per_s": (4.0e4, "min"),
+    "vector3d_env_steps_per_s": (1.5e5, "min"),
 }
 
 
@@ -176,41 +178,55 @@ def bench_env(n_single: int = 20_000, n_envs: int = 1024) -> dict:
             "vector_env_steps_per_s_30s_episodes": vec_short}
 
 
-def bench_3d(n_envs: int = 64) -> dict:
-    """The 3-D model (:mod:`gyro_env.model3d`): compiled control steps (2 RK4 steps of
-    0.05 s with the Morison loads and a PD per ring) per second on one core, the table
-    set-up of a 600 s run, ``gym.make("MonopileCMG3D-v0")`` steps/s and Gymnasium's sync
-    vectorization of it at ``n_envs`` (each sub-env holds its episode's kinematics table,
-    so 1024 envs would need 2.4 GB)."""
+def _peak_reset_mb(env_id: str, **kwargs) -> float:
+    """The peak of Python-allocated memory (MB, tracemalloc: NumPy's arrays included) of
+    building one env and its first reset and step."""
+    import tracemalloc
+
+    import gymnasium as gym
+    tracemalloc.start()
+    env = gym.make(env_id, **kwargs)
+    env.reset(seed=0)
+    env.step(env.action_space.sample() * 0)
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    env.close()
+    return peak / 1e6
+
+
+def bench_3d(n_envs: int = 1024) -> dict:
+    """The 3-D model on the engine (:mod:`gyro_env.core3d`): the whole run's control steps
+    per second on one core (2 RK4 steps of 0.05 s with the Morison loads, the running
+    directional synthesis and a PD per ring), ``gym.make("MonopileCMG3D-v0")`` steps/s,
+    the native vector env at ``n_envs`` (autoresets included) and the memory of one env
+    with a 300 s and a 3-hour episode (the same: the kinematics are synthesized as the
+    episode goes)."""
     import gymnasium as gym
 
     import gyro_env  # noqa: F401
-    from gyro_env.model3d import equilibrium_state3d, make_plant3d
-    from gyro_env.simulation3d import SERIES_3D, Sea3D, _loop, ring_pd_gains, sea_tables
+    from gyro_env.model3d import make_plant3d
+    from gyro_env.simulation3d import Sea3D, ring_pd_gains, run3d
     plant = make_plant3d(configuration="single")
     sea = Sea3D(2.0, 6.5, 30.0, 8.0, 1)
-    n_ctrl = 6000
-    t_tab = best_of(lambda: sea_tables(plant, *sea.train(), 2 * n_ctrl, 0.05))
-    eta, tab, st = sea_tables(plant, *sea.train(), 2 * n_ctrl, 0.05)
     g = ring_pd_gains(plant)
-    kp, kd = np.zeros(2), np.zeros(2)
-    kp[:1], kd[:1] = g[:, 0], g[:, 1]
-    rec = np.zeros((n_ctrl + 1, len(SERIES_3D)))
-    states = np.zeros((n_ctrl + 1, 2 * plant.nq))
+    n_ctrl = 6000
+    run3d(plant, sea, duration_s=1.0, pd_gains=g, n_components=100)
+    t_run = best_of(lambda: run3d(plant, sea, duration_s=n_ctrl * 0.1, pd_gains=g,
+                                  n_components=100))
+    env_rate = _gym_rate("MonopileCMG3D-v0", 6000)
+    venv = gym.make_vec("MonopileCMG3D-v0", num_envs=n_envs)
+    acts = np.random.default_rng(0).uniform(-1, 1, (8, n_envs, 1)).astype(np.float32)
+    venv.reset(seed=0)
+    venv.step(acts[0])
 
     def go():
-        _loop(equilibrium_state3d(plant), plant.vector, n_ctrl, 2, 0.05, tab, eta, st.s_m,
-              st.inertia_coef, st.drag_coef, kp, kd, True, rec, states)
-    go()
-    t_loop = best_of(go)
-    env_rate = _gym_rate("MonopileCMG3D-v0", 6000)
-    venv = gym.make_vec("MonopileCMG3D-v0", num_envs=n_envs, vectorization_mode="sync")
-    venv.reset(seed=0)
-    acts = np.zeros((n_envs, 1), np.float32)
-    t_vec = best_of(lambda: [venv.step(acts) for _ in range(200)], 2)
-    return {"step3d_per_s": n_ctrl / t_loop, "tables3d_600s_s": t_tab,
-            "env3d_steps_per_s": env_rate, "vector3d_envs": n_envs,
-            "vector3d_env_steps_per_s": n_envs * 200 / t_vec}
+        for j in range(300):
+            venv.step(acts[j % 8])
+    t_vec = best_of(go, 2)
+    return {"step3d_per_s": n_ctrl / t_run, "env3d_steps_per_s": env_rate,
+            "vector3d_envs": n_envs, "vector3d_env_steps_per_s": n_envs * 300 / t_vec,
+            "env3d_peak_mb_300s": _peak_reset_mb("MonopileCMG3D-v0"),
+            "env3d_peak_mb_3h": _peak_reset_mb("MonopileCMG3D-v0", episode_s=10800.0)}
 
 
 def main(argv=None) -> dict:
@@ -266,13 +282,15 @@ def main(argv=None) -> dict:
 
 
 def _print_3d(r: dict) -> dict:
-    print("3-D model (MonopileCMG3D-v0, one thesis ring, heading 30 deg, s = 8)")
-    print(f"  compiled control step    {r['step3d_per_s']:12,.0f} steps/s "
+    print("3-D model on the engine (MonopileCMG3D-v0, one thesis ring, heading 30 deg, s = 8)")
+    print(f"  whole run, one core      {r['step3d_per_s']:12,.0f} steps/s "
           f"{verdict('step3d_per_s', r['step3d_per_s'])}")
-    print(f"  600 s kinematics tables  {r['tables3d_600s_s']:12.3f} s")
-    print(f"  gym.make                 {r['env3d_steps_per_s']:12,.0f} steps/s")
-    print(f"  sync vector, {r['vector3d_envs']} envs   {r['vector3d_env_steps_per_s']:12,.0f} "
+    print(f"  gym.make                 {r['env3d_steps_per_s']:12,.0f} steps/s "
+          f"{verdict('env3d_steps_per_s', r['env3d_steps_per_s'])}")
+    print(f"  vector env, {r['vector3d_envs']} envs  {r['vector3d_env_steps_per_s']:12,.0f} "
           f"env-steps/s {verdict('vector3d_env_steps_per_s', r['vector3d_env_steps_per_s'])}")
+    print(f"  one env's memory, 300 s / 3 h episode {r['env3d_peak_mb_300s']:6.1f} / "
+          f"{r['env3d_peak_mb_3h']:.1f} MB")
     return r
 
 

@@ -72,20 +72,32 @@ def test_env_episode_is_the_model_run():
 
 
 def test_reward_is_minus_the_weighted_terms():
-    """The reward is minus the weighted squared wire angle, gripper force and gimbal rates
-    of the info's own numbers. Breaks with a term dropped or scaled twice."""
-    w = (1.0, 0.5, 0.05)
-    env = gym.make("MonopileCMG3D-v0", configuration="scissored", reward_weights=w)
+    """The reward is minus the weighted squared wire angle, gripper force, gimbal rates and
+    actions of the info's own numbers, the terms under the 2-D env's names. Breaks with a
+    term dropped or scaled twice, or the rate scaled by a constant instead of the rate
+    limit."""
+    w = (1.0, 0.5, 0.05, 0.2)
+    env = gym.make("MonopileCMG3D-v0", configuration="scissored", reward_weights=w,
+                   rate_limit=0.2)
     env.reset(seed=3, options=SEA)
     for _ in range(300):
-        _, r, _, _, info = env.step(env.action_space.sample())
+        a = env.action_space.sample()
+        _, r, _, _, info = env.step(a)
     t = info["reward_terms"]
-    assert r == pytest.approx(-(t["wire"] + t["gripper"] + t["gimbal_rate"]), rel=1e-12)
+    assert set(t) == {"wire", "gripper", "rate", "torque"}
+    assert r == pytest.approx(-(t["wire"] + t["gripper"] + t["rate"] + t["torque"]),
+                              rel=1e-12)
     assert t["wire"] == pytest.approx(w[0] * (info["wire_angle_deg"] / 2.0) ** 2, rel=1e-9)
     assert t["gripper"] == pytest.approx(w[1] * (info["gripper_force_kN"] / 5000.0) ** 2,
                                          rel=1e-9)
-    assert t["gimbal_rate"] == pytest.approx(
-        w[2] * float(np.sum((info["gimbal_rate_rad_s"] / 0.3) ** 2)), rel=1e-9)
+    assert t["rate"] == pytest.approx(
+        w[2] * float(np.sum((info["gimbal_rate_rad_s"] / 0.2) ** 2)), rel=1e-9)
+    assert t["rate"] > 0.0
+    assert t["torque"] == pytest.approx(w[3] * float(np.sum(a.astype(float) ** 2)), rel=1e-6)
+    # three weights: no torque term (the weights of 0.2.0)
+    env3 = gym.make("MonopileCMG3D-v0", reward_weights=w[:3])
+    env3.reset(seed=3, options=SEA)
+    assert env3.step(np.ones(1))[4]["reward_terms"]["torque"] == 0.0
 
 
 def test_head_seas_with_a_locked_cmg_stay_in_the_plane():

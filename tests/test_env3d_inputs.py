@@ -24,7 +24,7 @@ from gyro_env.simulation3d import Sea3D, run3d
 from gyro_env.model3d import make_plant3d
 
 FIXED = {"hs": 2.0, "tp": 7.0, "wave_seed": 3, "heading_deg": 20.0, "spreading_s": 8.0}
-SHORT = {"episode_s": 1.0}                   # a reset tabulates the whole episode: keep it short
+SHORT = {"episode_s": 1.0}                   # short episodes: quick tests
 
 
 def env_kw(**kw):
@@ -60,7 +60,7 @@ BAD_INPUTS_3D = [
     ("dt tiny", env_kw(dt=1e-9), ValueError, r"dt must be .*0\.001"),
     ("control_dt 2 s", env_kw(control_dt=2.0), ValueError, r"control_dt must be a number in \[0\.05, 1\]"),
     ("control_dt not a multiple", env_kw(control_dt=0.07), ValueError, "control_dt must be a multiple of dt"),
-    ("episode_s beyond 1e5", env_kw(episode_s=5e5), ValueError, r"episode_s must be a number in \[0\.1, 100000\]"),
+    ("episode_s beyond 1e6", env_kw(episode_s=5e6), ValueError, r"episode_s must be a number in \[0\.1, 1e\+06\]"),
     # kinds: a bool is never a number, a string never one
     ("params dict", env_kw(params={}), TypeError, "params must be a SystemParams"),
     ("wave_sensor int", env_kw(wave_sensor=1), TypeError, "wave_sensor must be True or False"),
@@ -80,7 +80,13 @@ BAD_INPUTS_3D = [
     ("reward_weights 1e308", env_kw(reward_weights=(1e308, 0.5, 0.05)), ValueError, r"reward_weights\[0\] must be a number in \[0, 1e\+06\]"),
     ("reward_weights nan", env_kw(reward_weights=(1.0, math.nan, 0.05)), ValueError, r"reward_weights\[1\]"),
     ("reward_weights bool", env_kw(reward_weights=(True, 0.5, 0.05)), TypeError, "reward_weights must hold real numbers"),
-    ("reward_weights four", env_kw(reward_weights=(1.0, 0.5, 0.05, 0.0)), ValueError, "reward_weights must hold 3 numbers"),
+    ("reward_weights five", env_kw(reward_weights=(1.0, 0.5, 0.05, 0.0, 1.0)), ValueError, "reward_weights must hold 3 or 4 numbers"),
+    ("reward_weights two", env_kw(reward_weights=(1.0, 0.5)), ValueError, "reward_weights must hold 3 or 4 numbers"),
+    ("lowering in 3-D", env_kw(lowering_speed_m_s=0.2), ValueError, "lowering_speed_m_s: not in the 3-D model yet"),
+    ("reward baseline in 3-D", env_kw(reward_baseline="pd"), ValueError, "reward_baseline: not in the 3-D model yet"),
+    ("linear CMG in 3-D", env_kw(cmg_model="linear"), ValueError, "the 3-D model is the nonlinear CMG"),
+    ("moment cap in 3-D", env_kw(moment_cap_Nm=1e6), ValueError, "the 3-D model is the nonlinear CMG"),
+    ("gimbal-only obs in 3-D", env_kw(gimbal_only_obs=True), ValueError, "gimbal_only_obs: not in the 3-D model yet"),
     # reset options (the 2-D's checks, and the direction's)
     ("options str", lambda: MonopileCMG3DEnv(**SHORT).reset(options="hs=2"), TypeError, "options must be a dict"),
     ("hs str", reset_opts(hs="2"), TypeError, "reset option hs must be a real number"),
@@ -187,8 +193,9 @@ def test_info_says_time_s_as_the_2d_env():
 
 
 def _snapshot(env):
-    return (env.state.copy(), env.t_step, env.sea, env.plant, env._tab, env.submergence_m,
-            copy.deepcopy(env.np_random.bit_generator.state))
+    eng = env.engine
+    return (env.state.copy(), int(eng.k[0]), tuple(eng.sea[0]), env.plant, eng.pre.copy(),
+            env.submergence_m, copy.deepcopy(env.np_random.bit_generator.state))
 
 
 @pytest.mark.parametrize("bad", [{"submergence_m": 45.0}, {"tp": 0.3}, {"wave_seed": -1},
@@ -203,7 +210,8 @@ def test_a_refused_3d_reset_leaves_the_env_exactly_as_it_was(bad):
         env.reset(options={**FIXED, **bad})
     after = _snapshot(env)
     np.testing.assert_array_equal(before[0], after[0])
-    assert before[1:5] == after[1:5] and before[4] is after[4] and before[5:] == after[5:]
+    np.testing.assert_array_equal(before[4], after[4])
+    assert before[1:4] == after[1:4] and before[3] is after[3] and before[5:] == after[5:]
     ref = MonopileCMG3DEnv(episode_s=5.0)
     ref.reset(seed=5, options={**FIXED, "submergence_m": 20.0})
     for _ in range(10):
@@ -224,19 +232,39 @@ def test_numpy_numbers_are_numbers_and_give_the_same_episode():
                                   numpy.step(np.array([0.25], np.float32))[0])
 
 
-def test_make_vec_builds_the_sync_vector_env_of_single_envs():
-    """The registered vector_entry_point gives Gymnasium's SyncVectorEnv, the same as
-    vectorization_mode="sync" (row i of a reset with seed s is the single env reset with
-    seed s + i)."""
-    venv = gym.make_vec("MonopileCMG3D-v0", num_envs=2, **SHORT)
-    sync = gym.make_vec("MonopileCMG3D-v0", num_envs=2, vectorization_mode="sync", **SHORT)
-    assert isinstance(venv, gym.vector.SyncVectorEnv)
+def test_make_vec_builds_the_native_vector_env_equal_to_single_envs():
+    """The registered vector_entry_point gives the native vector env (one engine), equal
+    bit for bit to Gymnasium's SyncVectorEnv of single envs (vectorization_mode="sync":
+    row i of a reset with seed s is the single env reset with seed s + i) over steps with
+    autoresets. Breaks if a row reads another row's waves or state, or a reset draws in
+    another order."""
+    from gyro_env.env3d import MonopileCMG3DVectorEnv
+    kw = dict(configuration="scissored", episode_s=3.0, **{k: v for k, v in SHORT.items()
+                                                         if k != "episode_s"})
+    venv = gym.make_vec("MonopileCMG3D-v0", num_envs=3, **kw)
+    sync = gym.make_vec("MonopileCMG3D-v0", num_envs=3, vectorization_mode="sync", **kw)
+    assert isinstance(venv, MonopileCMG3DVectorEnv)
     a, ia = venv.reset(seed=3)
-    b, _ = sync.reset(seed=3)
+    b, ib = sync.reset(seed=3)
     np.testing.assert_array_equal(a, b)
     assert np.all(ia["wave_seed"] < HELD_OUT_SEED_BASE)
-    single = MonopileCMG3DEnv(**SHORT)
-    np.testing.assert_array_equal(a[1], single.reset(seed=4)[0])
+    np.testing.assert_array_equal(ia["heading_deg"], ib["heading_deg"])
+    rng = np.random.default_rng(1)
+    for _ in range(70):                       # past two ends of 3 s episodes: autoresets
+        act = rng.uniform(-1.5, 1.5, (3, 2)).astype(np.float32)
+        a, ra, ta, ua, ia = venv.step(act)
+        b, rb, tb, ub, ib = sync.step(act)
+        np.testing.assert_array_equal(a, b)
+        np.testing.assert_array_equal(ra, rb)
+        np.testing.assert_array_equal(ua, ub)
+        np.testing.assert_array_equal(ia["wire_angle_deg"], ib["wire_angle_deg"])
+        np.testing.assert_array_equal(ia["gimbal_angle_deg"], ib["gimbal_angle_deg"])
+    single = MonopileCMG3DEnv(**kw)
+    np.testing.assert_array_equal(venv.reset(seed=3)[0][1], single.reset(seed=4)[0])
+    with pytest.raises(ValueError, match="num_envs must be an integer"):
+        gym.make_vec("MonopileCMG3D-v0", num_envs=0)
+    with pytest.raises(ValueError, match="one gimbal torque per ring and env"):
+        venv.step(np.zeros((3, 1)))
 
 
 @pytest.mark.parametrize("kw, field", [

@@ -24,7 +24,7 @@ LAYERS = {
     # physics: the models of the waves, the loads, the pile, the CMG and the sensors
     **dict.fromkeys(["waves", "hydro", "dynamics", "_eom3d", "derive3d", "model3d", "synthesis",
                      "observation", "forecast", "wave_prediction"], PHYSICS),
-    "core": ENGINE,
+    **dict.fromkeys(["core", "core3d"], ENGINE),
     **dict.fromkeys(["env", "vector", "simulation", "env3d", "simulation3d", "rendering"], ENVS),
     **dict.fromkeys(["linear", "bound"], CONTROL),
     "agents": AGENTS,                      # every module of gyro_env.agents
@@ -144,7 +144,8 @@ def test_no_new_import_circle():
     assert not gone, f"fixed: remove from KNOWN_CIRCLES: {gone}"
 
 
-@pytest.mark.parametrize("module", ["gyro_env.core", "gyro_env.dynamics", "gyro_env.model3d",
+@pytest.mark.parametrize("module", ["gyro_env.core", "gyro_env.core3d", "gyro_env.dynamics",
+                                    "gyro_env.model3d",
                                     "gyro_env.synthesis", "gyro_env.observation",
                                     "gyro_env.hydro"])
 def test_no_compiled_module_imports_control_design(module):

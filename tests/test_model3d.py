@@ -12,6 +12,8 @@ from gyro_env.model3d import (CONFIGURATIONS, energy3d, equilibrium_state3d, fre
                               linear_model3d, make_plant3d, natural_frequencies_hz,
                               numerical_jacobian3d, rhs3d)
 from gyro_env.simulation import wave_tables
+from gyro_env.core import Engine
+from gyro_env.hydro import HydroConfig
 from gyro_env.simulation3d import Sea3D, run3d
 
 IN_PLANE = [0, 2, 3, 6]          # x, z, theta, phi1 of the 7-DOF state's q
@@ -20,35 +22,77 @@ IN_PLANE = [0, 2, 3, 6]          # x, z, theta, phi1 of the 7-DOF state's q
 @pytest.mark.parametrize("mode", ["locked", "passive", "active"])
 def test_planar_3d_model_is_the_2d_model(mode):
     """Held in the plane (y, chi, psi = 0), long-crested waves along x: the in-plane motion
-    equals the 2-D model's on the same waves to 1e-6 of its range. Breaks with any in-plane
-    term of the derivation wrong (a sign of the gyroscopic coupling, the gravity lever, the
-    gripper's geometry, the buoyancy), a Morison load projected wrongly, or the rate
-    limit handled differently (a held gimbal that stops moving)."""
+    of the engine's 3-D model equals its 2-D model's on the same waves (the same running
+    synthesis and kinematics rows) to 1e-9 of its range. Breaks with any in-plane term of
+    the derivation wrong (a sign of the gyroscopic coupling, the gravity lever, the
+    gripper's geometry, the buoyancy), a Morison load projected wrongly, the 3-D kernels
+    reading the kinematics rows at other times than the 2-D ones, or the rate limit
+    handled differently (a held gimbal that stops moving)."""
     p2 = make_plant(submergence_m=15.0, mode=mode)
     p3 = make_plant3d(submergence_m=15.0, mode=mode, planar=True)
     sea = Sea3D(2.0, 6.0, seed=3)
     train = sea.train(depth=40.0, ramp_s=50.0)
     g = tune_pd(submergence_m=15.0)
     gains = (g["kp"], g["kd"]) if mode == "active" else None
-    dur, dt, n_sub = 120.0, 0.05, 2
+    dur = 120.0
     r3 = run3d(p3, sea, duration_s=dur, pd_gains=gains, train=train)
     n_ctrl = int(round(dur / 0.1))
-    _, u, a, st = wave_tables(train[0], p2, n_ctrl * n_sub, dt)
-    s = equilibrium_state(p2)
-    work = np.empty((5, 8))
-    traj = [s.copy()]
-    for j in range(n_ctrl):
+    eng = Engine.for_runs([p2], [train[0]], dt=0.05, n_sub=2, hydro=HydroConfig(),
+                          n_components=train[0].omega.size, ramp_s=50.0)
+    traj = [eng.state[0].copy()]
+    for _ in range(n_ctrl):
+        s = eng.state[0]
         m = pd_torque(s[3], s[7], g["kp"], g["kd"]) if mode == "active" else 0.0
-        advance(s, p2.vector, m, dt, n_sub, u, a, 2 * j * n_sub, st.s_m, st.inertia_coef,
-                st.drag_coef, work)
-        traj.append(s.copy())
+        eng.step(np.array([m / eng.cfg.max_torque_Nm]))
+        traj.append(eng.state[0].copy())
     traj = np.array(traj)
     cols = IN_PLANE + [7 + i for i in IN_PLANE]
     err = np.abs(r3.states[:, cols] - traj).max(0) / (np.ptp(traj, 0) + 1e-12)
-    assert err.max() < 1e-6, err
+    assert err.max() < 1e-9, err
     assert np.ptp(traj[:, 2]) > math.radians(0.5)            # the waves moved it
     if mode != "locked":
         assert np.ptp(traj[:, 3]) > 0.3                      # and the gimbal
+
+
+def test_the_engines_3d_run_converges_to_the_tabulated_kinematics():
+    """The engine's 3-D run (kinematics synthesized as it goes, cubic Hermite rows inside
+    the control step) against RK4 of the same model on exactly tabulated kinematics
+    (:func:`gyro_env.waves.directional_tables` at every stage time, the model's own
+    rk4_step3d): ~1e-6 of the range over 60 s at the env's steps (0.05 s, control 0.1 s),
+    falling with the control step (the rows' interval) as the interpolation's h^4 (at
+    least 8x for half the step). Breaks if the directional split
+    is wrong (cos/sin swapped: the cross-plane motion differs at once), the rows lag by a
+    stage, or the 3-D kernel integrates differently from the model."""
+    from gyro_env.model3d import WORK_SIZE, equilibrium_state3d, rk4_step3d
+    from gyro_env.hydro import strips
+    from gyro_env.waves import directional_tables
+    plant = make_plant3d(submergence_m=15.0, configuration="orthogonal")
+    sea = Sea3D(2.0, 6.5, heading_deg=35.0, spreading_s=4.0, seed=4)
+    train = sea.train(n_components=100, depth=40.0, ramp_s=20.0)
+    errs = []
+    for dt in (0.05, 0.025):                  # the control step 2 dt: the rows' interval
+        dur, n_sub = 60.0, 2
+        n_ctrl = int(round(dur / (2 * dt)))
+        r = run3d(plant, sea, duration_s=dur, dt=dt, control_dt=2 * dt, train=train,
+                  ramp_s=20.0, pd_gains=(2e5, 4e5))
+        st = strips(plant.scenario, HydroConfig())
+        _, tab = directional_tables(train[0], train[1], 0.0, dt / 2, 2 * n_ctrl * n_sub + 3,
+                                    st.depth_m)
+        s = equilibrium_state3d(plant)
+        ws = np.empty(WORK_SIZE)
+        out = [s.copy()]
+        n = plant.nq
+        for j in range(n_ctrl):
+            tq = np.array([pd_torque(s[6 + k], s[n + 6 + k], 2e5, 4e5) for k in range(2)])
+            for i in range(n_sub):
+                rk4_step3d(s, plant.vector, tq, dt, tab, 2 * (j * n_sub + i), st.s_m,
+                           st.inertia_coef, st.drag_coef, ws)
+            out.append(s.copy())
+        ref = np.array(out)
+        errs.append((np.abs(r.states - ref).max(0) / (np.ptp(ref, 0) + 1e-300))[[3, 4, 5, 6, 7]])
+        assert np.ptp(ref[:, 4]) > math.radians(0.05)          # it moves across the plane
+    assert errs[0].max() < 1e-5, errs[0]
+    assert np.all(errs[1] < errs[0] / 8), errs
 
 
 def test_locked_eigenfrequencies_are_the_2d_ones_twice():

@@ -237,12 +237,15 @@ def test_bad_sensor_inputs_name_the_parameter(case, kw, exc, match):
         MonopileCMGVectorEnv(2, wave_preview_s=(2.0,), **kw)
 
 
-def test_the_3d_env_refuses_the_radar_until_the_one_engine():
-    """MonopileCMG3D-v0 offers the exact elevation only (a radar silently ignored there
-    would look like a result)."""
-    with pytest.raises(ValueError, match="2-D envs only"):
+def test_the_3d_env_refuses_the_radar_and_buoys():
+    """MonopileCMG3D-v0 offers the exact elevation and preview only (a radar silently
+    ignored there would look like a result); the sensors see a long-crested sea along a
+    line."""
+    with pytest.raises(ValueError, match="the 3-D env takes True/'perfect'"):
         gym.make("MonopileCMG3D-v0", wave_sensor="radar")
-    with pytest.raises(TypeError, match="wave_sensor must be True or False"):
+    with pytest.raises(ValueError, match="the 3-D env takes True/'perfect'"):
+        gym.make("MonopileCMG3D-v0", wave_sensor="buoy")
+    with pytest.raises(ValueError, match="wave_sensor must be"):
         gym.make("MonopileCMG3D-v0", wave_sensor="lidar")
 
 

@@ -1,0 +1,171 @@
+"""The 3-D model on the engine (gyro_env.core with gyro_env.core3d): one engine for both
+models, the 3-D env's contract equal to the 2-D env's, memory that does not grow with the
+episode. Each test names the bug it catches."""
+
+import math
+import tracemalloc
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import gyro_env  # noqa: F401
+from gyro_env.core import CTRL_PD, Engine, EngineConfig, EpisodeSpec
+from gyro_env.core3d import SERIES_3D
+from gyro_env.env3d import MonopileCMG3DEnv, engine_config3d
+from gyro_env.model3d import Model3DConfig
+from gyro_env.seeds import HELD_OUT_SEED_BASE
+from gyro_env.simulation3d import Sea3D, ring_pd_gains, run3d
+
+SEA = dict(hs=2.0, tp=7.0, wave_seed=5, heading_deg=25.0, spreading_s=6.0)
+
+
+def test_the_engine_holds_either_model_by_its_config():
+    """EngineConfig selects the model; the 2-D engine is unchanged in shape. Breaks if the
+    3-D arrays are sized by the 2-D state (8) or the plant vector of the wrong model."""
+    e2 = Engine(EngineConfig(), 2)
+    e3 = Engine(engine_config3d(configuration="orthogonal"), 2)
+    assert e2.state.shape == (2, 8) and e2.cfg.model == "2d" and e2.cfg.n_actions == 1
+    assert e3.state.shape == (2, 16) and e3.cfg.model == "3d" and e3.cfg.n_actions == 2
+    assert e3.dirs.shape == (2, 2, e3.cfg.n_components) and e3.outs.shape[1] == 9
+    assert e3.cfg.n_obs == 15 + 4
+
+
+def test_single_env_info_equals_the_vector_envs_row():
+    """The single env's info (plain numbers) and the vector env's (arrays) are the same
+    quantities: every key, every step. Breaks if one of the two info builders drops or
+    scales an entry (the single env has its own fast path)."""
+    kw = dict(configuration="scissored", wave_preview_s=(2.0, 4.0), wave_sensor=True,
+              episode_s=20.0)
+    venv = gym.make_vec("MonopileCMG3D-v0", num_envs=2, **kw)
+    envs = [gym.make("MonopileCMG3D-v0", **kw) for _ in range(2)]
+    _, vi = venv.reset(seed=7, options=SEA)
+    infos = [e.reset(seed=7 + i, options=SEA)[1] for i, e in enumerate(envs)]
+    rng = np.random.default_rng(0)
+    for step in range(60):
+        if step:
+            a = rng.uniform(-1, 1, (2, 2)).astype(np.float32)
+            _, _, _, _, vi = venv.step(a)
+            infos = [e.step(a[i])[4] for i, e in enumerate(envs)]
+        for i, info in enumerate(infos):
+            assert set(info) == set(vi), set(info) ^ set(vi)
+            for key, value in info.items():
+                if key == "reward_terms":
+                    for q, w in value.items():
+                        assert w == vi[key][q][i], (key, q)
+                elif key == "spreading_s":
+                    assert value == vi[key][i]
+                else:
+                    np.testing.assert_array_equal(value, vi[key][i], err_msg=key)
+    assert np.ptp(vi["preview_elevation_m"]) > 0.0
+
+
+def test_memory_does_not_grow_with_the_episode():
+    """A 3-hour episode costs what a 300 s one does (0.2.0 tabulated the whole episode's
+    kinematics: 239 MB for 300 s, 729 MB for 3 h). Breaks if a reset tabulates the episode
+    again."""
+    peaks = []
+    for episode_s in (300.0, 10800.0):
+        tracemalloc.start()
+        env = MonopileCMG3DEnv(episode_s=episode_s)
+        env.reset(seed=0)
+        env.step(np.zeros(1))
+        peaks.append(tracemalloc.get_traced_memory()[1])
+        tracemalloc.stop()
+    assert peaks[1] < 1.2 * peaks[0] and peaks[1] < 20e6, peaks
+
+
+def test_3d_training_resets_stay_off_the_held_out_seeds():
+    """Every reset draws its wave seed from the training range of gyro_env.seeds (0.2.0 drew
+    from [0, 2^62), among the held-out seeds). Breaks with a seed drawn outside draw_episode."""
+    env = MonopileCMG3DEnv(episode_s=1.0)
+    seeds = [env.reset(seed=s)[1]["wave_seed"] for s in range(200)]
+    assert max(seeds) < HELD_OUT_SEED_BASE and len(set(seeds)) == 200
+
+
+def test_whole_runs_and_the_env_are_one_step():
+    """run3d (the engine's whole run, PD inside the compiled loop) and the env stepped by the
+    same PD from its observation give the same wire angle to rounding: one step loop.
+    Breaks if the run and the env integrate differently (another loop, another kinematics
+    or another order of torque and step)."""
+    env = gym.make("MonopileCMG3D-v0", configuration="orthogonal", n_wave_components=100)
+    u = env.unwrapped
+    obs, _ = env.reset(seed=0, options=SEA)
+    g = ring_pd_gains(u.plant)
+    wires = []
+    for _ in range(600):
+        s = u.engine.state[0]
+        n = s.size // 2
+        m = [g[k, 0] * (math.pi / 2 - s[6 + k]) - g[k, 1] * s[n + 6 + k] for k in range(2)]
+        *_, info = env.step(np.array(m) / u.cfg.max_torque_Nm)
+        wires.append(info["wire_angle_deg"])
+    sea = Sea3D(SEA["hs"], SEA["tp"], SEA["heading_deg"], SEA["spreading_s"], SEA["wave_seed"])
+    r = run3d(u.plant, sea, duration_s=60.0, pd_gains=g, n_components=100, ramp_s=20.0)
+    np.testing.assert_allclose(wires, r["wire_angle_deg"][1:], rtol=0, atol=1e-9)
+    assert max(wires) > 0.2
+
+
+def test_engine_runs_batch_3d_runs_in_parallel_bit_for_bit():
+    """Several 3-D runs in one engine call (prange) equal each run alone. Breaks if
+    episodes share scratch (the torque, the work arrays) across threads."""
+    from gyro_env.hydro import HydroConfig
+    from gyro_env.model3d import make_plant3d
+    plants = [make_plant3d(configuration="scissored", submergence_m=z) for z in (10.0, 15.0, 20.0)]
+    seas = [Sea3D(2.0, 6.5, h, 4.0, k) for k, h in enumerate((0.0, 30.0, -60.0))]
+    trains = [s.train(n_components=50, depth=40.0, ramp_s=20.0) for s in seas]
+    gains = [ring_pd_gains(p) for p in plants]
+
+    def run(idx):
+        eng = Engine.for_runs3d([plants[i] for i in idx], [trains[i][0] for i in idx],
+                                [trains[i][1] for i in idx], dt=0.05, n_sub=2,
+                                hydro=HydroConfig(), n_components=50, ramp_s=20.0)
+        return eng.run(300, kind=[CTRL_PD] * len(idx), kp=[gains[i][:, 0] for i in idx],
+                       kd=[gains[i][:, 1] for i in idx])[0]
+    together = run([0, 1, 2])
+    for i in range(3):
+        np.testing.assert_array_equal(together[i], run([i])[0])
+    assert np.ptp(together[:, :, SERIES_3D.index("wire_crossplane_deg")]) > 0.0
+
+
+@pytest.mark.parametrize("kw, match", [
+    ({"wave_sensor": "radar"}, "the 3-D env takes True/'perfect'"),
+    ({"configuration": "triple"}, "configuration must be one of"),
+    ({"ring_scale": -1.0}, "ring_scale must be a number"),
+])
+def test_bad_3d_config_is_refused_by_name(kw, match):
+    with pytest.raises(ValueError, match=match):
+        engine_config3d(**kw)
+
+
+def test_model3d_config_checks_its_fields():
+    with pytest.raises(ValueError, match="yaw_stiffness_Nm_rad"):
+        Model3DConfig(yaw_stiffness_Nm_rad=math.nan)
+    with pytest.raises(TypeError, match="yaw_damping_Nms_rad"):
+        Model3DConfig(yaw_damping_Nms_rad="5")
+    with pytest.raises(ValueError, match="a plant with 2 rings on an engine for 1"):
+        from gyro_env.model3d import make_plant3d
+        eng = Engine(engine_config3d(), 1)
+        eng.prepare(EpisodeSpec(2.0, 7.0, 0, 15.0), plant=make_plant3d(configuration="scissored"))
+
+
+def test_directional_sampling_is_the_2d_sampling_split_along_each_direction():
+    """sample_directional with every component along x is sample bit for bit (the long-
+    crested 3-D sea is the 2-D one), and in general it is sample of the coefficients times
+    cos and sin of each direction. Breaks with cos and sin swapped, a sign of the
+    acceleration terms, or one direction applied to every component."""
+    from gyro_env.synthesis import sample, sample_directional
+    rng = np.random.default_rng(3)
+    nc, ns = 40, 9
+    pre, pim, amp = rng.normal(size=nc), rng.normal(size=nc), rng.random(nc)
+    wk, cu = rng.normal(size=(4, nc)), rng.normal(size=(nc, ns))
+    beta = rng.uniform(-math.pi, math.pi, nc)
+    raw, rx, ry = np.empty((3, 3, ns))
+    e2 = sample(pre, pim, amp, wk, cu, raw)
+    e3 = sample_directional(pre, pim, amp, wk, cu, np.ones(nc), np.zeros(nc), rx, ry)
+    assert e2 == e3
+    np.testing.assert_array_equal(rx, raw)
+    assert not ry.any()
+    sample_directional(pre, pim, amp, wk, cu, np.cos(beta), np.sin(beta), rx, ry)
+    for w, got in ((np.cos(beta), rx), (np.sin(beta), ry)):
+        sample(pre * w, pim * w, amp, wk, cu, raw)        # linear in the phasors
+        np.testing.assert_allclose(got, raw, rtol=1e-12, atol=1e-12)
