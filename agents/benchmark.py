@@ -31,6 +31,8 @@ from pathlib import Path
 
 import numpy as np
 
+from gyro_env.defaults import ENV_MPM_SKIP_S
+
 from gyro_env.registration import env_id_for
 from gyro_env.seeds import HELD_OUT_SEED_BASE
 
@@ -44,7 +46,7 @@ __all__ = ["Task", "benchmark_tasks", "classical_controllers", "preview_controll
 AGENT_PREVIEW_S = (1.0, 2.0, 3.0, 4.0)          # the shipped agents' preview horizons
 PREVIEW_CURVE_S = (0, 1, 2, 4, 8, 16)           # the value-of-preview horizons, s
 REFERENCE = "PD scheduled"                       # ratios are to this controller
-SKIP_S = 40.0
+SKIP_S = ENV_MPM_SKIP_S
 LOWERING = {"lowering_speed_m_s": 0.1, "lowering_to_m": 30.0, "lowering_accel_m_s2": 0.1,
             "lowering_delay_s": SKIP_S}
 

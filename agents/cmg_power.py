@@ -48,6 +48,8 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from gyro_env.defaults import ENV_MPM_SKIP_S
+
 from gyro_env.params import SystemParams, check_number, cmg_ring
 
 __all__ = ["SpinLossModel", "spin_power", "drive_power", "gimbal_power_series", "ring_of",
@@ -129,7 +131,7 @@ def gimbal_power_series(phi, phidot, thetadot, dt: float, ixy: float, iz: float,
 
 
 def drive_power(spec, sea_states, *, spin_momentum_scale: float = 1.0,
-                duration_s: float = 1200.0, seed: int | None = None, skip_s: float = 40.0,
+                duration_s: float = 1200.0, seed: int | None = None, skip_s: float = ENV_MPM_SKIP_S,
                 submergence_m: float = 15.0) -> list[dict]:
     """The gimbal drive's power for controller ``spec`` (a
     :class:`gyro_env.agents.evaluation.ControllerSpec`) in each sea state ``(hs, tp)`` (one

@@ -158,13 +158,13 @@ class PDPerCMG:
     """The thesis' gimbal PD on every ring of ``MonopileCMG3D-v0``: ring ``k`` gets
     ``M_k = K_p,k (pi/2 - phi_k) - K_d,k phidot_k`` from its own gimbal entries; gains
     ``(n_cmg, 2)`` or, by default, each ring's loop shaping as if alone in the plane
-    (:func:`gyro_env.simulation3d.ring_pd_gains`). The SB3 ``predict`` interface, actions
+    (:func:`gyro_env.linear.ring_pd_gains`). The SB3 ``predict`` interface, actions
     ``(n_cmg,)`` or ``(n, n_cmg)``."""
 
     name = "PD per CMG"
 
     def __init__(self, env, gains=None, name: str = "PD per CMG"):
-        from gyro_env.simulation3d import ring_pd_gains
+        from gyro_env.linear import ring_pd_gains
         u = getattr(env, "unwrapped", env)
         cfg = getattr(u, "cfg", None)
         if not isinstance(cfg, EngineConfig) or cfg.model3d is None:

@@ -13,6 +13,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from gyro_env.defaults import ENV_MPM_SKIP_S
+
 from gyro_env import stats
 
 __all__ = ["Episode", "run_episode", "rollout", "SERIES"]
@@ -42,12 +44,12 @@ class Episode:
     def total_reward(self) -> float:
         return float(self.reward.sum())
 
-    def mpm(self, name: str, skip_s: float = 40.0) -> float:
+    def mpm(self, name: str, skip_s: float = ENV_MPM_SKIP_S) -> float:
         """Most probable maximum of a series from ``skip_s`` on (default: twice the ramp)."""
         x = np.asarray(self.series[name], float)[int(round(skip_s / self.dt)):]
         return stats.mpm(x, self.dt)
 
-    def fraction(self, name: str, skip_s: float = 40.0) -> float:
+    def fraction(self, name: str, skip_s: float = ENV_MPM_SKIP_S) -> float:
         """Fraction of the time a flag series (``at_rate_limit``, ``at_end_stop``) is set."""
         x = np.asarray(self.series[name], float)[int(round(skip_s / self.dt)):]
         return float(x.mean()) if x.size else math.nan

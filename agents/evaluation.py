@@ -20,6 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from gyro_env.defaults import ENV_MPM_SKIP_S
+
 from gyro_env.registration import env_id_for
 from gyro_env.seeds import HELD_OUT_SEED_BASE
 
@@ -178,8 +180,8 @@ def _engine_kwargs(kw: dict) -> dict:
 
 
 def run_controller(spec: ControllerSpec, cases: list[Case], duration_s: float,
-                   env_kwargs: dict, *, skip_s: float = 40.0, keep_series: int | None = None
-                   ) -> dict:
+                   env_kwargs: dict, *, skip_s: float = ENV_MPM_SKIP_S,
+                   keep_series: int | None = None) -> dict:
     """Run one controller on all cases (one vector env); returns metrics per case and, for
     case index ``keep_series``, its time series (for plots)."""
     from gyro_env.agents.episodes import rollout
@@ -214,7 +216,8 @@ _BOUND_KWARGS = ("spin_momentum_scale", "rate_limit", "end_stop_deg", "moment_ca
                  "gravity_lever")
 
 
-def run_bound(case: Case, duration_s: float, env_kwargs: dict, skip_s: float = 40.0) -> dict:
+def run_bound(case: Case, duration_s: float, env_kwargs: dict,
+              skip_s: float = ENV_MPM_SKIP_S) -> dict:
     """The clairvoyant bound (:mod:`gyro_env.bound`) for one case under the common CMG."""
     from gyro_env.bound import clairvoyant_bound
     kw = {k: v for k, v in env_kwargs.items() if k in _BOUND_KWARGS and v is not None}
@@ -240,7 +243,7 @@ def _task(kind, payload, cases, duration_s, env_kwargs, skip_s, keep_series):
 
 
 def evaluate(controllers, cases: list[Case], *, duration_s: float = 1800.0,
-             env_kwargs: dict | None = None, workers: int = 2, skip_s: float = 40.0,
+             env_kwargs: dict | None = None, workers: int = 2, skip_s: float = ENV_MPM_SKIP_S,
              keep_series: int | None = None, progress: bool = True, bound: bool = False
              ) -> dict:
     """Every controller on every case under ``env_kwargs`` (the common CMG: size, limits);

@@ -10,7 +10,7 @@ so the three differ only in what they know and how they plan.
   squared against a gimbal-centring term and the moment), gains scheduled by submergence,
   the moment clipped to what the CMG can give (``H_s x rate limit x |sin phi|``).
 * :class:`PreviewMPC` -- every ``replan_s`` the CMG-moment programme of the bound
-  (:class:`gyro_env.bound.MomentQP`: the moment and end-stop limits, a receding horizon)
+  (:class:`gyro_env.linear.MomentQP`: the moment and end-stop limits, a receding horizon)
   with the wave loads over the horizon forecast from the sensor readings the agent observes
   (:class:`gyro_env.forecast.LoadForecast`: the conditional mean given the elevation, its
   rate and the preview; beyond the preview the loads relax to zero as the waves'
@@ -99,7 +99,7 @@ class MomentController(Controller):
     def model(self, submergence_m: float, sea: tuple[float, float]) -> _Model:
         """The discrete locked-pile model at the nearest model depth, with the drag's
         equivalent damping for the sea state (cached)."""
-        from gyro_env.bound import pile_model
+        from gyro_env.linear import pile_model
         from gyro_env.forecast import velocity_std
         from gyro_env.hydro import drag_damping, equivalent_drag, strips
         depth = round(submergence_m / DEPTH_STEP_M) * DEPTH_STEP_M
@@ -169,7 +169,7 @@ class StateFeedback(MomentController):
         if k is None:
             import control
 
-            from gyro_env.bound import DEG2, MNM
+            from gyro_env.linear import DEG2, MNM
             a = np.zeros((5, 5))
             a[:4, :4] = m.ad
             a[4, 4] = 1.0
@@ -249,7 +249,7 @@ class PreviewMPC(MomentController):
     def _qp(self, m: _Model):
         qp = self._qps.get(id(m))
         if qp is None:
-            from gyro_env.bound import STATE_SCALE, MomentQP
+            from gyro_env.linear import STATE_SCALE, MomentQP
             S = np.diag(STATE_SCALE)
             Si = np.diag(1.0 / STATE_SCALE)
             qp = (MomentQP(Si @ m.ad @ S, Si @ m.bm, m.c @ S, self.N, m.hs_Nms, self.model_dt,
@@ -286,7 +286,7 @@ class PreviewMPC(MomentController):
         """The moment plan (N m per model step) from one observation, ``step`` control
         steps into the episode (a radar's or buoys' frames are taken every ``n_sub`` steps
         from the episode's start)."""
-        from gyro_env.bound import MNM
+        from gyro_env.linear import MNM
         m = self.model(self.submergence(o), sea)
         qp, Si = self._qp(m)
         f = self._forecast(m, sea, step)

@@ -28,7 +28,8 @@ from gyro_env.seeds import HELD_OUT_SEED_BASE
 from ._pool import check_ray_address, run_tasks  # noqa: F401 (check_ray_address: API)
 from .evaluation import ControllerSpec, _build
 
-__all__ = ["WorkabilityTask", "solve_task", "workability", "ring_for_scale", "DEFAULT_TPS"]
+__all__ = ["WorkabilityTask", "solve_task", "workability", "ring_for_scale", "DEFAULT_TPS",
+           "bracketed_roots", "hs_upper"]
 
 DEFAULT_TPS = (5.0, 5.5, 6.0, 6.5, 7.0, 7.5, 8.0)   # the DNV range for Hs about 2 m
 
@@ -80,35 +81,33 @@ def _responses(task: WorkabilityTask, hs: np.ndarray, controller, env_kwargs) ->
     return out
 
 
-def solve_task(task: WorkabilityTask) -> dict:
-    """Workable Hs per (Tp, seed) for one task, by a vectorized Illinois root search."""
-    env_kwargs = {"spin_momentum_scale": task.spin_momentum_scale}
-    if task.rate_limit is not None:
-        env_kwargs["rate_limit"] = task.rate_limit
-    controller, kw, _ = _build(task.controller, env_kwargs)
-    n = len(task.tps) * task.n_seeds
-    tps = np.repeat(np.asarray(task.tps, float), task.n_seeds)
-    a = np.full(n, float(task.hs_bracket[0]))
-    # the upper end: the bracket's, or the steepest sea the env accepts at this Tp
-    # (Tp >= sqrt(13 Hs) / 2, the DNV range's lower end halved)
-    b = np.minimum(float(task.hs_bracket[1]), 0.999 * (2.0 * tps) ** 2 / 13.0)
-    fa = _responses(task, a, controller, kw)
-    fb = _responses(task, b, controller, kw)
+def bracketed_roots(f, a, b, *, tol: float, max_iter: int, low_value=None) -> dict:
+    """The roots of an increasing response ``f(x) -> excess`` (vectorized: ``x`` an array,
+    one search per entry) in ``[a, b]`` by the Illinois variant of regula falsi, all
+    searches advanced together (one call of ``f`` per iteration for every entry still
+    searching). An entry with ``f(a) > 0`` is censored low (its root is ``low_value``, by
+    default ``a``), one with ``f(b) < 0`` censored high (its root is ``b``). The one root
+    search of the 2-D workability and the 3-D study. Returns ``root``, ``censored_low``,
+    ``censored_high`` and ``evaluations`` (calls of ``f``)."""
+    a = np.asarray(a, float).copy()
+    b = np.broadcast_to(np.asarray(b, float), a.shape).copy()
+    n = a.size
+    fa, fb = f(a), f(b)
     root = np.full(n, np.nan)
-    below = fa > 0                                  # unworkable even at the smallest Hs
-    above = fb < 0                                  # workable up to the largest Hs
-    root[below] = task.hs_bracket[0]
+    below = fa > 0                                  # unworkable even at the smallest x
+    above = fb < 0                                  # workable up to the largest x
+    root[below] = a[below] if low_value is None else low_value
     root[above] = b[above]
     active = ~(below | above)
     last = np.zeros(n, int)                         # which end moved last: -1 a, +1 b
     evals = 2
-    for _ in range(task.max_iter):
-        active &= (b - a) > task.tol_m
+    for _ in range(max_iter):
+        active &= (b - a) > tol
         if not active.any():
             break
         c = b - fb * (b - a) / (fb - fa)            # regula falsi (fa < 0 < fb)
         c = np.clip(c, a + 0.02 * (b - a), b - 0.02 * (b - a))
-        fc = _responses(task, np.where(active, c, a), controller, kw)
+        fc = f(np.where(active, c, a))
         evals += 1
         move_a = active & (fc < 0)                  # root in [c, b]
         move_b = active & (fc >= 0)                 # root in [a, c]
@@ -119,15 +118,36 @@ def solve_task(task: WorkabilityTask) -> dict:
         last = np.where(move_a, -1, np.where(move_b, 1, last))
     fin = ~(below | above)
     root[fin] = (b - fb * (b - a) / (fb - fa))[fin]
-    per = root.reshape(len(task.tps), task.n_seeds)
+    return {"root": root, "censored_low": below, "censored_high": above, "evaluations": evals}
+
+
+def hs_upper(tps, cap_m: float) -> np.ndarray:
+    """The largest Hs searched at each Tp: ``cap_m`` or the steepest sea the envs accept
+    (Tp >= sqrt(13 Hs) / 2, the DNV range's lower end halved)."""
+    return np.minimum(float(cap_m), 0.999 * (2.0 * np.asarray(tps, float)) ** 2 / 13.0)
+
+
+def solve_task(task: WorkabilityTask) -> dict:
+    """Workable Hs per (Tp, seed) for one task, by a vectorized Illinois root search
+    (:func:`bracketed_roots`)."""
+    env_kwargs = {"spin_momentum_scale": task.spin_momentum_scale}
+    if task.rate_limit is not None:
+        env_kwargs["rate_limit"] = task.rate_limit
+    controller, kw, _ = _build(task.controller, env_kwargs)
+    n = len(task.tps) * task.n_seeds
+    tps = np.repeat(np.asarray(task.tps, float), task.n_seeds)
+    r = bracketed_roots(lambda hs: _responses(task, hs, controller, kw),
+                        np.full(n, float(task.hs_bracket[0])), hs_upper(tps, task.hs_bracket[1]),
+                        tol=task.tol_m, max_iter=task.max_iter)
+    per = r["root"].reshape(len(task.tps), task.n_seeds)
     return {"task": _task_dict(task), "label": task.controller.label,
             "hs_limit_per_seed": per.tolist(),
             "hs_limit_mean": per.mean(axis=1).tolist(),
             "hs_limit_std": per.std(axis=1, ddof=1).tolist() if task.n_seeds > 1
             else [0.0] * len(task.tps),
-            "censored_low": below.reshape(per.shape).any(axis=1).tolist(),
-            "censored_high": above.reshape(per.shape).any(axis=1).tolist(),
-            "evaluations": evals}
+            "censored_low": r["censored_low"].reshape(per.shape).any(axis=1).tolist(),
+            "censored_high": r["censored_high"].reshape(per.shape).any(axis=1).tolist(),
+            "evaluations": r["evaluations"]}
 
 
 def _task_dict(task: WorkabilityTask) -> dict:

@@ -31,6 +31,7 @@ import numpy as np
 from numba import prange
 
 from ._jit import njit
+from .defaults import CONTROL_DT_S, DT_S, ENV_COMPONENTS, ENV_RAMP_S
 from .dynamics import (CMGConfig, HALF_PI, N_P, P_L0, P_L0DOT, P_LCG, advance,
                        equilibrium_state, make_plant, moment_tracking_torque, outputs,
                        pd_torque)
@@ -205,8 +206,8 @@ class EngineConfig:
     params: SystemParams = field(default_factory=SystemParams)
     cmg: CMGConfig = field(default_factory=CMGConfig)
     hydro: HydroConfig = field(default_factory=HydroConfig)
-    dt: float = 0.05
-    n_sub: int = 2
+    dt: float = DT_S
+    n_sub: int = round(CONTROL_DT_S / DT_S)
     max_torque_Nm: float = 4e5
     max_steps: int = 3000
     wire_limit_rad: float = math.radians(10.0)
@@ -214,8 +215,8 @@ class EngineConfig:
     gimbal_only_obs: bool = False
     wave_sensor: bool = False
     preview_s: tuple = ()
-    n_components: int = 200
-    ramp_s: float = 20.0
+    n_components: int = ENV_COMPONENTS
+    ramp_s: float = ENV_RAMP_S
     lowering_speed_m_s: float = 0.0
     lowering_to_m: float = DEFAULT_LOWERING_TO_M
     lowering_accel_m_s2: float = 0.1

@@ -54,6 +54,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+
+from .defaults import DT_S
 from ._jit import njit
 
 from .hydro import morison_loads
@@ -67,7 +69,7 @@ __all__ = [
     "DEFAULT_END_STOP_DEG", "CMG_MODELS", "CMG_MODES", "STATE_NAMES",
 ]
 
-DEFAULT_DT = 0.05
+DEFAULT_DT = DT_S                       #: gyro_env.defaults
 DEFAULT_END_STOP_DEG = 60.0
 CMG_MODELS = ("nonlinear", "linear")
 CMG_MODES = ("locked", "passive", "active")

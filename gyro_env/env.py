@@ -14,6 +14,7 @@ from gymnasium import spaces
 
 from .core import (DEFAULT_LOWERING_TO_M, ENGINE_CHECKS, Engine, EngineConfig, EpisodeSpec,
                    check_lowering_to, draw_episode, _range)
+from .defaults import CONTROL_DT_S, DT_S, ENV_COMPONENTS, ENV_RAMP_S, SUBMERGENCE_M
 from .dynamics import CMG_MODELS, CMG_MODES, CMGConfig, DEFAULT_END_STOP_DEG
 from .hydro import HydroConfig
 from .params import (SystemParams, check_choice, check_instance, check_int, check_number,
@@ -35,11 +36,12 @@ def engine_config(*, params: SystemParams | None = None, gravity_lever: str | No
                   cmg_mode: str = "active", rate_limit: float | None = None,
                   end_stop_deg: float = DEFAULT_END_STOP_DEG, moment_cap_Nm: float = math.inf,
                   spin_momentum_scale: float = 1.0, max_torque_Nm: float = 4e5,
-                  control_dt: float = 0.1, dt: float = 0.05, episode_s: float = 300.0,
+                  control_dt: float = CONTROL_DT_S, dt: float = DT_S, episode_s: float = 300.0,
                   wire_angle_limit_deg: float = 10.0, reward_weights=(1.0, 0.5, 0.05, 0.0),
                   gimbal_only_obs: bool = False, wave_sensor: bool | str = False,
                   wave_sensor_config=None,
-                  wave_preview_s=(), n_wave_components: int = 100, ramp_s: float = 20.0,
+                  wave_preview_s=(), n_wave_components: int = ENV_COMPONENTS,
+                  ramp_s: float = ENV_RAMP_S,
                   hydro: HydroConfig | None = None, lowering_speed_m_s: float = 0.0,
                   lowering_to_m: float | None = None, lowering_accel_m_s2: float = 0.1,
                   lowering_delay_s: float = 0.0, max_episode_steps: int | None = None,
@@ -85,7 +87,7 @@ def engine_config(*, params: SystemParams | None = None, gravity_lever: str | No
     if reward_baseline == "pd":
         from .linear import tune_pd
         # the thesis' tuning case, 15 m, or the deepest the pile goes if that is shallower
-        g = tune_pd(params, submergence_m=min(15.0, max_submergence_m(params)))
+        g = tune_pd(params, submergence_m=min(SUBMERGENCE_M, max_submergence_m(params)))
         gains = (float(g["kp"]), float(g["kd"]))
     return EngineConfig(
         params=params, cmg=cmg, hydro=HydroConfig() if hydro is None else hydro, dt=dt,

@@ -6,8 +6,6 @@ contract. The environment only checks its arguments and draws the episodes."""
 from __future__ import annotations
 
 import dataclasses
-import functools
-import math
 
 import numpy as np
 

@@ -1,4 +1,8 @@
-"""Linear analysis at equilibrium: state space, natural frequencies, Bode data, PD tuning.
+"""Control design on the pile's linear models: state space, natural frequencies, Bode data,
+PD tuning (one ring in the plane, and each ring of a 3-D plant), the discrete pile model and
+the CMG-moment programme (:class:`MomentQP`) that the clairvoyant bound and the MPC solve,
+with their scaling constants. One module below the engine, the bound and the agents: the
+compiled modules never import it; the envs ask it for default gains only.
 
 The analytic linearization of :mod:`gyro_env.dynamics` about ``x = 0, theta = 0, phi = pi/2``
 and the equilibrium ``z`` (thesis 3.123-3.141, with the buoyancy and gravity-lever terms of
@@ -15,16 +19,20 @@ as the thesis found it redundant. The PD feeds back the gimbal state only:
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import control
 import numpy as np
+import scipy.sparse as sp
+from scipy.linalg import expm
 
 from .dynamics import (CMGConfig, Plant, STATE_NAMES, make_plant, P_A, P_E, P_G, P_HS,
-                       P_IXY, P_KB, P_MODE, MODE_LOCKED)
+                       P_IXY, P_KB, P_MODE, MODE_LOCKED, equilibrium_state, outputs)
 from .params import SystemParams
 
 __all__ = ["linear_model", "linear_model_of", "stiffness_matrix", "natural_frequencies",
-           "bode", "tune_pd", "closed_loop_pd", "numerical_jacobian", "INPUT_NAMES"]
+           "bode", "tune_pd", "closed_loop_pd", "numerical_jacobian", "INPUT_NAMES",
+           "ring_pd_gains", "pile_model", "MomentQP", "lq_reference", "STATE_SCALE"]
 
 INPUT_NAMES = ("F_x", "F_z", "M_theta", "M_phi")
 
@@ -203,3 +211,150 @@ def numerical_jacobian(plant: Plant, state: np.ndarray | None = None, *, rel_ste
         rhs(x0, p, -u[0], -u[1], -u[2], -u[3], out_m)
         b[:, j] = (out_p - out_m) / (2 * u[j])
     return a, b
+
+
+# -- the design on the linear models: ring gains, the CMG-moment programme ------------------
+
+IDX = (0, 2, 4, 6)                     # x, theta, xdot, thetadot of the full state
+MNM = 1e6                              # the programme's moment unit (MN m), for scaling
+DEG2 = (180.0 / math.pi) ** 2          # cost in deg^2
+STATE_SCALE = np.array([1.0, 0.05, 0.5, 0.01])
+
+
+def ring_pd_gains(plant, crossover_hz: float = 0.3) -> np.ndarray:
+    """``(n_cmg, 2)`` PD gains ``(K_p, K_d)``: each ring's by the thesis' loop shaping
+    (:func:`tune_pd`) as if it were alone on the pile in the plane, at the
+    plant's submergence (a ring of half the thickness gets the gains of half a ring)."""
+    out = []
+    for r in plant.rings:
+        p = replace(plant.params, cmg_thickness_m=plant.params.cmg_thickness_m * r.ring_scale)
+        g = tune_pd(p, submergence_m=plant.scenario.submergence_m, crossover_hz=crossover_hz)
+        out.append((g["kp"], g["kd"]))
+    return np.array(out)
+
+
+def pile_model(plant, dt: float, damping: np.ndarray | None = None):
+    """Discrete pile model ``x+ = A x + B M + E Q`` (``x = (x, theta, xdot, thetadot)``,
+    ``M`` the CMG moment in MN m, ``Q = (Q_x, Q_theta)`` the wave loads in N, N m) and the
+    wire-angle row ``C`` (rad per state), from the locked linear model and a finite
+    difference of :func:`gyro_env.dynamics.outputs`. ``damping`` (2x2, in ``(x, theta)``)
+    adds a linear hydrodynamic damping to the model."""
+    locked = make_plant(plant.params, submergence_m=plant.scenario.submergence_m,
+                        cmg=CMGConfig(mode="locked"))
+    ss = linear_model_of(locked)
+    a = np.asarray(ss.A)[np.ix_(IDX, IDX)].copy()
+    b_all = np.asarray(ss.B)[np.ix_(IDX, [0, 2])]            # F_x, M_theta
+    if damping is not None:
+        a[2:, 2:] -= b_all[2:, :] @ damping
+    n = a.shape[0]
+    # zero-order hold of [A, [B_M, E]] by the block matrix exponential
+    bb = np.column_stack([b_all[:, 1] * MNM, b_all])
+    blk = np.zeros((n + 3, n + 3))
+    blk[:n, :n] = a
+    blk[:n, n:] = bb
+    e = expm(blk * dt)
+    ad, bd = e[:n, :n], e[:n, n:]
+    s0 = equilibrium_state(plant)
+    c = np.zeros(n)
+    for j, i in enumerate(IDX):
+        h = 1e-7
+        sp_, sm_ = s0.copy(), s0.copy()
+        sp_[i] += h
+        sm_[i] -= h
+        c[j] = (outputs(sp_, plant.vector)[0] - outputs(sm_, plant.vector)[0]) / (2 * h)
+    return ad, bd[:, :1], bd[:, 1:], c
+
+
+class MomentQP:
+    """The CMG-moment programme over ``N`` steps of the discrete pile model, built once and
+    solved for any initial state, disturbance and bounds (Clarabel, whose data update keeps
+    the factorization's structure: the preview MPC re-solves it every few control steps).
+
+    Variables: the states ``x_0..x_N`` (4 each), the moments ``M_0..M_{N-1}`` (MN m) and the
+    gimbal offsets ``g_0..g_N`` (rad). Cost: ``sum_{k>=1} DEG2 (C x_k)^2 + reg sum M_k^2 +
+    centring sum_{k>=1} g_k^2``. Constraints: ``x_{k+1} = A x_k + B M_k + w_k``, ``g_{k+1} =
+    g_k + dt M_k / H_s`` (the gimbal rate that puts ``M`` on the pile), ``|M_k| <= m_bound_k``,
+    ``|g_k| <= stop``, and the given ``x_0``, ``g_0``."""
+
+    def __init__(self, ad, bm, c, N: int, hs: float, dt: float, reg: float,
+                 centring: float = 0.0):
+        from gyro_env._optional import require
+        self.clarabel = require("clarabel", "the CMG-moment programme")
+        n_x = ad.shape[0]
+        self.n_x, self.N = n_x, N
+        nX = (N + 1) * n_x
+        self.iM, self.iG = nX, nX + N
+        n_var = nX + N + (N + 1)
+        cc = DEG2 * np.outer(c, c)
+        gw = sp.diags(np.r_[0.0, np.full(N, centring)])
+        self.P = sp.block_diag([sp.csc_matrix((n_x, n_x)), sp.kron(sp.eye(N), cc),
+                                reg * sp.eye(N), gw], format="csc")
+        self.q = np.zeros(n_var)
+        ex = sp.kron(sp.eye(N + 1), sp.eye(n_x)) - sp.kron(sp.eye(N + 1, k=-1), ad)
+        exm = -sp.kron(sp.eye(N + 1, N, k=-1), bm)
+        eg = sp.eye(N + 1) - sp.eye(N + 1, k=-1)
+        egm = -sp.eye(N + 1, N, k=-1) * (dt * MNM / hs)
+        aeq = sp.bmat([[ex, exm, None], [None, egm, eg]], format="csc")
+        aineq = sp.bmat([[sp.csc_matrix((N, nX)), sp.eye(N), sp.csc_matrix((N, N + 1))],
+                         [sp.csc_matrix((N + 1, nX)), sp.csc_matrix((N + 1, N)),
+                          sp.eye(N + 1)]], format="csc")
+        self.n_eq, self.n_in = aeq.shape[0], aineq.shape[0]
+        # clarabel: A z + s = b, s in {0}^n_eq x R+^n_ineq (interior point: robust for this
+        # long, lightly damped chain, where first-order splitting methods stall)
+        self.A = sp.vstack([aeq, aineq, -aineq], format="csc")
+        self.cones = [self.clarabel.ZeroConeT(self.n_eq),
+                      self.clarabel.NonnegativeConeT(2 * self.n_in)]
+        st = self.clarabel.DefaultSettings()
+        st.verbose = False
+        st.tol_gap_abs = st.tol_gap_rel = st.tol_feas = 1e-8
+        st.max_iter = 400
+        st.presolve_enable = False               # keep every row: the data are updated
+        self.settings = st
+        self.solver = None
+
+    def _b(self, x0, w, g0, m_bound, stop) -> np.ndarray:
+        N = self.N
+        beq = np.concatenate([x0, w.reshape(-1), [g0], np.zeros(N)])
+        hi = np.concatenate([m_bound, np.full(N + 1, stop)])
+        return np.concatenate([beq, hi, hi])
+
+    def solve(self, x0, w, g0, m_bound, stop):
+        """Returns (moments MN m (N,), states (N+1, n_x), gimbal offsets (N+1,))."""
+        b = self._b(np.asarray(x0, float), np.asarray(w, float), float(g0),
+                    np.asarray(m_bound, float), float(stop))
+        if self.solver is None:
+            self.solver = self.clarabel.DefaultSolver(sp.triu(self.P, format="csc"), self.q,
+                                                      self.A, b, self.cones, self.settings)
+        else:
+            self.solver.update(b=b)
+        res = self.solver.solve()
+        if str(res.status) not in ("Solved", "AlmostSolved"):
+            raise RuntimeError(f"QP solver: {res.status}")
+        z = np.asarray(res.x)
+        return z[self.iM:self.iG], z[:self.iM].reshape(self.N + 1, self.n_x), z[self.iG:]
+
+
+def lq_reference(ad, bm, w, c, x0, reg):
+    """Closed-form minimizer of ``sum_{k>=1} DEG2 (C x_k)^2 + reg sum M_k^2`` subject to
+    ``x_{k+1} = A x_k + B M_k + w_k`` (no bounds): backward Riccati recursion with the
+    known disturbance's affine term, then the forward pass. Returns the moments (MN m)."""
+    N = w.shape[0]
+    Q = DEG2 * np.outer(c, c)
+    P = Q.copy()
+    p = np.zeros(ad.shape[0])
+    K = np.zeros((N, ad.shape[0]))
+    kf = np.zeros(N)
+    b = bm[:, 0]
+    for k in range(N - 1, -1, -1):
+        s = reg + b @ P @ b
+        K[k] = (b @ P @ ad) / s
+        kf[k] = (b @ (P @ w[k] + p)) / s
+        acl = ad - np.outer(b, K[k])
+        p = acl.T @ (P @ w[k] + p)
+        P = Q + ad.T @ P @ acl
+    x = x0.copy()
+    m = np.zeros(N)
+    for k in range(N):
+        m[k] = -K[k] @ x - kf[k]
+        x = ad @ x + b * m[k] + w[k]
+    return m

@@ -22,15 +22,18 @@ from . import stats
 from .dynamics import (DEFAULT_DT, Plant)
 from .hydro import HydroConfig, strips
 from .params import check_choice, check_fields, check_number, check_seed
-from .waves import DEFAULT_COMPONENTS, WaveTrain, irregular_waves
+from .defaults import RUN_COMPONENTS, RUN_RAMP_S
+from .waves import WaveTrain, irregular_waves
 
-__all__ = ["Controller", "RunResult", "RunSpec", "run", "run_batch", "wave_tables"]
+__all__ = ["LoopController", "RunResult", "RunSpec", "run", "run_batch", "wave_tables"]
 
 
 @dataclass(frozen=True)
-class Controller:
-    """A compiled-loop controller: ``kind`` ``"zero"`` or ``"pd"`` with ``kp`` (N m/rad) and
-    ``kd`` (N m s/rad): ``M_phi = kp (pi/2 - phi) - kd phidot`` (the thesis' gimbal PD)."""
+class LoopController:
+    """A controller inside the compiled loop of whole runs: ``kind`` ``"zero"`` or ``"pd"``
+    with ``kp`` (N m/rad) and ``kd`` (N m s/rad): ``M_phi = kp (pi/2 - phi) - kd phidot``
+    (the thesis' gimbal PD). (Called ``Controller`` before 0.3.0, the name of the agents'
+    controllers' base class, :class:`gyro_env.agents.controllers.Controller`.)"""
 
     kind: str = "zero"
     kp: float = 0.0
@@ -40,7 +43,7 @@ class Controller:
         check_fields(self, _CONTROLLER_CHECKS)
 
     @classmethod
-    def thesis_pd(cls, params=None, submergence_m: float = 15.0) -> "Controller":
+    def thesis_pd(cls, params=None, submergence_m: float = 15.0) -> "LoopController":
         from .linear import tune_pd
         g = tune_pd(params, submergence_m=submergence_m)
         return cls("pd", g["kp"], g["kd"])
@@ -92,14 +95,14 @@ class RunSpec:
     hs: float
     tp: float
     seed: int | None = None
-    controller: Controller = field(default_factory=Controller)
+    controller: LoopController = field(default_factory=LoopController)
     train: WaveTrain | None = None
     gamma: float | None = None
 
 
 def run_batch(runs: list[RunSpec], *, duration_s: float = 10800.0, dt: float = DEFAULT_DT,
-              control_dt: float | None = None, n_components: int = DEFAULT_COMPONENTS,
-              hydro: HydroConfig = HydroConfig(), ramp_s: float = 50.0, record_every: int = 1
+              control_dt: float | None = None, n_components: int = RUN_COMPONENTS,
+              hydro: HydroConfig = HydroConfig(), ramp_s: float = RUN_RAMP_S, record_every: int = 1
               ) -> list[RunResult]:
     """Whole runs on the environment's engine (:class:`gyro_env.core.Engine`), all in one
     compiled call in parallel over the runs, each with its controller inside the loop and
@@ -121,8 +124,8 @@ def run_batch(runs: list[RunSpec], *, duration_s: float = 10800.0, dt: float = D
         raise ValueError("no runs given")
     trains = []
     for r in runs:
-        if not isinstance(r.controller, Controller):
-            raise TypeError(f"controller must be a gyro_env.simulation.Controller (or None: no "
+        if not isinstance(r.controller, LoopController):
+            raise TypeError(f"controller must be a gyro_env.simulation.LoopController (or None: no "
                             f"gimbal torque); got {r.controller!r}")
         train = r.train
         if train is None:
@@ -158,10 +161,10 @@ def run_batch(runs: list[RunSpec], *, duration_s: float = 10800.0, dt: float = D
 
 
 def run(plant: Plant, *, hs: float, tp: float, seed: int | np.random.Generator,
-        duration_s: float = 10800.0, controller: Controller | None = None,
+        duration_s: float = 10800.0, controller: LoopController | None = None,
         dt: float = DEFAULT_DT, control_dt: float | None = None, gamma: float | None = None,
-        n_components: int = DEFAULT_COMPONENTS, hydro: HydroConfig = HydroConfig(),
-        ramp_s: float = 50.0, record_every: int = 1, train: WaveTrain | None = None
+        n_components: int = RUN_COMPONENTS, hydro: HydroConfig = HydroConfig(),
+        ramp_s: float = RUN_RAMP_S, record_every: int = 1, train: WaveTrain | None = None
         ) -> RunResult:
     """Simulate one run in an irregular JONSWAP sea; returns the time series
     (:data:`gyro_env.core.RUN_SERIES`, every ``dt * record_every``).
@@ -171,8 +174,18 @@ def run(plant: Plant, *, hs: float, tp: float, seed: int | np.random.Generator,
     equilibrium; the waves build up over ``ramp_s``. ``control_dt`` (default ``dt``) must be
     a multiple of ``dt``. One run of :func:`run_batch`.
     """
-    controller = Controller() if controller is None else controller
+    controller = LoopController() if controller is None else controller
     return run_batch([RunSpec(plant, hs, tp, seed, controller, train, gamma)],
                      duration_s=duration_s, dt=dt, control_dt=control_dt,
                      n_components=n_components, hydro=hydro, ramp_s=ramp_s,
                      record_every=record_every)[0]
+
+
+def __getattr__(name: str):
+    if name == "Controller":                 # the name before 0.3.0
+        import warnings
+        warnings.warn("gyro_env.simulation.Controller is now LoopController (the name "
+                      "Controller is the agents' controllers' base class)",
+                      DeprecationWarning, stacklevel=2)
+        return LoopController
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

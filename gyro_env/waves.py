@@ -31,6 +31,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+
+from .defaults import RUN_COMPONENTS, RUN_RAMP_S
 from scipy import integrate
 
 from .params import check_number
@@ -40,7 +42,7 @@ __all__ = ["dnv_gamma", "tp_range", "jonswap", "spectral_moment", "wave_number",
            "directional_tables", "GRAVITY", "DEFAULT_COMPONENTS"]
 
 GRAVITY = 9.81
-DEFAULT_COMPONENTS = 200
+DEFAULT_COMPONENTS = RUN_COMPONENTS     #: whole runs' (gyro_env.defaults)
 
 
 def _positive(name: str, v: float) -> float:
@@ -265,7 +267,7 @@ def _unit_grid(lo: float, hi: float, n: int = 20_001):
 def irregular_waves(hs: float, tp: float, rng: np.random.Generator, *,
                     gamma: float | None = None, n_components: int = DEFAULT_COMPONENTS,
                     depth: float = 40.0, band: tuple[float, float] = (0.5, 6.0),
-                    ramp_s: float = 50.0, g: float = GRAVITY) -> WaveTrain:
+                    ramp_s: float = RUN_RAMP_S, g: float = GRAVITY) -> WaveTrain:
     """An irregular JONSWAP wave train with random phases and random-within-band frequencies.
 
     ``band`` is the frequency range as multiples of the peak frequency (it holds all but about

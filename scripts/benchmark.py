@@ -87,9 +87,9 @@ def bench_simulator() -> dict:
 
 def bench_wave_run() -> dict:
     """A 3-hour run in a JONSWAP sea with the PD on the engine, its set-up included."""
-    from gyro_env.simulation import Controller, run
+    from gyro_env.simulation import LoopController, run
     plant = make_plant(submergence_m=15.0)
-    pd = Controller.thesis_pd()
+    pd = LoopController.thesis_pd()
     run(plant, hs=2.0, tp=6.5, seed=0, duration_s=60.0, controller=pd)   # compile / cache
     t = best_of(lambda: run(plant, hs=2.0, tp=6.5, seed=0, duration_s=10800.0, controller=pd),
                 repeat=2)
@@ -205,7 +205,8 @@ def bench_3d(n_envs: int = 1024) -> dict:
 
     import gyro_env  # noqa: F401
     from gyro_env.model3d import make_plant3d
-    from gyro_env.simulation3d import Sea3D, ring_pd_gains, run3d
+    from gyro_env.linear import ring_pd_gains
+    from gyro_env.simulation3d import Sea3D, run3d
     plant = make_plant3d(configuration="single")
     sea = Sea3D(2.0, 6.5, 30.0, 8.0, 1)
     g = ring_pd_gains(plant)

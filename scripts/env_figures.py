@@ -64,7 +64,7 @@ def _figures(out: Path) -> dict:
                                    options=FIXED),
             "PD": run_episode(gym.make("MonopileCMG-v1", **kw), pd, options=FIXED)}
     fig, ax = plt.subplots(4, 1, figsize=(9, 9), sharex=True)
-    t = np.arange(6001) * 0.1
+    t = np.arange(6001) * runs["PD"].dt
     sl = slice(2000, 3201)
     for name, ep in runs.items():
         s = ep.series

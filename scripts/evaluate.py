@@ -260,7 +260,9 @@ def parse(argv=None):
 
 MIN_DURATION_S = 100.0
 MAX_DURATION_S = 1e6          # MonopileCMG-v1's longest episode (episode_s)
-SKIP_S = 40.0
+from gyro_env.defaults import ENV_MPM_SKIP_S  # noqa: E402
+
+SKIP_S = ENV_MPM_SKIP_S
 LOWERING_ACCEL_M_S2 = 0.1
 
 

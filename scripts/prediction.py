@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from gyro_env import cli
+from gyro_env.defaults import RUN_COMPONENTS
 from gyro_env.wave_prediction import (BuoyConfig, RadarConfig, predictable_zone, skill)
 
 HS = 2.0
@@ -29,7 +30,7 @@ HORIZONS = (2.0, 4.0, 8.0, 16.0, 30.0, 45.0, 60.0, 90.0, 120.0)
 NOTE_HORIZONS = (4.0, 16.0, 30.0, 60.0)
 TOLERANCE = 0.25          # the stated std within 25 % of the empirical RMS error
 ENV_COMPONENTS = 100      # the envs' default n_wave_components: the truth of the main tables
-RESOLVED_COMPONENTS = 200  # the simulator's default (gyro_env.waves.DEFAULT_COMPONENTS)
+RESOLVED_COMPONENTS = RUN_COMPONENTS  # whole runs' (gyro_env.defaults)
 
 #: the published figures the report sets beside ours (as issue 22 and SPEC §10 quote them)
 LITERATURE = [
@@ -94,10 +95,11 @@ def perfect_and_env_check(duration_s: float) -> dict:
             eta.append(info["surface_elevation_m"])
             done = te or tr
         prev, eta = np.array(prev), np.array(eta)
-        skip = 300                                      # the build-up ramp and after
+        step = env.unwrapped.cfg.control_dt
+        skip = int(round(30.0 / step))                  # the build-up ramp and after
         corr, err = [], []
         for h, tau in enumerate(taus):
-            n = int(round(tau / 0.1))
+            n = int(round(tau / step))
             p, t = prev[skip:-n, h], eta[skip + n:]
             corr.append(float(np.corrcoef(p, t)[0, 1]))
             err.append(float(np.sqrt(np.mean((p - t) ** 2))))

@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from gyro_env import CMGConfig, SystemParams, make_plant
-from gyro_env.simulation import Controller, RunSpec, run_batch
+from gyro_env.simulation import LoopController, RunSpec, run_batch
 from gyro_env import stats, waves
 from gyro_env import cli
 from gyro_env._optional import progress_bar
@@ -52,12 +52,12 @@ SYSTEMS = {
 
 def _specs(tp, seed, hs, submergence, systems, lever) -> list[RunSpec]:
     params = SystemParams(gravity_lever=lever)
-    pd = Controller.thesis_pd(params, submergence_m=submergence)
+    pd = LoopController.thesis_pd(params, submergence_m=submergence)
     out = []
     for name in systems:
         build, controlled, _ = SYSTEMS[name]
         plant = make_plant(params, submergence_m=submergence, cmg=build(params))
-        out.append(RunSpec(plant, hs, tp, seed, pd if controlled else Controller()))
+        out.append(RunSpec(plant, hs, tp, seed, pd if controlled else LoopController()))
     return out
 
 

@@ -2,15 +2,18 @@
 """Does one CMG disturb the other axes, and what does a second ring buy? The 3-D study.
 
 Every CMG configuration of :mod:`gyro_env.model3d`, each ring under its own thesis PD
-(:func:`gyro_env.simulation3d.ring_pd_gains`), on the same waves: Hs 2 m, Tp 6.5 s, 15 m,
+(:func:`gyro_env.linear.ring_pd_gains`), on the same waves: Hs 2 m, Tp 6.5 s, 15 m,
 mean headings 0 / 30 / 60 deg from the gripper's axis, long-crested and cos-2s spread
-(s = 8, s = 2), ``--seeds`` wave seeds of ``--duration`` s. Reported per configuration
-and sea: the MPM of the wire's angle from vertical, of its cross-plane part, of the pile's
-yaw and of the gripper force. Pairs come twice: with the single ring's total mass (each
+(s = 8, s = 2), ``--seeds`` held-out wave seeds (10) of ``--duration`` s (600). Reported per
+configuration and sea: the MPM of the wire's angle from vertical, of its cross-plane part,
+of the pile's yaw and of the gripper force, each the mean over the seeds with its 95 %
+confidence interval. Pairs come twice: with the single ring's total mass (each
 ring half as thick) and with two full rings. Then the yaw restraint's sensitivity (the
 gripper's torsional stiffness, 1e6-1e10 N m/rad) for the single ring, and the workable Hs
-per Tp (MPM wire angle at 2 deg) in an oblique spread sea for locked, the single ring and
-the best pair.
+per Tp (MPM wire angle at 2 deg; a root per seed, the 2-D workability's search) in an
+oblique spread sea for locked, the single ring and the best pair, with its interval. Every
+run is a whole run of the engine's 3-D model (:func:`gyro_env.simulation3d.run3d_batch`),
+in batches in parallel over the runs.
 
     monopile-cmg study3d                   # writes results/study3d (report.md, JSON, PNGs)
 """
@@ -55,11 +58,13 @@ WORK_TPS = (5.0, 6.0, 7.0, 8.0, 9.0)
 def parse(argv=None):
     ap = argparse.ArgumentParser(prog="monopile-cmg study3d", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--seeds", type=cli.positive_int, default=2)
+    ap.add_argument("--seeds", type=cli.positive_int, default=10,
+                    help="held-out wave seeds per case (at least 2 for an interval)")
     ap.add_argument("--duration", type=cli.positive_float, default=600.0, help="s per run")
     ap.add_argument("--hs", type=cli.positive_float, default=2.0)
     ap.add_argument("--tp", type=cli.positive_float, default=6.5)
-    ap.add_argument("--workers", type=cli.positive_int, default=2)
+    ap.add_argument("--workers", type=cli.positive_int, default=2,
+                    help="threads of the engine's parallel runs")
     ap.add_argument("--no-workability", action="store_true")
     cli.add_output_args(ap, "results/study3d")
     args = ap.parse_args(argv)
@@ -72,21 +77,25 @@ def parse(argv=None):
 
 
 MIN_DURATION_S = 200.0
-MAX_DURATION_S = 1e5          # MonopileCMG3D-v0's longest episode
+MAX_DURATION_S = 1e5          # 28 h: each run's states are kept (at 1e5 s, 128 MB a run)
 
 
-def run_case(cfg: Config, hs: float, tp: float, heading: float, spread, seed: int,
-             duration: float, yaw_k: float | None = None) -> dict:
-    """One run: the MPMs of the wire angle, its cross-plane part, the yaw, the gripper force."""
+BATCH = 96                      # runs per engine call (their states: 770 kB each at 600 s)
+CI_LEVEL = 0.95
+
+
+def _plant(cfg: Config, yaw_k: float | None = None):
     from gyro_env.model3d import DEFAULT_YAW_STIFFNESS, make_plant3d
-    from gyro_env.simulation3d import Sea3D, ring_pd_gains, run3d
-    plant = make_plant3d(configuration=cfg.configuration, ring_scale=cfg.ring_scale,
-                         mode=cfg.mode, yaw_stiffness_Nm_rad=yaw_k or DEFAULT_YAW_STIFFNESS)
-    gains = ring_pd_gains(plant) if cfg.mode == "active" else None
-    r = run3d(plant, Sea3D(hs, tp, heading, spread, seed), duration_s=duration, pd_gains=gains)
+    return make_plant3d(configuration=cfg.configuration, ring_scale=cfg.ring_scale,
+                        mode=cfg.mode, yaw_stiffness_Nm_rad=yaw_k or DEFAULT_YAW_STIFFNESS)
+
+
+def _metrics(plant, r) -> dict:
+    """A run's MPMs: the wire angle, its cross-plane part, the yaw, the gripper force, the
+    twist on the gripper, and the share of time at the gimbal rate limit."""
+    from gyro_env import stats
     rates = np.abs(r.states[:, plant.nq + 6:])
     skip = int(round(2 * r.meta["ramp_s"] / r.dt))
-    from gyro_env import stats
     twist = plant.yaw_stiffness_Nm_rad * r.states[:, 5] + plant.yaw_damping * \
         r.states[:, plant.nq + 5]
     return {"wire": r.mpm("wire_angle_deg"),
@@ -94,71 +103,95 @@ def run_case(cfg: Config, hs: float, tp: float, heading: float, spread, seed: in
             "cross": r.mpm("wire_crossplane_deg", absolute=True),
             "yaw": r.mpm("yaw_deg", absolute=True),
             "gripper": r.mpm("gripper_force_kN"),
-            "at_rate_limit": float((rates[skip:] >= 0.3 - 1e-9).mean()) if rates.size else 0.0}
+            "at_rate_limit": float((rates[skip:] >= plant.rate - 1e-9).mean())
+            if rates.size else 0.0}
 
 
-def _work_hs(cfg: Config, tp: float, heading: float, spread, seeds: int, duration: float):
-    """Workable Hs at ``tp``: the largest Hs whose MPM wire angle (mean over held-out wave
-    seeds) stays within the 2 deg limit, by the bracketing Illinois search of
-    :mod:`gyro_env.agents.workability`, up to the steepest sea the 2-D workability allows
-    and at most 8 m (``min(8 m, (2 Tp)^2 / 13)``; a result at that end is marked capped)."""
+def run_cases(cases: list[tuple], duration: float, bar=None) -> list[dict]:
+    """Each case ``(Config, hs, tp, heading, spread, seed, yaw_k)`` run for ``duration`` s,
+    each ring under its thesis PD (:func:`gyro_env.linear.ring_pd_gains`), in engine
+    batches of :data:`BATCH` (:func:`gyro_env.simulation3d.run3d_batch`: in parallel over
+    the runs); the metrics of :func:`_metrics` per case."""
+    from gyro_env.linear import ring_pd_gains
+    from gyro_env.simulation3d import Sea3D, run3d_batch
+    out = []
+    for k in range(0, len(cases), BATCH):
+        chunk = cases[k:k + BATCH]
+        plants = [_plant(c[0], c[6]) for c in chunk]
+        seas = [Sea3D(hs, tp, h, sp, seed) for _, hs, tp, h, sp, seed, _ in chunk]
+        gains = [ring_pd_gains(p) if c[0].mode == "active" else None
+                 for p, c in zip(plants, chunk)]
+        runs = run3d_batch(plants, seas, duration_s=duration, pd_gains=gains)
+        out += [_metrics(p, r) for p, r in zip(plants, runs)]
+        if bar is not None:
+            bar.update(len(chunk))
+    return out
+
+
+def workable_hs(configs: list[Config], tps, heading: float, spread, seeds: int,
+                duration: float, bar=None) -> dict:
+    """Workable Hs per configuration and Tp: for every wave seed the largest Hs whose MPM
+    wire angle stays within the 2 deg limit -- the 2-D workability's root search
+    (:func:`gyro_env.agents.workability.bracketed_roots`), every (configuration, Tp, seed)
+    advanced together, one engine batch per iteration -- up to the steepest sea the 2-D
+    workability allows and at most 8 m (``min(8 m, (2 Tp)^2 / 13)``; a seed at that end is
+    censored: the result is marked capped). The mean over seeds with its confidence
+    interval."""
+    from gyro_env.agents.workability import bracketed_roots, hs_upper
     from gyro_env.seeds import HELD_OUT_SEED_BASE
+    rows = [(c, tp, HELD_OUT_SEED_BASE + k) for c in configs for tp in tps
+            for k in range(seeds)]
 
     def f(hs):
-        return float(np.mean([run_case(cfg, hs, tp, heading, spread, HELD_OUT_SEED_BASE + k,
-                                       duration)["wire"] for k in range(seeds)])) \
-            - WIRE_LIMIT_DEG
-    a, b = 0.1, min(8.0, 0.999 * (2.0 * tp) ** 2 / 13.0)
-    fa, fb = f(a), f(b)
-    if fb < 0:
-        return {"hs": b, "capped": True}
-    if fa > 0:
-        return {"hs": a, "capped": False}
-    last = 0
-    while b - a > 0.02:
-        c = b - fb * (b - a) / (fb - fa)
-        c = min(max(c, a + 0.02 * (b - a)), b - 0.02 * (b - a))
-        fc = f(c)
-        if fc < 0:
-            a, fa = c, fc
-            if last == -1:
-                fb *= 0.5
-            last = -1
-        else:
-            b, fb = c, fc
-            if last == 1:
-                fa *= 0.5
-            last = 1
-    return {"hs": 0.5 * (a + b), "capped": False}
+        cases = [(c, float(h), tp, heading, spread, seed, None)
+                 for (c, tp, seed), h in zip(rows, hs)]
+        wire = np.array([m["wire"] for m in run_cases(cases, duration)])
+        if bar is not None:
+            bar.update(1)
+        return wire / WIRE_LIMIT_DEG - 1.0
+    r = bracketed_roots(f, np.full(len(rows), 0.1), hs_upper([t for _, t, _ in rows], 8.0),
+                        tol=0.02, max_iter=12)
+    roots = r["root"].reshape(len(configs), len(tps), seeds)
+    capped = r["censored_high"].reshape(roots.shape)
+    return {c.label: {f"{tp:g}": {"hs": _mean_ci(roots[i, j])["mean"],
+                                  "ci": _mean_ci(roots[i, j])["ci"],
+                                  "capped": bool(capped[i, j].any()),
+                                  "per_seed": roots[i, j].tolist()}
+                      for j, tp in enumerate(tps)} for i, c in enumerate(configs)}
 
 
-def _task(kind, *a):
-    return run_case(*a) if kind == "case" else _work_hs(*a)
+def _mean_ci(x) -> dict:
+    """Mean and the half-width of its Student-t confidence interval (:data:`CI_LEVEL`)."""
+    from scipy import stats as st
+    x = np.asarray(x, float)
+    half = float(st.t.ppf(0.5 + CI_LEVEL / 2, x.size - 1) * x.std(ddof=1) / math.sqrt(x.size)) \
+        if x.size > 1 else math.nan
+    return {"mean": float(x.mean()), "ci": half}
 
 
 def main(argv=None) -> dict:
     args = parse(argv)
+    import numba
+
     from gyro_env._optional import progress_bar
-    from gyro_env.agents._pool import map_tasks
     from gyro_env.seeds import HELD_OUT_SEED_BASE
+    numba.set_num_threads(min(args.workers, numba.config.NUMBA_NUM_THREADS))
     t0 = time.time()
-    tasks, keys = [], []
+    cases, keys = [], []
     for ci, c in enumerate(CONFIGS):
         for h in HEADINGS:
             for s in SPREADS:
                 for k in range(args.seeds):
-                    tasks.append(("case", c, args.hs, args.tp, h, s, HELD_OUT_SEED_BASE + k,
-                                  args.duration))
+                    cases.append((c, args.hs, args.tp, h, s, HELD_OUT_SEED_BASE + k, None))
                     keys.append(("sea", ci, h, s, k))
     single = CONFIGS[1]
     for yk in YAW_STIFFNESS:
         for k in range(args.seeds):
-            tasks.append(("case", single, args.hs, args.tp, 30.0, 8.0, HELD_OUT_SEED_BASE + k,
-                          args.duration, yk))
+            cases.append((single, args.hs, args.tp, 30.0, 8.0, HELD_OUT_SEED_BASE + k, yk))
             keys.append(("yaw", yk, k))
     with cli.output_dir(args, "study3d") as out:
-        bar = progress_bar(total=len(tasks), desc="3-D study", unit="run")
-        res = map_tasks(_task, tasks, workers=args.workers, bar=bar)
+        bar = progress_bar(total=len(cases), desc="3-D study", unit="run")
+        res = run_cases(cases, args.duration, bar)
         bar.close()
         seas = _table(keys, res, args.seeds)
         yaw = {f"{yk:.0e}": _mean([res[i] for i, kk in enumerate(keys)
@@ -167,15 +200,12 @@ def main(argv=None) -> dict:
         if not args.no_workability:
             best = _best_pair(seas)
             chosen = [CONFIGS[0], CONFIGS[1], CONFIGS[best]]
-            wt = [("work", c, tp, 30.0, 8.0, args.seeds, args.duration) for c in chosen
-                  for tp in WORK_TPS]
-            bar = progress_bar(total=len(wt), desc="workability", unit="Tp")
-            hs = map_tasks(_task, wt, workers=args.workers, bar=bar)
+            bar = progress_bar(total=14, desc="workability", unit="batch")
+            work = workable_hs(chosen, WORK_TPS, 30.0, 8.0, args.seeds, args.duration, bar)
             bar.close()
-            work = {c.label: {f"{tp:g}": hs[i * len(WORK_TPS) + j]
-                              for j, tp in enumerate(WORK_TPS)} for i, c in enumerate(chosen)}
         data = {"settings": {"hs": args.hs, "tp": args.tp, "submergence_m": 15.0,
                              "seeds": args.seeds, "duration_s": args.duration,
+                             "ci_level": CI_LEVEL,
                              "headings_deg": list(HEADINGS),
                              "spreading_s": [s for s in SPREADS],
                              "workability": {"heading_deg": 30.0, "spreading_s": 8.0,
@@ -190,7 +220,13 @@ def main(argv=None) -> dict:
 
 
 def _mean(rows: list[dict]) -> dict:
-    return {k: float(np.mean([r[k] for r in rows])) for k in rows[0]}
+    """The mean of each metric over the seeds, and (``<metric>_ci``) the half-width of its
+    confidence interval."""
+    out = {}
+    for k in rows[0]:
+        m = _mean_ci([r[k] for r in rows])
+        out[k], out[f"{k}_ci"] = m["mean"], m["ci"]
+    return out
 
 
 def _spread_label(s) -> str:
@@ -219,7 +255,9 @@ def report(d: dict) -> str:
     st = d["settings"]
     lines = ["# The pile in three dimensions: does one CMG disturb the other axes?", "",
              f"Hs {st['hs']:g} m, Tp {st['tp']:g} s, 15 m submerged, {st['seeds']} wave seeds "
-             f"x {st['duration_s']:g} s per sea; each ring under its own thesis PD (loop "
+             f"x {st['duration_s']:g} s per sea (each figure the mean over the seeds, +- the "
+             f"half-width of its {100 * st.get('ci_level', 0.95):g} % confidence interval for "
+             "the wire angles); each ring under its own thesis PD (loop "
              "shaping as if alone in the plane); physical CMG limits (0.3 rad/s, +-60 deg); "
              "gripper yaw restraint 1e8 N m/rad, 5 % damping. MPM = most probable maximum "
              "over the run (first 100 s left out); *wire*: the wire's angle from vertical, "
@@ -236,7 +274,8 @@ def report(d: dict) -> str:
             for h in HEADINGS:
                 r = next(x for x in d["seas"] if x["config"] == c.label
                          and x["heading_deg"] == h and x["spreading_s"] == s)
-                cells.append(f"{r['wire']:.2f} / {r['cross']:.2f} / {r['yaw']:.2f}; "
+                cells.append(f"{r['wire']:.2f}±{r['wire_ci']:.2f} / "
+                             f"{r['cross']:.2f}±{r['cross_ci']:.2f} / {r['yaw']:.2f}; "
                              f"{r['gripper']:.0f}, {r['twist_kNm']:.0f}")
             lines.append(f"| {c.label} | " + " | ".join(cells) + " |")
         lines.append("")
@@ -257,10 +296,12 @@ def report(d: dict) -> str:
                   + " |", "|---|" + "---|" * len(WORK_TPS)]
         for lab, row in d["workability"].items():
             lines.append(f"| {lab} | " + " | ".join(
-                f"{v['hs']:.2f} m" + (" (cap)" if v["capped"] else "")
+                f"{v['hs']:.2f} ± {v['ci']:.2f} m" + (" (cap)" if v["capped"] else "")
                 for v in row.values()) + " |")
-        lines += ["", "*(cap)*: workable up to the largest Hs searched, min(8 m, (2 Tp)^2 / 13) "
-                  "(the steepest sea the 2-D workability searches).", ""]
+        lines += ["", "Each cell: the mean over the seeds of each seed's workable Hs, +- the "
+                  "half-width of its confidence interval. *(cap)*: at least one seed workable "
+                  "up to the largest Hs searched, min(8 m, (2 Tp)^2 / 13) (the steepest sea "
+                  "the 2-D workability searches): the mean is then a lower bound.", ""]
     lines += ["![3-D study](study3d.png)", "",
               f"*{d['elapsed_s'] / 60:.1f} min on this machine: `monopile-cmg study3d`.*", ""]
     return "\n".join(lines)
@@ -310,13 +351,15 @@ def plots(d: dict, out: Path) -> None:
     for a, s in zip(axes, SPREADS):
         for i, c in enumerate(CONFIGS):
             v = [_row(d, c.label, h, s)["wire"] for h in HEADINGS]
+            e = [_row(d, c.label, h, s).get("wire_ci", 0.0) for h in HEADINGS]
             cr = [_row(d, c.label, h, s)["cross"] for h in HEADINGS]
-            a.bar(x + (i - len(CONFIGS) / 2 + 0.5) * wdt, v, wdt, label=c.label)
+            a.bar(x + (i - len(CONFIGS) / 2 + 0.5) * wdt, v, wdt, yerr=e, capsize=1.5,
+                  error_kw={"elinewidth": 0.6}, label=c.label)
             a.scatter(x + (i - len(CONFIGS) / 2 + 0.5) * wdt, cr, color="k", s=8, zorder=3)
         a.set_xticks(x, [f"{h:g} deg" for h in HEADINGS])
         a.set_title(_spread_label(s))
         a.grid(alpha=0.3, axis="y")
-    axes[0].set_ylabel("MPM wire angle (deg); dots: cross-plane part")
+    axes[0].set_ylabel("MPM wire angle (deg, 95 % CI); dots: cross-plane part")
     h, lab = axes[0].get_legend_handles_labels()
     fig.legend(h, lab, loc="lower center", ncol=4, fontsize=8, frameon=False)
     fig.suptitle("CMG configurations in 3-D (Hs 2 m, Tp 6.5 s, 15 m), by mean heading",

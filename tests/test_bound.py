@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from gyro_env import bound as B
+from gyro_env import linear as L
 from gyro_env.core import EngineConfig, EpisodeSpec, episode_train
 from gyro_env.dynamics import CMGConfig, make_plant
 from gyro_env.simulation import wave_tables
@@ -18,7 +19,7 @@ def _problem(duration_s=60.0, hs=1.0):
     train = episode_train(cfg, EpisodeSpec(hs, 6.5, 7, 15.0))
     n = int(duration_s / 0.1)
     _, u, a, st = wave_tables(train, plant, 2 * n, 0.05)
-    ad, bm, bq, c = B.pile_model(plant, 0.1)
+    ad, bm, bq, c = L.pile_model(plant, 0.1)
     loads = np.zeros((n, 2))
     rows = np.arange(n) * 4 + 2
     z = np.zeros(n)
@@ -32,7 +33,7 @@ def test_unconstrained_programme_matches_the_riccati_lq_solution():
     hs = plant.vector[B.P_HS]
     reg = 1e-4
     m_qp, X, _ = B._qp(ad, bm, w, c, np.zeros(4), 0.0, hs, 0.1, np.full(w.shape[0], 1e6), 1e6, reg)
-    m_lq = B.lq_reference(ad, bm, w, c, np.zeros(4), reg)
+    m_lq = L.lq_reference(ad, bm, w, c, np.zeros(4), reg)
     assert np.max(np.abs(m_qp - m_lq)) < 1e-5 * np.max(np.abs(m_lq))
     # and the programme's states follow the model it was given
     x = np.zeros(4)

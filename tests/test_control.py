@@ -77,7 +77,7 @@ def test_scheduled_pd_is_the_thesis_pd_at_15_m_and_retuned_elsewhere():
 
 def test_lqr_closes_a_stable_loop_on_its_model():
     from gyro_env.agents.mpc import StateFeedback
-    from gyro_env.bound import MNM
+    from gyro_env.linear import MNM
     sf = StateFeedback(engine_config())
     m = sf.model(15.0, (2.0, 6.5))
     k = sf.gain(m) / MNM

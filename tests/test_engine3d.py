@@ -15,7 +15,8 @@ from gyro_env.core3d import SERIES_3D
 from gyro_env.env3d import MonopileCMG3DEnv, engine_config3d
 from gyro_env.model3d import Model3DConfig
 from gyro_env.seeds import HELD_OUT_SEED_BASE
-from gyro_env.simulation3d import Sea3D, ring_pd_gains, run3d
+from gyro_env.linear import ring_pd_gains
+from gyro_env.simulation3d import Sea3D, run3d
 
 SEA = dict(hs=2.0, tp=7.0, wave_seed=5, heading_deg=25.0, spreading_s=6.0)
 

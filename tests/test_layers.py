@@ -1,5 +1,5 @@
-"""The import layers: params -> physics -> engine -> envs and runs -> control design -> agents
--> scripts/cli. A module imports only from its own layer or below -- at the top or lazily
+"""The import layers: params -> physics -> control design -> engine -> envs and runs -> the
+bound -> agents -> scripts/cli. A module imports only from its own layer or below -- at the top or lazily
 inside a function, both count -- and no set of modules imports itself round in a circle.
 
 Every module of the package must have a layer here: a new module is placed on purpose. The
@@ -14,29 +14,30 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 FOLDERS = {"gyro_env": "gyro_env", "agents": "gyro_env.agents", "scripts": "gyro_env.scripts"}
 
-UTILITY, PHYSICS, ENGINE, ENVS, CONTROL, AGENTS, COMMANDS = range(7)
-LAYER_NAMES = ["utility and parameters", "physics", "engine", "envs and runs", "control design",
-               "agents", "scripts and cli"]
+UTILITY, PHYSICS, CONTROL, ENGINE, ENVS, BOUND, AGENTS, COMMANDS = range(8)
+LAYER_NAMES = ["utility and parameters", "physics", "control design", "engine",
+               "envs and runs", "the clairvoyant bound", "agents", "scripts and cli"]
 LAYERS = {
     # parameters, seeds, statistics and small utilities: import nothing above them
-    **dict.fromkeys(["_jit", "_optional", "_sources", "outputs", "params", "seeds", "stats",
+    **dict.fromkeys(["_jit", "_optional", "_sources", "defaults", "outputs", "params", "seeds",
+                     "stats",
                      "registration", "lowering", "climate"], UTILITY),
     # physics: the models of the waves, the loads, the pile, the CMG and the sensors
     **dict.fromkeys(["waves", "hydro", "dynamics", "_eom3d", "derive3d", "model3d", "synthesis",
                      "observation", "forecast", "wave_prediction"], PHYSICS),
     **dict.fromkeys(["core", "core3d"], ENGINE),
     **dict.fromkeys(["env", "vector", "simulation", "env3d", "simulation3d", "rendering"], ENVS),
-    **dict.fromkeys(["linear", "bound"], CONTROL),
+    # control design on the linear models (PD tuning, ring gains, the moment programme):
+    # below the engine, which never imports it (gains reach it as numbers), and the envs,
+    # which ask it for default gains only
+    "linear": CONTROL,
+    **dict.fromkeys(["bound"], BOUND),
     "agents": AGENTS,                      # every module of gyro_env.agents
     "scripts": COMMANDS, "cli": COMMANDS,  # every module of gyro_env.scripts, and the cli
 }
 
-# (importer, imported): known back-arrows, each with the work that removes it (issue 21)
-KNOWN_BACK_ARROWS = {
-    ("gyro_env.env", "gyro_env.linear"): "the PD reward baseline's gains as numbers",
-    ("gyro_env.simulation", "gyro_env.linear"): "Controller.thesis_pd's gains as numbers",
-    ("gyro_env.simulation3d", "gyro_env.linear"): "ring_pd_gains into control design",
-}
+# (importer, imported): known back-arrows, each with the work that removes it
+KNOWN_BACK_ARROWS: dict[tuple, str] = {}
 # known circles (as sorted module tuples)
 KNOWN_CIRCLES: dict[tuple, str] = {}
 
@@ -149,4 +150,8 @@ def test_no_new_import_circle():
                                     "gyro_env.synthesis", "gyro_env.observation",
                                     "gyro_env.hydro"])
 def test_no_compiled_module_imports_control_design(module):
-    assert not {t for t in GRAPH[module] if _layer(t) >= CONTROL}
+    """The compiled modules take gains as numbers: none imports control design or the bound
+    (a tuning inside the engine would run at every reset and tie the kernels to SciPy and
+    python-control)."""
+    assert not {t for t in GRAPH[module] if _layer(t) in (CONTROL, BOUND)
+                or _layer(t) > ENGINE}

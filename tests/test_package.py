@@ -140,12 +140,12 @@ def test_simulator_and_environment_run_without_the_optional_dependencies():
 import gymnasium as gym, numpy as np
 import gyro_env
 from gyro_env import make_plant
-from gyro_env.simulation import Controller, run
+from gyro_env.simulation import LoopController, run
 from gyro_env.agents import PDController, run_episode
 env = gym.make("MonopileCMG-v1", episode_s=30.0)
 ep = run_episode(env, PDController.thesis(env), seed=0)
 assert ep.length == 300, ep.length
-r = run(make_plant(), hs=2.0, tp=7.0, seed=0, duration_s=60.0, controller=Controller.thesis_pd())
+r = run(make_plant(), hs=2.0, tp=7.0, seed=0, duration_s=60.0, controller=LoopController.thesis_pd())
 venv = gym.make_vec("MonopileCMG-v1", num_envs=4)
 venv.reset(seed=0); venv.step(np.zeros(4))
 from gyro_env.agents.evaluation import BASELINES, evaluate, sea_state_grid

@@ -9,7 +9,7 @@ lowering that never lowers), an error that surfaces later and elsewhere (an
 AttributeError deep in the engine, a "math domain error", a division by zero in the next
 step, a crash mid-episode), or a message that names an argument nobody passed instead of
 the one in conflict. Every config dataclass (SystemParams, HydroConfig, CMGConfig,
-EngineConfig, simulation.Controller) checks every field on construction: a bool is never a
+EngineConfig, simulation.LoopController) checks every field on construction: a bool is never a
 number, NaN is refused, NumPy's integers and floats are numbers like Python's (and give the
 same episode)."""
 
@@ -23,7 +23,7 @@ from gyro_env import CMGConfig, SystemParams, scenario
 from gyro_env.core import EngineConfig
 from gyro_env.env import MonopileCMGEnv
 from gyro_env.hydro import HydroConfig
-from gyro_env.simulation import Controller
+from gyro_env.simulation import LoopController
 from gyro_env.vector import MonopileCMGVectorEnv
 
 FIXED = {"hs": 2.0, "tp": 7.0, "wave_seed": 3, "submergence_m": 15.0}
@@ -197,10 +197,10 @@ BAD_INPUTS = [
     ("EngineConfig reward_weights inf", lambda: EngineConfig(reward_weights=(math.inf, 0, 0, 0)), ValueError, r"reward_weights\[0\]"),
     ("EngineConfig lowering_to_m beyond the sea bed", lambda: EngineConfig(lowering_speed_m_s=0.1, lowering_to_m=45.0), ValueError, "lowering_to_m .*max_submergence_m"),
     ("EngineConfig PD baseline without gains", lambda: EngineConfig(reward_baseline="pd"), ValueError, "pd_gains"),
-    ("simulation.Controller kp bool", lambda: Controller("pd", True, 0.0), TypeError, "kp must be a number"),
-    ("simulation.Controller kd nan", lambda: Controller("pd", 1.0, math.nan), ValueError, "kd"),
+    ("simulation.LoopController kp bool", lambda: LoopController("pd", True, 0.0), TypeError, "kp must be a number"),
+    ("simulation.LoopController kd nan", lambda: LoopController("pd", 1.0, math.nan), ValueError, "kd"),
     # functions
-    ("simulation.run controller str", simulate(controller="pd"), TypeError, "controller must be a gyro_env.simulation.Controller"),
+    ("simulation.run controller str", simulate(controller="pd"), TypeError, "controller must be a gyro_env.simulation.LoopController"),
     ("simulation.run seed negative", simulate(seed=-3), ValueError, "seed must be an integer"),
     ("simulation.run seed float", simulate(seed=2.5), TypeError, "seed must be an integer"),
     ("jonswap gamma negative", simulate(gamma=-1.0), ValueError, "gamma must be a number"),
@@ -227,7 +227,7 @@ def _number_fields(cls):
             if isinstance(getattr(obj, f.name), (bool, int, float))]
 
 
-CONFIGS = (SystemParams, HydroConfig, CMGConfig, EngineConfig, Controller)
+CONFIGS = (SystemParams, HydroConfig, CMGConfig, EngineConfig, LoopController)
 FIELDS = [(cls, name, default) for cls in CONFIGS for name, default in _number_fields(cls)]
 
 

@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 
 from gyro_env import CMGConfig, SystemParams, make_plant
-from gyro_env.simulation import Controller, RunSpec, run, run_batch
+from gyro_env.simulation import LoopController, RunSpec, run, run_batch
 
-PD = Controller.thesis_pd()
+PD = LoopController.thesis_pd()
 
 
 def _plant(cfg):
@@ -101,4 +101,4 @@ def test_bad_run_arguments():
     with pytest.raises(ValueError, match="duration_s"):
         run(pl, hs=2, tp=6, seed=0, duration_s=-1)
     with pytest.raises(ValueError, match="kind"):
-        Controller("lqr")
+        LoopController("lqr")
