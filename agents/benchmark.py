@@ -26,17 +26,16 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from gyro_env.defaults import ENV_MPM_SKIP_S
-
 from gyro_env.registration import env_id_for
 from gyro_env.seeds import HELD_OUT_SEED_BASE
 
-from .evaluation import THESIS_TPS, Case, ControllerSpec, run_bound, run_controller
+from .evaluation import (THESIS_TPS, Case, ControllerSpec, Task, _job_key,  # noqa: F401
+                         run_jobs)
 from .scores import iqm, normalized_score, stratified_bootstrap_ci
 
 __all__ = ["Task", "benchmark_tasks", "classical_controllers", "preview_controllers",
@@ -51,40 +50,17 @@ LOWERING = {"lowering_speed_m_s": 0.1, "lowering_to_m": 30.0, "lowering_accel_m_
             "lowering_delay_s": SKIP_S}
 
 
-@dataclass(frozen=True)
-class Task:
-    name: str
-    title: str
-    cases: tuple
-    duration_s: float
-    env_kwargs: dict = field(default_factory=dict)
-    bound: bool = True
-
-    def accepts(self, trained_env_kwargs: dict) -> bool:
-        """Whether an agent trained with these env settings belongs in this task: the same
-        CMG and the same model physics (an agent runs in the physics it was trained in,
-        which would not be a like-for-like row here)."""
-        from gyro_env.params import SystemParams
-        default = SystemParams().gravity_lever
-        same_cmg = float(trained_env_kwargs.get("spin_momentum_scale", 1.0)) == \
-            float(self.env_kwargs.get("spin_momentum_scale", 1.0))
-        same_physics = trained_env_kwargs.get("gravity_lever", default) == \
-            self.env_kwargs.get("gravity_lever", default)
-        return same_cmg and same_physics
-
-
 def _grid(hs, tps, subs, n_seeds, seed_base):
     return tuple(Case(float(hs), float(tp), int(seed_base + k), float(sub))
                  for sub in subs for tp in tps for k in range(n_seeds))
 
 
 def _lowering_duration(start_m: float) -> float:
-    from gyro_env.lowering import winch_profile
-    from gyro_env.params import SystemParams, wire_length_for
-    p = SystemParams()
-    d = wire_length_for(p, LOWERING["lowering_to_m"])[0] - wire_length_for(p, start_m)[0]
-    v, ta = winch_profile(d, LOWERING["lowering_speed_m_s"], LOWERING["lowering_accel_m_s2"])
-    return float(math.ceil(SKIP_S + d / v + ta + 20.0))
+    """The lowering task's episode: the statistics' start, the winch's time, 20 s after."""
+    from gyro_env.lowering import lowering_time_s
+    t = lowering_time_s(start_m, LOWERING["lowering_to_m"], LOWERING["lowering_speed_m_s"],
+                        LOWERING["lowering_accel_m_s2"])
+    return float(math.ceil(SKIP_S + t + 20.0))
 
 
 def benchmark_tasks(*, n_seeds: int = 2, duration_s: float = 600.0,
@@ -152,44 +128,6 @@ def campaign_agents(root: str | Path) -> dict[str, list[ControllerSpec]]:
     return out
 
 
-def _job_key(kind, payload, task: Task) -> str:
-    """A name for one job's result: a hash of everything that determines it -- the task's
-    cases and settings, the controller's specification or the bound's case, the content of
-    the agent's whole folder, and the source of every module that could run (the package's
-    physics, engine, controllers and agents: a changed gain, weight or formula is a new key)."""
-    import dataclasses
-    import hashlib
-
-    from gyro_env import __version__
-    from gyro_env._sources import folder_hash, source_hash
-    what = dataclasses.asdict(payload) if kind == "ctrl" else {"bound_case": payload}
-    if kind == "ctrl" and payload.path:
-        what["agent_folder_sha256"] = folder_hash(payload.path)
-    doc = {"version": __version__, "source": source_hash("gyro_env", "gyro_env.agents"),
-           "task": dataclasses.asdict(task), "kind": kind, "job": what}
-    return hashlib.sha1(json.dumps(doc, sort_keys=True, default=str).encode()).hexdigest()[:16]
-
-
-def _run(kind, payload, task: Task, cache: str | None = None):
-    """One job; with ``cache`` (a folder) its result is kept there and reused."""
-    f = None
-    if cache is not None:
-        f = Path(cache) / f"{task.name}-{_job_key(kind, payload, task)}.json"
-        if f.is_file():
-            return json.loads(f.read_text())
-    if kind == "ctrl":
-        res = run_controller(payload, list(task.cases), task.duration_s, task.env_kwargs,
-                             skip_s=SKIP_S)
-    else:
-        res = run_bound(task.cases[payload], task.duration_s, task.env_kwargs, SKIP_S)
-    if f is not None:
-        f.parent.mkdir(parents=True, exist_ok=True)
-        tmp = f.with_suffix(".tmp")
-        tmp.write_text(json.dumps(res))
-        tmp.replace(f)
-    return res
-
-
 def run_benchmark(tasks: dict[str, Task], classical: list[ControllerSpec],
                   agents: dict[str, list[ControllerSpec]], *, preview_curve: bool = True,
                   workers: int = 2, progress: bool = True, backend: str = "local",
@@ -213,15 +151,9 @@ def run_benchmark(tasks: dict[str, Task], classical: list[ControllerSpec],
         jobs += [(t.name, "ctrl", s) for s in specs]
         if t.bound:
             jobs += [(t.name, "bound", i) for i in range(len(t.cases))]
-    # the long ones first, so that the workers finish together
-    order = sorted(range(len(jobs)), key=lambda j: _cost(jobs[j], tasks), reverse=True)
-    from ._pool import run_tasks
-    cache = None if cache is None else str(Path(cache).resolve())
-    results = run_tasks(_run, [(jobs[j][1], jobs[j][2], tasks[jobs[j][0]], cache)
-                               for j in order],
-                        backend=backend, workers=workers, ray_address=ray_address,
-                        progress=progress, desc="benchmark", unit="job")
-    by_job = dict(zip(order, results))
+    results = run_jobs(jobs, tasks, backend=backend, workers=workers, ray_address=ray_address,
+                       progress=progress, desc="benchmark", cache=cache)
+    by_job = dict(enumerate(results))
     info = {}
     for c, runs in agents.items():
         a = load_agent(runs[0].path)
@@ -253,16 +185,6 @@ def _teacher(path: str) -> str | None:
             d = json.loads(f.read_text())
             return d.get("teacher") or ("student" if d.get("student") else None)
     return None
-
-
-def _cost(job, tasks) -> float:
-    name, kind, payload = job
-    n = len(tasks[name].cases) * tasks[name].duration_s
-    if kind == "bound":
-        return 3.0 * tasks[name].duration_s
-    if payload.kind == "mpc":
-        return 4.0 * n * (1.0 + len(payload.preview_s or ()) / 8.0)
-    return 0.2 * n
 
 
 # ----------------------------------------------------------------------------- summary

@@ -169,7 +169,9 @@ class PDPerCMG:
         cfg = getattr(u, "cfg", None)
         if not isinstance(cfg, EngineConfig) or cfg.model3d is None:
             raise ValueError(f"expected a MonopileCMG3D env; got {type(env).__name__}")
-        plant = u.plant
+        plant = getattr(u, "plant", None)            # the vector env: its default plant
+        if plant is None:
+            plant = cfg.model3d.plant(cfg.params, cfg.cmg, u.submergence_range[0])
         self.n_cmg = plant.n_cmg
         g = ring_pd_gains(plant) if gains is None else np.asarray(gains, float)
         if g.shape != (self.n_cmg, 2) or not np.all(np.isfinite(g)):

@@ -15,21 +15,22 @@ per-Tp means over seeds and the reductions against locked and PD.
 
 from __future__ import annotations
 
+import json
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
 from gyro_env.defaults import ENV_MPM_SKIP_S
-
 from gyro_env.registration import env_id_for
 from gyro_env.seeds import HELD_OUT_SEED_BASE
 
-from ._pool import map_tasks
+from .scores import normalized_score
 
 __all__ = ["ControllerSpec", "CONTROLLER_KINDS", "BASELINES", "Case", "sea_state_grid",
-           "evaluate", "summarize", "THESIS_TPS", "run_controller", "run_bound", "METRICS", "BOUND_LABEL",
-           "controller_specs"]
+           "evaluate", "summarize", "THESIS_TPS", "run_controller", "run_bound", "METRICS",
+           "BOUND_LABEL", "controller_specs", "Task", "run_jobs"]
 
 THESIS_TPS = (5.0, 5.5, 6.0, 6.5, 7.0, 7.5, 8.0)
 THESIS_CAP_NM = 1158e3
@@ -235,44 +236,127 @@ def run_bound(case: Case, duration_s: float, env_kwargs: dict,
     return out
 
 
-def _task(kind, payload, cases, duration_s, env_kwargs, skip_s, keep_series):
-    if kind == "ctrl":
-        return run_controller(payload, cases, duration_s, env_kwargs, skip_s=skip_s,
-                              keep_series=keep_series)
-    return run_bound(cases[payload], duration_s, env_kwargs, skip_s)
-
-
 def evaluate(controllers, cases: list[Case], *, duration_s: float = 1800.0,
              env_kwargs: dict | None = None, workers: int = 2, skip_s: float = ENV_MPM_SKIP_S,
              keep_series: int | None = None, progress: bool = True, bound: bool = False
              ) -> dict:
     """Every controller on every case under ``env_kwargs`` (the common CMG: size, limits);
     with ``bound``, also the clairvoyant bound per case (a controller row labelled
-    ``"bound"``). Tasks (one per controller, one per bound case) run on ``workers``
-    processes (``workers=1``: in this process)."""
+    ``"bound"``): one :class:`Task` on the harness :func:`run_jobs` (one job per controller
+    and per bound case, on ``workers`` processes; ``workers=1``: in this process)."""
     env_kwargs = dict(env_kwargs or {})
-    tasks = [("ctrl", spec) for spec in controllers]
+    task = Task("evaluate", "", tuple(cases), duration_s, env_kwargs, bound=bound,
+                skip_s=skip_s, keep_series=keep_series)
+    jobs = [("evaluate", "ctrl", spec) for spec in controllers]
     if bound:
-        tasks += [("bound", i) for i in range(len(cases))]
-    bar = None
-    if progress:
-        from gyro_env._optional import progress_bar
-        bar = progress_bar(total=len(tasks), desc="controllers and bounds", unit="task")
-    args = (cases, duration_s, env_kwargs, skip_s, keep_series)
-    try:
-        results = map_tasks(_task, [(kind, payload, *args) for kind, payload in tasks],
-                            workers=workers, bar=bar)
-    finally:
-        if bar:
-            bar.close()
-    ctrl = [r for (kind, _), r in zip(tasks, results) if kind == "ctrl"]
+        jobs += [("evaluate", "bound", i) for i in range(len(cases))]
+    results = run_jobs(jobs, {"evaluate": task}, workers=workers, progress=progress,
+                       desc="controllers and bounds")
+    ctrl = [r for (_, kind, _), r in zip(jobs, results) if kind == "ctrl"]
     if bound:
         ctrl.append({"label": BOUND_LABEL, "kind": "bound", "path": None,
                      "env_id": env_id_for(env_kwargs.get("gravity_lever")),
-                     "cases": [r for (kind, _), r in zip(tasks, results) if kind == "bound"]})
+                     "cases": [r for (_, kind, _), r in zip(jobs, results) if kind == "bound"]})
     return {"cases": [c.__dict__ for c in cases], "duration_s": duration_s, "skip_s": skip_s,
             "env_id": env_id_for(env_kwargs.get("gravity_lever")), "env_kwargs": env_kwargs,
             "controllers": ctrl}
+
+
+# ----------------------------------------------------------------------------- the harness
+
+@dataclass(frozen=True)
+class Task:
+    """Controllers and the bound on ``cases`` under ``env_kwargs``: the unit of the one
+    evaluation harness (:func:`run_jobs`; ``evaluate`` is one task, the fair benchmark
+    several). ``skip_s``: the statistics' start; ``keep_series``: the time series kept for
+    that many cases."""
+
+    name: str
+    title: str
+    cases: tuple
+    duration_s: float
+    env_kwargs: dict = field(default_factory=dict)
+    bound: bool = True
+    skip_s: float = ENV_MPM_SKIP_S
+    keep_series: int | None = None
+
+    def accepts(self, trained_env_kwargs: dict) -> bool:
+        """Whether an agent trained with these env settings belongs in this task: the same
+        CMG and the same model physics (an agent runs in the physics it was trained in,
+        which would not be a like-for-like row here)."""
+        from gyro_env.params import SystemParams
+        default = SystemParams().gravity_lever
+        same_cmg = float(trained_env_kwargs.get("spin_momentum_scale", 1.0)) == \
+            float(self.env_kwargs.get("spin_momentum_scale", 1.0))
+        same_physics = trained_env_kwargs.get("gravity_lever", default) == \
+            self.env_kwargs.get("gravity_lever", default)
+        return same_cmg and same_physics
+
+
+def _job_key(kind, payload, task: Task) -> str:
+    """A name for one job's result: a hash of everything that determines it -- the task's
+    cases and settings, the controller's specification or the bound's case, the content of
+    the agent's whole folder, and the source of every module that could run (the package's
+    physics, engine, controllers and agents: a changed gain, weight or formula is a new key)."""
+    import dataclasses
+    import hashlib
+
+    from gyro_env import __version__
+    from gyro_env._sources import folder_hash, source_hash
+    what = dataclasses.asdict(payload) if kind == "ctrl" else {"bound_case": payload}
+    if kind == "ctrl" and payload.path:
+        what["agent_folder_sha256"] = folder_hash(payload.path)
+    doc = {"version": __version__, "source": source_hash("gyro_env", "gyro_env.agents"),
+           "task": dataclasses.asdict(task), "kind": kind, "job": what}
+    return hashlib.sha1(json.dumps(doc, sort_keys=True, default=str).encode()).hexdigest()[:16]
+
+
+def _run(kind, payload, task: Task, cache: str | None = None):
+    """One job; with ``cache`` (a folder) its result is kept there and reused."""
+    f = None
+    if cache is not None:
+        f = Path(cache) / f"{task.name}-{_job_key(kind, payload, task)}.json"
+        if f.is_file():
+            return json.loads(f.read_text())
+    if kind == "ctrl":
+        res = run_controller(payload, list(task.cases), task.duration_s, task.env_kwargs,
+                             skip_s=task.skip_s, keep_series=task.keep_series)
+    else:
+        res = run_bound(task.cases[payload], task.duration_s, task.env_kwargs, task.skip_s)
+    if f is not None:
+        f.parent.mkdir(parents=True, exist_ok=True)
+        tmp = f.with_suffix(".tmp")
+        tmp.write_text(json.dumps(res))
+        tmp.replace(f)
+    return res
+
+
+def _cost(job, tasks) -> float:
+    name, kind, payload = job
+    n = len(tasks[name].cases) * tasks[name].duration_s
+    if kind == "bound":
+        return 3.0 * tasks[name].duration_s
+    if payload.kind == "mpc":
+        return 4.0 * n * (1.0 + len(payload.preview_s or ()) / 8.0)
+    return 0.2 * n
+
+
+def run_jobs(jobs: list[tuple], tasks: dict, *, workers: int = 2, backend: str = "local",
+             ray_address: str | None = None, progress: bool = True, desc: str = "jobs",
+             cache: str | Path | None = None) -> list:
+    """The one evaluation harness: ``jobs`` ``(task name, "ctrl", ControllerSpec)`` or
+    ``(task name, "bound", case index)`` on local processes or Ray, the long ones first (so
+    that the workers finish together), each result kept in ``cache`` (a folder) when given
+    and reused by later calls with the same inputs; the results in job order."""
+    from ._pool import run_tasks
+    order = sorted(range(len(jobs)), key=lambda j: _cost(jobs[j], tasks), reverse=True)
+    cache = None if cache is None else str(Path(cache).resolve())
+    results = run_tasks(_run, [(jobs[j][1], jobs[j][2], tasks[jobs[j][0]], cache)
+                               for j in order],
+                        backend=backend, workers=workers, ray_address=ray_address,
+                        progress=progress, desc=desc, unit="job")
+    by_job = dict(zip(order, results))
+    return [by_job[j] for j in range(len(jobs))]
 
 
 def summarize(res: dict) -> dict:
@@ -305,9 +389,9 @@ def summarize(res: dict) -> dict:
     if ref_locked is not None and ref_bound is not None:
         for lab in labels:
             for tp in table[lab]:
-                lo, bo = ref_locked[tp]["mpm_wire_deg"], ref_bound[tp]["mpm_wire_deg"]
-                table[lab][tp]["position_locked_to_bound"] = \
-                    (lo - table[lab][tp]["mpm_wire_deg"]) / (lo - bo)
+                table[lab][tp]["position_locked_to_bound"] = float(normalized_score(
+                    table[lab][tp]["mpm_wire_deg"], ref_locked[tp]["mpm_wire_deg"],
+                    ref_bound[tp]["mpm_wire_deg"]))
     averages = {}
     for lab in labels:
         rows = table[lab].values()

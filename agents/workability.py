@@ -81,18 +81,26 @@ def _responses(task: WorkabilityTask, hs: np.ndarray, controller, env_kwargs) ->
     return out
 
 
-def bracketed_roots(f, a, b, *, tol: float, max_iter: int, low_value=None) -> dict:
+def bracketed_roots(f, a, b, *, tol: float, max_iter: int, low_value=None,
+                    only_active: bool = False) -> dict:
     """The roots of an increasing response ``f(x) -> excess`` (vectorized: ``x`` an array,
     one search per entry) in ``[a, b]`` by the Illinois variant of regula falsi, all
-    searches advanced together (one call of ``f`` per iteration for every entry still
-    searching). An entry with ``f(a) > 0`` is censored low (its root is ``low_value``, by
-    default ``a``), one with ``f(b) < 0`` censored high (its root is ``b``). The one root
-    search of the 2-D workability and the 3-D study. Returns ``root``, ``censored_low``,
+    searches advanced together (one call of ``f`` per iteration). An entry with
+    ``f(a) > 0`` is censored low (its root is ``low_value``, by default ``a``), one with
+    ``f(b) < 0`` censored high (its root is ``b``). The one root search of the 2-D
+    workability and the 3-D study. By default ``f`` gets every entry each time, the
+    finished ones at their ``a`` (one vector env of fixed size, as 2-D's); with
+    ``only_active`` it is called ``f(x, idx)`` with the entries ``idx`` still searching
+    only (independent runs, as the 3-D study's). Returns ``root``, ``censored_low``,
     ``censored_high`` and ``evaluations`` (calls of ``f``)."""
     a = np.asarray(a, float).copy()
     b = np.broadcast_to(np.asarray(b, float), a.shape).copy()
     n = a.size
-    fa, fb = f(a), f(b)
+    if only_active:
+        everyone = np.arange(n)
+        fa, fb = f(a, everyone), f(b, everyone)
+    else:
+        fa, fb = f(a), f(b)
     root = np.full(n, np.nan)
     below = fa > 0                                  # unworkable even at the smallest x
     above = fb < 0                                  # workable up to the largest x
@@ -107,7 +115,12 @@ def bracketed_roots(f, a, b, *, tol: float, max_iter: int, low_value=None) -> di
             break
         c = b - fb * (b - a) / (fb - fa)            # regula falsi (fa < 0 < fb)
         c = np.clip(c, a + 0.02 * (b - a), b - 0.02 * (b - a))
-        fc = f(np.where(active, c, a))
+        if only_active:
+            fc = np.array(fa, float)
+            idx = np.flatnonzero(active)
+            fc[idx] = f(c[idx], idx)
+        else:
+            fc = f(np.where(active, c, a))
         evals += 1
         move_a = active & (fc < 0)                  # root in [c, b]
         move_b = active & (fc >= 0)                 # root in [a, c]

@@ -359,8 +359,8 @@ ENGINE_CHECKS = {
 #            wave phasors, their per-step rotation, the kinematics coefficients and rows,
 #            the preview phasors (gyro_env.synthesis)
 #   setup = (preview, weights, scal, iscal)   preview horizons, reward weights, the scalars
-#            (dt, max torque, ramp, wire limit, rate scale) and integers (n_sub, gimbal-only,
-#            wave sensor)
+#            (dt, max torque, ramp, wire limit, rate scale, end-stop scale) and integers
+#            (n_sub, gimbal-only, wave sensor)
 #   out   = (obs, rew, terms, term, outs, eta)   what a step leaves for the environment
 
 
@@ -683,7 +683,7 @@ class Engine:
         # a radar's or buoys' predicted preview (gyro_env.wave_prediction), written over the
         # compiled code's exact preview entries after each step; the agent's rows only
         self.sensor = None
-        self._preview_at = len(OBS_BASE) + 2 * cfg.wave_sensor
+        self._preview_at = cfg.n_obs - len(cfg.preview_s)     # last, in either model
         self._n_preview = len(cfg.preview_s)
         self._preview_slice = slice(self._preview_at, self._preview_at + self._n_preview)
         self._zero_std = np.zeros(self._n_preview)
@@ -699,7 +699,7 @@ class Engine:
         cfg = self.cfg
         st = strips(plant.scenario, cfg.hydro)
         m = st.s_m.size
-        radius = cfg.params.pile_diameter_m / 2.0 if cfg.hydro.diffraction else None
+        radius = plant.params.pile_diameter_m / 2.0 if cfg.hydro.diffraction else None
         depth = st.depth_m if m else np.zeros(0)
         _, wu, _, _ = train.coefficients(depth)
         gain, lag = train.diffraction(radius)

@@ -55,6 +55,9 @@ def _configure3d(env, *, hs_range=DEFAULT_HS_RANGE_3D, submergence_m: float = 15
                  heading_range_deg=DEFAULT_HEADING_RANGE_DEG, spreading_s: float | None = 8.0,
                  **kwargs) -> None:
     """What both 3-D forms check and keep: ``cfg`` and the draws' ranges."""
+    if "submergence_range" in kwargs:
+        raise TypeError("MonopileCMG3D-v0 takes submergence_m (one submergence; a reset "
+                        "option can change it), not submergence_range")
     env.cfg = cfg = engine_config3d(**kwargs)
     env.hs_range = _range("hs_range", hs_range, 0.1, 10.0)
     sub = check_number("submergence_m", submergence_m, strict=False,
@@ -163,7 +166,8 @@ class MonopileCMG3DEnv(MonopileCMGEnv):
     * ``MonopileCMG3D-v0`` (package 0.3.0): on the engine. The kinematics are synthesized
       as the episode runs (the tables of 0.2.0 took 239 MB for a 300 s episode and grew
       with its length), at the RK4 stage times by the 2-D engine's cubic Hermite rows:
-      trajectories differ from 0.2.0's by ~1e-5 of their range; the gimbal rate's reward
+      trajectories differ from 0.2.0's by ~1e-6 of their range over 120 s (5e-7 to 3e-6
+      measured), a numerical change of the same physics (the id stays); the gimbal rate's reward
       scale is the rate scale (0.3 rad/s by default, as before); ``info["reward_terms"]``'s
       ``gimbal_rate`` is ``rate`` (the 2-D name), ``info["gimbal_angle_deg"]`` per ring as
       before; a non-finite state rolls back (the 2-D rule) instead of a reward of -1000;
@@ -210,7 +214,8 @@ class MonopileCMG3DVectorEnv(MonopileCMGVectorEnv):
     """``num_envs`` episodes of :class:`MonopileCMG3DEnv` in one compiled engine
     (``prange`` over the episodes from 64 on); ``gym.make_vec("MonopileCMG3D-v0",
     num_envs=N)``. Actions ``(N, n_cmg)``; ``info`` holds per-episode arrays of the single
-    env's entries (the gimbals' ``(N, n_cmg)``). Sub-environment ``i`` draws from its own
+    env's entries (the gimbals' ``(N, n_cmg)``; ``spreading_s`` NaN where the single env
+    says None: long-crested). Sub-environment ``i`` draws from its own
     generator seeded ``seed + i``: ``N`` single envs with seeds ``seed, seed + 1, ...`` give
     the same episodes bit for bit."""
 

@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-__all__ = ["winch_payout", "winch_profile"]
+__all__ = ["winch_payout", "winch_profile", "lowering_time_s"]
 
 
 def winch_payout(t: np.ndarray, distance: np.ndarray, speed: np.ndarray,
@@ -50,3 +50,16 @@ def winch_profile(distance: float, speed: float, accel: float) -> tuple[float, f
         speed = math.sqrt(2.0 * accel * distance / math.pi)
         t_acc = math.pi * speed / (2.0 * accel)
     return speed, t_acc
+
+
+def lowering_time_s(from_m: float, to_m: float, speed: float, accel: float,
+                    params=None) -> float:
+    """How long the winch takes to lower the pile from ``from_m`` to ``to_m`` submergence at
+    ``speed`` m/s with peak acceleration ``accel`` (the wire to pay out at those
+    submergences, :func:`gyro_env.params.wire_length_for`; the ramps included): the one
+    composition of a lowering's duration (the evaluation's and the fair benchmark's)."""
+    from .params import SystemParams, wire_length_for
+    p = SystemParams() if params is None else params
+    d = wire_length_for(p, to_m)[0] - wire_length_for(p, from_m)[0]
+    v, ta = winch_profile(d, speed, accel)
+    return d / v + ta if v > 0.0 else 0.0

@@ -154,8 +154,8 @@ def obs_layout_3d(n_cmg: int, wave_sensor: bool, end_stop_rad: float, rate_scale
               YAW_SCALE_RAD, RATE_SCALE_RAD_S, 1.0, 1.0, XDOT_SCALE_M_S, XDOT_SCALE_M_S,
               WIRE_SCALE_RAD, WIRE_SCALE_RAD, GRIPPER_SCALE_N, GRIPPER_SCALE_N,
               SUBMERGENCE_SCALE_M) + (end_stop_rad, rate_scale) * n_cmg
-    units = ("rad",) * 5 + ("rad/s", "m", "m", "m/s", "m/s", "rad", "rad", "N", "N", "m") \
-        + ("rad", "rad/s") * n_cmg
+    units = ("rad", "rad", "rad/s", "rad/s", "rad", "rad/s", "m", "m", "m/s", "m/s", "rad",
+             "rad", "N", "N", "m") + ("rad", "rad/s") * n_cmg
     if wave_sensor:
         scales += (1.0, 1.0)
         units += ("m", "m/s")

@@ -112,6 +112,9 @@ def run3d_batch(plants: list, seas: list, *, duration_s: float = 600.0, dt: floa
     if not plants or len(seas) != len(plants):
         raise ValueError(f"one sea per plant: {len(plants)} plants, {len(seas)} seas")
     pd_gains = [None] * len(plants) if pd_gains is None else list(pd_gains)
+    for name, v in (("pd_gains", pd_gains), ("s0", s0), ("trains", trains)):
+        if v is not None and len(v) != len(plants):
+            raise ValueError(f"{name}: one entry per plant ({len(plants)}); got {len(v)}")
     for plant, sea in zip(plants, seas):
         check_instance("plant", plant, Plant3D)
         check_instance("sea", sea, Sea3D)

@@ -268,12 +268,9 @@ LOWERING_ACCEL_M_S2 = 0.1
 
 def lowering_time_s(args) -> float:
     """How long the winch takes from --lowering-from to --lowering-to (ramps included)."""
-    from gyro_env.lowering import winch_profile
-    from gyro_env.params import SystemParams, wire_length_for
-    p = SystemParams()
-    d = wire_length_for(p, args.lowering_to)[0] - wire_length_for(p, args.lowering_from)[0]
-    v, ta = winch_profile(d, args.lowering, LOWERING_ACCEL_M_S2)
-    return d / v + ta
+    from gyro_env.lowering import lowering_time_s as winch_time_s
+    return winch_time_s(args.lowering_from, args.lowering_to, args.lowering,
+                        LOWERING_ACCEL_M_S2)
 
 
 def prepare(args):

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from gyro_env import cli
-from gyro_env.defaults import RUN_COMPONENTS
+from gyro_env.defaults import ENV_COMPONENTS, RUN_COMPONENTS
 from gyro_env.wave_prediction import (BuoyConfig, RadarConfig, predictable_zone, skill)
 
 HS = 2.0
@@ -29,7 +29,7 @@ DEPTH_M = 40.0
 HORIZONS = (2.0, 4.0, 8.0, 16.0, 30.0, 45.0, 60.0, 90.0, 120.0)
 NOTE_HORIZONS = (4.0, 16.0, 30.0, 60.0)
 TOLERANCE = 0.25          # the stated std within 25 % of the empirical RMS error
-ENV_COMPONENTS = 100      # the envs' default n_wave_components: the truth of the main tables
+# ENV_COMPONENTS (gyro_env.defaults): the envs' n_wave_components, the main tables' truth
 RESOLVED_COMPONENTS = RUN_COMPONENTS  # whole runs' (gyro_env.defaults)
 
 #: the published figures the report sets beside ours (as issue 22 and SPEC §10 quote them)

@@ -133,29 +133,32 @@ def workable_hs(configs: list[Config], tps, heading: float, spread, seeds: int,
     """Workable Hs per configuration and Tp: for every wave seed the largest Hs whose MPM
     wire angle stays within the 2 deg limit -- the 2-D workability's root search
     (:func:`gyro_env.agents.workability.bracketed_roots`), every (configuration, Tp, seed)
-    advanced together, one engine batch per iteration -- up to the steepest sea the 2-D
-    workability allows and at most 8 m (``min(8 m, (2 Tp)^2 / 13)``; a seed at that end is
-    censored: the result is marked capped). The mean over seeds with its confidence
-    interval."""
+    advanced together, one engine batch of the rows still searching per iteration -- up to
+    the steepest sea the 2-D workability allows and at most 8 m (``min(8 m, (2 Tp)^2 /
+    13)``; a seed at that end is censored: the result is marked capped; a seed unworkable
+    even at 0.1 m is counted in ``unworkable_seeds``). The mean over seeds with its
+    confidence interval."""
     from gyro_env.agents.workability import bracketed_roots, hs_upper
     from gyro_env.seeds import HELD_OUT_SEED_BASE
     rows = [(c, tp, HELD_OUT_SEED_BASE + k) for c in configs for tp in tps
             for k in range(seeds)]
 
-    def f(hs):
-        cases = [(c, float(h), tp, heading, spread, seed, None)
-                 for (c, tp, seed), h in zip(rows, hs)]
+    def f(hs, idx):              # the rows idx still searching, at Hs hs
+        cases = [(rows[i][0], float(h), rows[i][1], heading, spread, rows[i][2], None)
+                 for i, h in zip(idx, hs)]
         wire = np.array([m["wire"] for m in run_cases(cases, duration)])
         if bar is not None:
             bar.update(1)
         return wire / WIRE_LIMIT_DEG - 1.0
     r = bracketed_roots(f, np.full(len(rows), 0.1), hs_upper([t for _, t, _ in rows], 8.0),
-                        tol=0.02, max_iter=12)
+                        tol=0.02, max_iter=12, only_active=True)
     roots = r["root"].reshape(len(configs), len(tps), seeds)
     capped = r["censored_high"].reshape(roots.shape)
+    low = r["censored_low"].reshape(roots.shape)
     return {c.label: {f"{tp:g}": {"hs": _mean_ci(roots[i, j])["mean"],
                                   "ci": _mean_ci(roots[i, j])["ci"],
                                   "capped": bool(capped[i, j].any()),
+                                  "unworkable_seeds": int(low[i, j].sum()),
                                   "per_seed": roots[i, j].tolist()}
                       for j, tp in enumerate(tps)} for i, c in enumerate(configs)}
 
@@ -198,7 +201,7 @@ def main(argv=None) -> dict:
                                   if kk[0] == "yaw" and kk[1] == yk]) for yk in YAW_STIFFNESS}
         work = {}
         if not args.no_workability:
-            best = _best_pair(seas)
+            best = _best_design(seas)
             chosen = [CONFIGS[0], CONFIGS[1], CONFIGS[best]]
             bar = progress_bar(total=14, desc="workability", unit="batch")
             work = workable_hs(chosen, WORK_TPS, 30.0, 8.0, args.seeds, args.duration, bar)
@@ -245,8 +248,9 @@ def _table(keys, res, seeds) -> list[dict]:
     return out
 
 
-def _best_pair(seas) -> int:
-    """The configuration (index) with the lowest wire MPM over all seas, locked excluded."""
+def _best_design(seas) -> int:
+    """The configuration (index) with the lowest wire MPM over all seas, locked excluded
+    (a pair so far; a single ring would be taken if it were best)."""
     scores = [np.mean([r["wire"] for r in seas if r["config"] == c.label]) for c in CONFIGS]
     return int(np.argmin(scores[1:]) + 1)
 
@@ -297,6 +301,8 @@ def report(d: dict) -> str:
         for lab, row in d["workability"].items():
             lines.append(f"| {lab} | " + " | ".join(
                 f"{v['hs']:.2f} ± {v['ci']:.2f} m" + (" (cap)" if v["capped"] else "")
+                + (f" ({v['unworkable_seeds']} unworkable)" if v.get("unworkable_seeds")
+                   else "")
                 for v in row.values()) + " |")
         lines += ["", "Each cell: the mean over the seeds of each seed's workable Hs, +- the "
                   "half-width of its confidence interval. *(cap)*: at least one seed workable "

@@ -170,3 +170,42 @@ def test_directional_sampling_is_the_2d_sampling_split_along_each_direction():
     for w, got in ((np.cos(beta), rx), (np.sin(beta), ry)):
         sample(pre * w, pim * w, amp, wk, cu, raw)        # linear in the phasors
         np.testing.assert_allclose(got, raw, rtol=1e-12, atol=1e-12)
+
+
+def test_the_3d_engines_preview_is_the_observations_last_entries():
+    """Engine.preview_elevation() on the 3-D model reads the preview entries (the last ones),
+    as info does. Breaks if it slices at the 2-D layout's offset (it read ydot and the wire
+    angle there)."""
+    env = gym.make("MonopileCMG3D-v0", wave_sensor=True, wave_preview_s=(2.0, 4.0))
+    u = env.unwrapped
+    env.reset(seed=1, options=SEA)
+    for _ in range(300):
+        obs, *_, info = env.step(np.zeros(1))
+    np.testing.assert_array_equal(u.engine.preview_elevation()[0], info["preview_elevation_m"])
+    np.testing.assert_allclose(obs[-2:], info["preview_elevation_m"], rtol=1e-6)
+    assert np.ptp(info["preview_elevation_m"]) > 0.0
+
+
+def test_pd_per_ring_drives_the_native_vector_env():
+    """PDPerCMG takes the vector env too (its default plant), actions (N, n_cmg), the same
+    actions as on each single env. Breaks if the controller needs a single env's plant."""
+    from gyro_env.agents.controllers import PDPerCMG
+    venv = gym.make_vec("MonopileCMG3D-v0", num_envs=3, configuration="scissored")
+    env = gym.make("MonopileCMG3D-v0", configuration="scissored")
+    pv, ps = PDPerCMG(venv), PDPerCMG(env)
+    np.testing.assert_array_equal(pv.gains, ps.gains)
+    obs, _ = venv.reset(seed=4)
+    a, _ = pv.predict(obs)
+    assert a.shape == (3, 2)
+    np.testing.assert_array_equal(a[1], ps.predict(obs[1])[0])
+    venv.step(a)
+
+
+def test_run3d_batch_wants_one_entry_per_plant():
+    from gyro_env.model3d import make_plant3d
+    p, sea = make_plant3d(), Sea3D(2.0, 7.0)
+    with pytest.raises(ValueError, match="pd_gains: one entry per plant"):
+        from gyro_env.simulation3d import run3d_batch
+        run3d_batch([p, p], [sea, sea], duration_s=1.0, pd_gains=[(1e4, 1e4)])
+    with pytest.raises(ValueError, match="one sea per plant"):
+        run3d_batch([p, p], [sea], duration_s=1.0)

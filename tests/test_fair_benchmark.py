@@ -90,3 +90,30 @@ def test_a_run_started_from_the_teacher_is_recognised(tmp_path):
     assert _teacher(str(run / "best")) is None
     (run / "imitation.json").write_text(json.dumps({"teacher": "mpc"}))
     assert _teacher(str(run / "best")) == "mpc"
+
+
+def test_evaluate_is_one_task_on_the_benchmarks_harness():
+    """`evaluate` and `run_benchmark` are one harness (evaluation.run_jobs): the same
+    controller on the same cases gives the same result through either, bit for bit, and
+    the summary's locked-to-bound position is scores.normalized_score. Breaks if one of
+    them runs its jobs with other settings (the statistics' start, the env's keywords) or
+    a second score formula drifts."""
+    from gyro_env.agents.benchmark import run_benchmark
+    from gyro_env.agents.evaluation import Case, ControllerSpec, Task, evaluate, summarize
+    from gyro_env.agents.scores import normalized_score
+    cases = [Case(2.0, 6.5, 2**30 + k, 15.0) for k in range(2)]
+    specs = [ControllerSpec("locked", "locked"), ControllerSpec("pd", "PD")]
+    ev = evaluate(specs, cases, duration_s=60.0, workers=1, progress=False, skip_s=10.0)
+    task = Task("t", "", tuple(cases), 60.0, {}, bound=False, skip_s=10.0)
+    bm = run_benchmark({"t": task}, specs, {}, preview_curve=False, workers=1,
+                       progress=False)["tasks"]["t"]["controllers"]
+    assert [c["cases"] for c in ev["controllers"]] == [c["cases"] for c in bm]
+    fake = {**ev, "controllers": ev["controllers"] + [
+        {**ev["controllers"][1], "label": "bound",
+         "cases": [{**c, "mpm_wire_deg": 0.5 * c["mpm_wire_deg"]}
+                   for c in ev["controllers"][1]["cases"]]}]}
+    table = summarize(fake)["per_tp"]
+    row = next(iter(table["PD"].values()))
+    lo = next(iter(table["locked"].values()))["mpm_wire_deg"]
+    bo = next(iter(table["bound"].values()))["mpm_wire_deg"]
+    assert row["position_locked_to_bound"] == float(normalized_score(row["mpm_wire_deg"], lo, bo))

@@ -79,3 +79,35 @@ def test_sizing_table_has_the_cmg_power_columns(tmp_path):
     assert pw[2.0]["spin"]["scaled_ring"]["mass_t"] > pw[1.0]["spin"]["scaled_ring"]["mass_t"]
     assert pw[2.0]["spin"]["same_ring"]["spin_up_kW"] == \
         pytest.approx(4 * pw[1.0]["spin"]["same_ring"]["spin_up_kW"])
+
+
+def test_the_root_search_finds_roots_and_censors_both_ends():
+    """bracketed_roots on known monotone responses: each root to the tolerance, entries
+    beyond either end censored, and the same roots whether f sees every entry or only those
+    still searching (the 3-D study's mode). Breaks with the Illinois halving applied to the
+    wrong end (it stalls: max_iter reached far from the root) or a censored entry left
+    searching."""
+    import numpy as np
+
+    from gyro_env.agents.workability import bracketed_roots
+    roots = np.array([0.7, 2.3, 5.5, 0.01, 9.0])             # the last two outside [0.1, 8]
+    calls = []
+
+    def full(x):
+        return np.tanh(x - roots) + 0.2 * (x - roots)
+
+    def part(x, idx):
+        calls.append(len(idx))
+        return full_at(x, idx)
+
+    def full_at(x, idx):
+        return np.tanh(x - roots[idx]) + 0.2 * (x - roots[idx])
+    a, b = np.full(5, 0.1), np.full(5, 8.0)
+    r1 = bracketed_roots(full, a, b, tol=1e-6, max_iter=60)
+    r2 = bracketed_roots(part, a, b, tol=1e-6, max_iter=60, only_active=True)
+    assert r1["censored_low"].tolist() == [False, False, False, True, False]
+    assert r1["censored_high"].tolist() == [False, False, False, False, True]
+    np.testing.assert_allclose(r1["root"][:3], roots[:3], atol=1e-6)
+    assert r1["root"][3] == 0.1 and r1["root"][4] == 8.0
+    np.testing.assert_array_equal(r1["root"], r2["root"])
+    assert calls[0] == 5 and max(calls[2:]) <= 3          # only the three searching
