@@ -37,7 +37,7 @@ from .dynamics import (CMGConfig, HALF_PI, N_P, P_L0, P_L0DOT, P_LCG, advance,
                        pd_torque)
 from .hydro import HydroConfig, strips
 from .lowering import winch_payout, winch_profile
-from .model3d import WORK_SIZE, Model3DConfig, equilibrium_state3d
+from .model3d import P3_L0, P3_L0DOT, P3_LCG, WORK_SIZE, Model3DConfig, equilibrium_state3d
 from .observation import (GRIPPER_SCALE_N, OBS_BASE, PILE_ONLY, WIRE_SCALE_RAD, ObsLayout,
                           obs_layout, obs_layout_3d, obs_names, observe)
 from . import core3d
@@ -235,8 +235,7 @@ class EngineConfig:
         check_fields(self, ENGINE_CHECKS)
         if self.model3d is not None:
             self.model3d.plant(self.params, self.cmg, 0.0)        # the CMG the model takes
-            for name, given in (("lowering_speed_m_s", self.lowering_speed_m_s > 0.0),
-                                ("reward_baseline", self.reward_baseline is not None),
+            for name, given in (("reward_baseline", self.reward_baseline is not None),
                                 ("wave_prediction", self.wave_prediction is not None),
                                 ("gimbal_only_obs", self.gimbal_only_obs)):
                 if given:
@@ -770,7 +769,7 @@ class Engine:
                              f"submergence_m={spec.submergence_m:g}: the winch only pays out "
                              "(start no deeper than lowering_to_m)")
         if cfg.lowering_speed_m_s > 0.0 and target > spec.submergence_m:
-            make_plant(cfg.params, submergence_m=target, cmg=cfg.cmg)    # reachable
+            self.plant_at(target)                                         # reachable
             l_start, _ = wire_length_for(cfg.params, spec.submergence_m)
             l_end, _ = wire_length_for(cfg.params, target)
             v, ta = winch_profile(l_end - l_start, cfg.lowering_speed_m_s,
@@ -823,10 +822,12 @@ class Engine:
         """Move episode ``i``'s plant to the nominal submergence ``sub`` during a lowering,
         keeping the pile where it is (the state re-expressed about the new reference point)
         and the wire's unstretched length and pay-out rate as integrated."""
-        cfg = self.cfg
-        plant = make_plant(cfg.params, submergence_m=sub, cmg=cfg.cmg)
+        plant = self.plant_at(sub)
         h = self._hydro_rows(plant, self.trains[i])
         s = self._state[i]
+        if self._3d:
+            self._resubmerge3d(i, plant, h, sub)
+            return
         d = plant.scenario.cg_from_top_m - self.pvec[i, P_LCG]
         st, ct = math.sin(s[2]), math.cos(s[2])
         s[0] += d * st
@@ -837,6 +838,25 @@ class Engine:
         self._commit_hydro(i, h, sub)
         self.pvec[i, P_L0] = l0
         self.pvec[i, P_L0DOT] = l0dot
+
+    def _resubmerge3d(self, i: int, plant, h: dict, sub: float) -> None:
+        """:meth:`_resubmerge` in 3-D: the reference point moves along the pile's axis
+        ``a = (-sin theta cos chi, -sin chi, cos theta cos chi)`` by the change of its
+        distance from the top, ``r' = r - d a``, ``r'dot = rdot - d adot``."""
+        s = self._state[i]
+        n = s.size // 2
+        d = plant.scenario.cg_from_top_m - self.pvec[i, P3_LCG]
+        th, ch, thd, chd = s[3], s[4], s[n + 3], s[n + 4]
+        st, ct, sc, cc = math.sin(th), math.cos(th), math.sin(ch), math.cos(ch)
+        a = (-st * cc, -sc, ct * cc)
+        ad = (-ct * cc * thd + st * sc * chd, -cc * chd, -st * cc * thd - ct * sc * chd)
+        for k in range(3):
+            s[k] -= d * a[k]
+            s[n + k] -= d * ad[k]
+        l0, l0dot = self.pvec[i, P3_L0], self.pvec[i, P3_L0DOT]
+        self._commit_hydro(i, h, sub)
+        self.pvec[i, P3_L0] = l0
+        self.pvec[i, P3_L0DOT] = l0dot
 
     @property
     def _flat(self) -> tuple:
@@ -873,22 +893,21 @@ class Engine:
         ``max_torque_Nm`` (clipped to [-1, 1] inside)."""
         n = self.n
         act_mask = self._all if active is None else np.asarray(active, np.bool_)
+        lowering = self.cfg.lowering_speed_m_s > 0.0
         if self._3d:
             act = np.ascontiguousarray(actions, dtype=np.float64).reshape(
                 n, self.cfg.model3d.n_cmg)
             kernel = core3d.step_parallel3d if n >= PARALLEL_FROM else core3d.step_serial3d
-            kernel(act_mask, act, *self._flat)
-            return
-        act = np.ascontiguousarray(actions, dtype=np.float64).reshape(n)
-        if self.m > n:                   # the shadows: the PD on their own state
-            s = self._state[n:]
-            act = np.concatenate([act, pd_action(s, self._pd, self.cfg.max_torque_Nm)])
-            if active is not None:
-                act_mask = np.concatenate([act_mask, act_mask])
-        lowering = self.cfg.lowering_speed_m_s > 0.0
+        else:
+            act = np.ascontiguousarray(actions, dtype=np.float64).reshape(n)
+            if self.m > n:                   # the shadows: the PD on their own state
+                s = self._state[n:]
+                act = np.concatenate([act, pd_action(s, self._pd, self.cfg.max_torque_Nm)])
+                if active is not None:
+                    act_mask = np.concatenate([act_mask, act_mask])
+            kernel = _step_parallel if self.m >= PARALLEL_FROM else _step_serial
         if lowering:
             self._winch(act_mask)
-        kernel = _step_parallel if self.m >= PARALLEL_FROM else _step_serial
         kernel(act_mask, act, *self._flat)
         if lowering:
             self._follow(act_mask)
@@ -1002,7 +1021,7 @@ class Engine:
         t = self._k * h - self.cfg.lowering_delay_s
         d, v, ta = self.low[:, 1], self.low[:, 2], self.low[:, 3]
         rate = (winch_payout(t + h, d, v, ta) - winch_payout(t, d, v, ta)) / h
-        self.pvec[:, P_L0DOT] = np.where(mask, rate, 0.0)
+        self.pvec[:, P3_L0DOT if self._3d else P_L0DOT] = np.where(mask, rate, 0.0)
 
     def _follow(self, mask: np.ndarray) -> None:
         """Plants follow the nominal submergence in steps of ``lowering_update_m``."""

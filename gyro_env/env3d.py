@@ -34,8 +34,8 @@ def engine_config3d(*, configuration: str = "single", ring_scale: float = 1.0,
     (:func:`gyro_env.env.engine_config`: the same ranges and messages), the 3-D model's
     (:class:`gyro_env.model3d.Model3DConfig`); ``reward_weights`` (wire, gripper, gimbal
     rate[, torque]) -- three weights, as before 0.3.0, mean no torque term. What the 3-D
-    model does not have yet (a lowering, a PD reward baseline, the radar and buoy sensors,
-    the thesis' linear CMG, a moment cap, gimbal-only observations) is refused by name."""
+    model does not have yet (a PD reward baseline, the radar and buoy sensors, the thesis'
+    linear CMG, a moment cap, gimbal-only observations) is refused by name."""
     if isinstance(wave_sensor, str) and wave_sensor in ("radar", "buoy"):
         raise ValueError(f"wave_sensor={wave_sensor!r}: the radar and buoy sensors see a "
                          "long-crested sea along one line; the 3-D env takes True/'perfect' "
@@ -62,6 +62,9 @@ def _configure3d(env, *, hs_range=DEFAULT_HS_RANGE_3D, submergence_m: float = 15
     env.hs_range = _range("hs_range", hs_range, 0.1, 10.0)
     sub = check_number("submergence_m", submergence_m, strict=False,
                        high=max_submergence_m(cfg.params), what=depth_note(cfg.params))
+    if cfg.lowering_speed_m_s > 0.0 and sub > cfg.lowering_to_m:
+        raise ValueError(f"submergence_m={sub:g} is deeper than lowering_to_m="
+                         f"{cfg.lowering_to_m:g}: a lowering starts no deeper than its target")
     env.submergence_range = (sub, sub)
     env.heading_range_deg = _range("heading_range_deg", heading_range_deg, -180.0, 180.0)
     env.spreading_s = DIRECTION_CHECKS["spreading_s"]("spreading_s", spreading_s)
@@ -122,7 +125,10 @@ class MonopileCMG3DEnv(MonopileCMGEnv):
     training seeds of :mod:`gyro_env.seeds` (``[0, 2^30)``, as ``MonopileCMG-v1``: the
     held-out seeds are never drawn) and the mean heading from ``heading_range_deg``; the
     submergence is ``submergence_m``; ``spreading_s`` is the cos-2s exponent (``None``:
-    long-crested). ``options`` (``hs``, ``tp``, ``wave_seed``, ``submergence_m`` -- the 2-D
+    long-crested). With ``lowering_speed_m_s > 0`` the winch lowers the pile to
+    ``lowering_to_m`` during the episode, as in 2-D (the wire paid out inside the
+    integrator, the plant following the submergence in 5 cm steps; in head seas it is the
+    2-D lowering). ``options`` (``hs``, ``tp``, ``wave_seed``, ``submergence_m`` -- the 2-D
     env's, with its checks: Hs within (0, 10] m, Tp not breaking-steep -- and
     ``heading_deg``, ``spreading_s``) fix any of them (``spreading_s=None`` in the options:
     long-crested); the draws are made in a fixed order, so fixing one leaves the others'
@@ -151,9 +157,10 @@ class MonopileCMG3DEnv(MonopileCMGEnv):
     ``gravity_lever``, ``cmg_mode``, ``rate_limit``, ``end_stop_deg``,
     ``spin_momentum_scale``, ``max_torque_Nm``, ``control_dt``, ``dt``, ``episode_s``,
     ``wire_angle_limit_deg``, ``wave_preview_s``, ``n_wave_components`` (100), ``ramp_s``,
-    ``hydro``, ``max_episode_steps``. A bad value raises ``ValueError`` (out of range) or
+    ``hydro``, ``max_episode_steps``, ``lowering_speed_m_s``, ``lowering_to_m``,
+    ``lowering_accel_m_s2``, ``lowering_delay_s``. A bad value raises ``ValueError`` (out of range) or
     ``TypeError`` (wrong kind: a bool is never a number) naming the argument; what the 3-D
-    model does not have yet (a lowering, ``reward_baseline``, the radar and buoy sensors,
+    model does not have yet (``reward_baseline``, the radar and buoy sensors,
     ``cmg_model="linear"``, ``moment_cap_Nm``, ``gimbal_only_obs``) is refused by name.
 
     ## Vector form
@@ -171,7 +178,8 @@ class MonopileCMG3DEnv(MonopileCMGEnv):
       scale is the rate scale (0.3 rad/s by default, as before); ``info["reward_terms"]``'s
       ``gimbal_rate`` is ``rate`` (the 2-D name), ``info["gimbal_angle_deg"]`` per ring as
       before; a non-finite state rolls back (the 2-D rule) instead of a reward of -1000;
-      new: ``wave_preview_s``, a fourth (torque) reward weight, the native vector form.
+      new: ``wave_preview_s``, the lowering, a fourth (torque) reward weight, the native
+      vector form.
     * ``MonopileCMG3D-v0`` (package 0.1.0): the first version. The pile's weight acts at the
       steel's centre of gravity (``params.gravity_lever``, default ``"steel_cg"``), as in
       ``MonopileCMG-v1``; in its plane (heading 0, long-crested, one ring) it is that env's

@@ -80,8 +80,8 @@ MODES = ("locked", "passive", "active")
 _NB = len(_eom3d.PARAMS)
 _NC = len(_eom3d.CMG_PARAMS)
 # extra entries after the generated parameters and the rings
-X_NCMG, X_MODE, X_RATE, X_STOP, X_CPSI, X_PLANAR, X_TMAX = range(7)
-N_X = 7
+X_NCMG, X_MODE, X_RATE, X_STOP, X_CPSI, X_PLANAR, X_TMAX, X_L0DOT = range(8)
+N_X = 8
 
 
 def STATE_NAMES_3D(n_cmg: int) -> tuple[str, ...]:
@@ -280,10 +280,14 @@ def _vector(plant: Plant3D) -> np.ndarray:
     v[x + X_CPSI] = plant.yaw_damping
     v[x + X_PLANAR] = 1.0 if plant.planar else 0.0
     v[x + X_TMAX] = plant.torque_limit_Nm
+    v[x + X_L0DOT] = 0.0
     return v
 
 
 _X0 = _NB + 2 * _NC
+P3_LCG = _eom3d.PARAMS.index("Lcg")          #: the plant vector's L_cg (reference point)
+P3_L0 = _eom3d.PARAMS.index("L0")            #: the wire's unstretched length, m
+P3_L0DOT = _X0 + X_L0DOT                     #: the winch's pay-out rate dL0/dt, m/s
 
 
 N_OUT = 9                                    # entries that :func:`outputs3d` writes
@@ -520,15 +524,23 @@ def rk4_step3d(s, p, torque, dt, tab, row, s_m, ci, cd, ws=_NO_WORK):
     tmp = ws[4 * m:5 * m]
     loads = ws[5 * m:5 * m + 6]
     rw = ws[5 * m + 6:]
+    # a paying-out winch: the unstretched wire grows continuously, L0(t) at each stage time
+    # (left at its end-of-step value in p), as in the 2-D model
+    l0 = p[P3_L0]
+    l0dot = p[P3_L0DOT]
     _stage(s, p, torque, tab, row, s_m, ci, cd, loads, k1, rw)
     for i in range(m):
         tmp[i] = s[i] + 0.5 * dt * k1[i]
+    if l0dot != 0.0:
+        p[P3_L0] = l0 + 0.5 * dt * l0dot
     _stage(tmp, p, torque, tab, row + 1, s_m, ci, cd, loads, k2, rw)
     for i in range(m):
         tmp[i] = s[i] + 0.5 * dt * k2[i]
     _stage(tmp, p, torque, tab, row + 1, s_m, ci, cd, loads, k3, rw)
     for i in range(m):
         tmp[i] = s[i] + dt * k3[i]
+    if l0dot != 0.0:
+        p[P3_L0] = l0 + dt * l0dot
     _stage(tmp, p, torque, tab, row + 2, s_m, ci, cd, loads, k4, rw)
     for i in range(m):
         s[i] = s[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])

@@ -209,3 +209,43 @@ def test_run3d_batch_wants_one_entry_per_plant():
         run3d_batch([p, p], [sea, sea], duration_s=1.0, pd_gains=[(1e4, 1e4)])
     with pytest.raises(ValueError, match="one sea per plant"):
         run3d_batch([p, p], [sea], duration_s=1.0)
+
+
+def test_the_3d_lowering_is_the_2d_lowering_in_head_seas():
+    """The winch in 3-D (the wire paid out inside RK4, the plant following the submergence
+    with the state re-expressed about the new reference point along the pile's axis):
+    locked, long-crested head seas, it is the 2-D lowering to 1e-12 of the range, and the
+    pile stays in the plane. Breaks with the reference point moved the wrong way, the
+    pay-out rate written into another entry of the 3-D plant vector, or the wire's length
+    reset at a change of plant (a tension jump)."""
+    kw = dict(cmg_mode="locked", lowering_speed_m_s=0.3, lowering_to_m=20.0, episode_s=60.0)
+    e3 = gym.make("MonopileCMG3D-v0", submergence_m=10.0, **kw)
+    e2 = gym.make("MonopileCMG-v1", submergence_range=(10.0, 10.0), **kw)
+    opts = dict(hs=2.0, tp=7.0, wave_seed=3)
+    e3.reset(seed=0, options={**opts, "heading_deg": 0.0, "spreading_s": None})
+    e2.reset(seed=0, options=opts)
+    w2, w3, t3 = [], [], []
+    for _ in range(600):
+        *_, i3 = e3.step(np.zeros(1))
+        *_, i2 = e2.step(np.zeros(1))
+        w2.append(i2["wire_angle_deg"])
+        w3.append(i3["wire_inplane_deg"])
+        t3.append(i3["wire_tension_kN"])
+    assert i3["submergence_m"] == i2["submergence_m"] == 20.0
+    np.testing.assert_allclose(w3, w2, rtol=0, atol=1e-12 * np.ptp(w2))
+    assert np.max(np.abs(np.diff(t3))) < 0.02 * np.mean(t3)
+    assert abs(i3["wire_crossplane_deg"]) < 1e-12
+
+
+def test_the_3d_lowering_in_a_spread_sea_with_two_rings():
+    """An oblique short-crested sea, the orthogonal pair under its PD: the lowering reaches
+    its target, the state stays finite and the pile moves across the plane."""
+    from gyro_env.agents.controllers import PDPerCMG
+    env = gym.make("MonopileCMG3D-v0", configuration="orthogonal", lowering_speed_m_s=0.3,
+                   lowering_to_m=20.0, submergence_m=10.0, episode_s=60.0)
+    pd = PDPerCMG(env)
+    obs, _ = env.reset(seed=0, options=SEA)
+    for _ in range(600):
+        obs, _, te, tr, info = env.step(pd.predict(obs)[0])
+    assert tr and not te and info["submergence_m"] == 20.0
+    assert abs(info["wire_crossplane_deg"]) > 1e-3
