@@ -148,3 +148,28 @@ def test_evaluate_takes_explicit_seeds(tmp_path):
     s = ev.main(["--baselines", "PD", "--tp", "6", "--seeds", "2", "--seed-base", "777",
                  "--duration", "100", "--workers", "1", "--out", str(tmp_path / "e")])
     assert [c["seed"] for c in s["settings"]["cases"]] == [777, 778]
+
+
+def test_single_env_info_equals_the_vector_envs_row_in_2d():
+    """The 2-D single env's info (plain numbers, its own builder) and the vector env's
+    (arrays) are the same values for every key at every step, a radar preview and the PD
+    baseline included. Breaks if one builder drops, scales or rounds an entry."""
+    kw = dict(wave_sensor="radar", wave_preview_s=(2.0, 4.0), reward_baseline="pd",
+              episode_s=20.0)
+    venv = MonopileCMGVectorEnv(2, **kw)
+    envs = [MonopileCMGEnv(**kw) for _ in range(2)]
+    _, vi = venv.reset(seed=7, options=FIXED)
+    infos = [e.reset(seed=7 + i, options=FIXED)[1] for i, e in enumerate(envs)]
+    rng = np.random.default_rng(0)
+    for step in range(40):
+        if step:
+            a = rng.uniform(-1, 1, (2, 1)).astype(np.float32)
+            *_, vi = venv.step(a)
+            infos = [e.step(a[i])[4] for i, e in enumerate(envs)]
+        for i, info in enumerate(infos):
+            for key, value in info.items():
+                if key == "reward_terms":
+                    for q, w in value.items():
+                        assert w == vi[key][q][i], (key, q)
+                else:
+                    np.testing.assert_array_equal(value, vi[key][i], err_msg=key)
