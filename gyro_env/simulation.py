@@ -102,13 +102,15 @@ class RunSpec:
 
 def run_batch(runs: list[RunSpec], *, duration_s: float = 10800.0, dt: float = DEFAULT_DT,
               control_dt: float | None = None, n_components: int = RUN_COMPONENTS,
-              hydro: HydroConfig = HydroConfig(), ramp_s: float = RUN_RAMP_S, record_every: int = 1
-              ) -> list[RunResult]:
+              hydro: HydroConfig = HydroConfig(), ramp_s: float = RUN_RAMP_S, record_every: int = 1,
+              resonance_hz: float | None = None) -> list[RunResult]:
     """Whole runs on the environment's engine (:class:`gyro_env.core.Engine`), all in one
     compiled call in parallel over the runs, each with its controller inside the loop and
     its own plant (CMG model, mode, limits) and waves. The kinematics are the engine's
     running synthesis (agreeing with precomputed tables to 1e-7), the same arithmetic as
-    the environment's: a run equals the same episode stepped through the env."""
+    the environment's: a run equals the same episode stepped through the env.
+    ``resonance_hz``: the trains' frequency bins also resolve that structural mode
+    (:func:`gyro_env.waves.irregular_waves`; None: equal-energy bins)."""
     from .core import CTRL_PD, CTRL_ZERO, RUN_SERIES, Engine
     check_number("dt", dt, finite=True)
     check_number("duration_s", duration_s, finite=True)
@@ -134,7 +136,8 @@ def run_batch(runs: list[RunSpec], *, duration_s: float = 10800.0, dt: float = D
                 check_seed("seed", seed)
             rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
             train = irregular_waves(r.hs, r.tp, rng, gamma=r.gamma, n_components=n_components,
-                                    depth=r.plant.params.water_depth_m, ramp_s=ramp_s)
+                                    depth=r.plant.params.water_depth_m, ramp_s=ramp_s,
+                                    resonance_hz=resonance_hz)
         trains.append(train)
     eng = Engine.for_runs([r.plant for r in runs], trains, dt=dt, n_sub=n_sub, hydro=hydro,
                           n_components=n_components, ramp_s=ramp_s)

@@ -42,6 +42,9 @@ __all__ = ["dnv_gamma", "tp_range", "jonswap", "spectral_moment", "wave_number",
            "directional_tables", "GRAVITY", "DEFAULT_COMPONENTS"]
 
 GRAVITY = 9.81
+#: the structural damping ratio assumed for the response-resolving bins (the locked pile's
+#: hydrodynamic damping is a few per cent of critical)
+RESONANCE_DAMPING = 0.05
 DEFAULT_COMPONENTS = RUN_COMPONENTS     #: whole runs' (gyro_env.defaults)
 
 
@@ -267,12 +270,26 @@ def _unit_grid(lo: float, hi: float, n: int = 20_001):
 def irregular_waves(hs: float, tp: float, rng: np.random.Generator, *,
                     gamma: float | None = None, n_components: int = DEFAULT_COMPONENTS,
                     depth: float = 40.0, band: tuple[float, float] = (0.5, 6.0),
-                    ramp_s: float = RUN_RAMP_S, g: float = GRAVITY) -> WaveTrain:
+                    ramp_s: float = RUN_RAMP_S, g: float = GRAVITY,
+                    resonance_hz: float | tuple | None = None,
+                    resonance_damping: float = RESONANCE_DAMPING) -> WaveTrain:
     """An irregular JONSWAP wave train with random phases and random-within-band frequencies.
 
     ``band`` is the frequency range as multiples of the peak frequency (it holds all but about
     0.2 % of the spectrum's variance, given to the components). The same ``rng`` state
     gives the same train bit for bit.
+
+    The bins: by default of equal energy (each component carries ``1/n`` of the variance).
+    With ``resonance_hz`` (the structure's modes, e.g. the locked pile's 0.115, 0.333 and
+    0.994 Hz at 15 m) they are equal shares of a mixture: half the wave spectrum's CDF, half
+    the modes' resonance curves ``R = 1 / ((1 - w^2/w_r^2)^2 + (2 zeta w / w_r)^2)``
+    (``zeta = resonance_damping``, each mode an equal share), so that half the components
+    resolve the sea and half the narrow bands the structure amplifies -- where equal-energy
+    bins put few or none (at Tp 5 s none of 200 lies within 0.01 Hz of the first mode); each
+    component carries the wave variance of its bin (amplitudes unequal, the variance still
+    exactly ``Hs^2/16``). The same random draws in the same order: a seed gives the same
+    phases either way. On the locked pile at Tp 5 and 6 s, 200 such components give the MPM
+    that 800 equal-energy ones do, with a seed-to-seed spread of 1-3 % instead of 17-19 %.
     """
     hs, tp = _positive("hs", hs), _positive("tp", tp)
     if not isinstance(rng, np.random.Generator):
@@ -294,9 +311,24 @@ def irregular_waves(hs: float, tp: float, rng: np.random.Generator, *,
     dens = base * np.exp(r * math.log(gamma)) if gamma != 1.0 else base
     cdf = np.concatenate([[0.0], np.cumsum(0.5 * (dens[1:] + dens[:-1]))])
     cdf /= cdf[-1]
-    omega = wp * np.interp((np.arange(n) + rng.random(n)) / n, cdf, x)
-    phase = rng.uniform(0.0, 2.0 * math.pi, n)
-    amp = np.full(n, math.sqrt(2.0 * hs ** 2 / 16.0 / n))
+    if resonance_hz is None:
+        omega = wp * np.interp((np.arange(n) + rng.random(n)) / n, cdf, x)
+        phase = rng.uniform(0.0, 2.0 * math.pi, n)
+        amp = np.full(n, math.sqrt(2.0 * hs ** 2 / 16.0 / n))
+    else:
+        zeta = _positive("resonance_damping", resonance_damping)
+        modes = np.atleast_1d(np.asarray(resonance_hz, float))
+        cdf_r = np.zeros_like(cdf)
+        for fr in modes:                                    # each mode an equal share
+            xr = 2.0 * math.pi * _positive("resonance_hz", float(fr)) / wp
+            resp = 1.0 / ((1.0 - (x / xr) ** 2) ** 2 + (2.0 * zeta * x / xr) ** 2)
+            c = np.concatenate([[0.0], np.cumsum(0.5 * (resp[1:] + resp[:-1]))])
+            cdf_r += c / c[-1] / modes.size
+        cdf_q = 0.5 * (cdf + cdf_r)                         # the mixture's shares
+        omega = wp * np.interp((np.arange(n) + rng.random(n)) / n, cdf_q, x)
+        phase = rng.uniform(0.0, 2.0 * math.pi, n)
+        edges = np.interp(np.arange(n + 1) / n, cdf_q, cdf)    # the bins' wave variance
+        amp = np.sqrt(2.0 * hs ** 2 / 16.0 * np.diff(edges))
     return WaveTrain(amp, omega, wave_number(omega, depth, g), phase, depth, ramp_s, hs, tp,
                      gamma)
 

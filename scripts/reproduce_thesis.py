@@ -86,6 +86,9 @@ def main(argv=None) -> dict:
     ap.add_argument("--systems", nargs="+", default=list(SYSTEMS), choices=list(SYSTEMS))
     ap.add_argument("--workers", type=cli.positive_int, default=os.cpu_count() or 1,
                     help="threads of the batched engine (numba)")
+    ap.add_argument("--resolve-modes", action="store_true",
+                    help="wave bins that resolve the locked pile's modes (half the "
+                         "components on the modes' resonances; default: equal-energy bins)")
     ap.add_argument("--gravity-lever", choices=["steel_cg", "reference_point"],
                     default="steel_cg", help="the model physics (reference_point: the "
                                              "thesis' MATLAB model)")
@@ -108,11 +111,18 @@ def _run(args, out: Path) -> dict:
             for name, spec in zip(args.systems, _specs(tp, seed, args.hs, args.submergence,
                                                         args.systems, args.gravity_lever))]
     raw = {key: {} for key in tasks}
+    resonance = None
+    if args.resolve_modes:           # the locked pile's modes, for every system's waves
+        from gyro_env.linear import natural_frequencies
+        resonance = tuple(float(f) for f in natural_frequencies(
+            SystemParams(gravity_lever=args.gravity_lever), submergence_m=args.submergence,
+            mode="locked"))
     bar = progress_bar(total=len(jobs), desc="runs", unit="run")
     for j in range(0, len(jobs), BATCH):
         chunk = jobs[j:j + BATCH]
         for (tp, seed, name, _), r in zip(chunk, run_batch([c[3] for c in chunk],
-                                                           duration_s=args.duration)):
+                                                           duration_s=args.duration,
+                                                           resonance_hz=resonance)):
             res = _statistics(name, r)
             waves_ = res.pop("_waves", None)
             raw[(tp, seed)][name] = res
@@ -138,6 +148,9 @@ def _run(args, out: Path) -> dict:
     elapsed = time.perf_counter() - t0
     result = {"hs": args.hs, "tp": tps, "seeds": args.seeds, "duration_s": args.duration,
               "gravity_lever": args.gravity_lever,
+              "wave_bins": "equal energy" if resonance is None
+              else {"resolving_modes_hz": list(resonance),
+                    "damping_ratio": waves.RESONANCE_DAMPING},
               "submergence_m": args.submergence, "gamma": [waves.dnv_gamma(args.hs, tp) for tp in tps],
               "mpm_mean": mean, "mpm_std_over_seeds": spread, "reductions_vs_locked_pct": reductions,
               "thesis_reductions_pct": THESIS_REDUCTIONS,
@@ -161,8 +174,14 @@ def summary_markdown(res: dict) -> str:
              f"{res['duration_s']:g} s x {res['seeds']} seeds",
              "", "Gravity at the " + ("centre of gravity of the steel and the CMG (the physical "
                                       "lever)" if res.get("gravity_lever", "steel_cg") == "steel_cg"
-                                      else "reference point (the thesis' MATLAB model)") + ".",
-             "", "MPM crane-wire angle [deg], mean over seeds:", "",
+                                      else "reference point (the thesis' MATLAB model)") + "."]
+    bins = res.get("wave_bins", "equal energy")
+    if bins != "equal energy":
+        lines += ["", "Wave bins resolving the locked pile's modes ("
+                  + ", ".join(f"{f:.3f}" for f in bins["resolving_modes_hz"])
+                  + f" Hz, damping ratio {bins['damping_ratio']:g}): half the components on "
+                  "their resonance curves (`--resolve-modes`)."]
+    lines += ["", "MPM crane-wire angle [deg], mean over seeds:", "",
              "| system | " + " | ".join(f"Tp {tp:g}" for tp in tps) + " |",
              "|---|" + "---|" * len(tps)]
     for name, m in res["mpm_mean"].items():

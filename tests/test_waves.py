@@ -141,3 +141,30 @@ def test_bad_sea_state_raises(kw, match):
         waves.irregular_waves(args["hs"], args["tp"], np.random.default_rng(0))
     with pytest.raises(ValueError, match="rng"):
         waves.irregular_waves(2.0, 6.0, 42)
+
+
+def test_mode_resolving_bins_keep_the_sea_and_resolve_the_mode():
+    """With resonance_hz the bins are equal shares of the wave spectrum mixed with the
+    modes' resonance curves: the variance is still exactly Hs^2/16, the elevation's spectrum
+    is still the JONSWAP's (Hs and Tz of a 3-hour record within 3 %), the record does not
+    repeat, and the band around the first mode gets many components where the equal-energy
+    bins put none. Breaks with amplitudes from the wrong CDF (the variance or the spectrum
+    shifts), or the bins placed on the resonances alone (the peak under-resolved)."""
+    hs, tp, fr = 2.0, 5.0, 0.1152
+    plain = waves.irregular_waves(hs, tp, np.random.default_rng(3))
+    tr = waves.irregular_waves(hs, tp, np.random.default_rng(3), resonance_hz=(fr, 0.3328, 0.9935))
+    assert np.sum(tr.amplitude ** 2 / 2) == pytest.approx(hs ** 2 / 16, rel=1e-12)
+    near = [int(np.sum(np.abs(t.omega / (2 * math.pi) - fr) < 0.01)) for t in (plain, tr)]
+    assert near[0] == 0 and near[1] >= 15, near
+    assert np.array_equal(tr.phase, plain.phase)        # the same draws, in the same order
+    dt = 0.25
+    eta = tr.elevation(np.arange(0.0, 10800.0, dt))
+    assert hs_estimate(eta, dt) == pytest.approx(hs, rel=0.03)
+    assert tz_estimate(eta, dt) == pytest.approx(tz_estimate(plain.elevation(
+        np.arange(0.0, 10800.0, dt)), dt), rel=0.03)
+    x = eta - eta.mean()
+    f = np.fft.rfft(x, 2 * x.size)
+    ac = np.fft.irfft(f * np.conj(f))[:x.size] / (x.var() * x.size)
+    assert np.abs(ac[int(100 / dt):x.size // 2]).max() < 0.25
+    with pytest.raises(ValueError, match="resonance_hz"):
+        waves.irregular_waves(hs, tp, np.random.default_rng(3), resonance_hz=-0.1)
