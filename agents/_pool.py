@@ -80,11 +80,7 @@ def map_tasks(fn: Callable, tasks: Sequence[tuple], *, workers: int, bar=None,
         for f in as_completed(futs):
             done(futs[f], f.result())
     except BaseException:
-        # the pool's workers, and any child still being started when the interrupt came
-        # (a worker whose spawn the interrupt cut short is not in the pool's table yet, and
-        # the interpreter's exit would wait for its task to finish)
         procs = list(getattr(pool, "_processes", {}).values())
-        procs += [c for c in multiprocessing.active_children() if c not in procs]
         pool.shutdown(wait=False, cancel_futures=True)
         for p in procs:
             if p.is_alive():
