@@ -232,8 +232,12 @@ def test_a_killed_command_leaves_no_process_and_no_partial_output(sig, tmp_path)
     cmd = [sys.executable, "-m", "gyro_env.cli", "evaluate", "--baselines", "locked,PD",
            "--tp", "5", "6", "7", "8", "--seeds", "4", "--duration", "20000", "--workers", "2",
            "--out", str(out)]
+    # the command starts with Ctrl-C's default disposition whatever this process inherited:
+    # a test run started in the background of a non-interactive shell (nohup ... &) ignores
+    # SIGINT, and an ignored SIGINT is inherited through exec (Python then keeps ignoring it)
     p = subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                         text=True, env={**os.environ, "PYTHONPATH": str(REPO)})
+                         text=True, env={**os.environ, "PYTHONPATH": str(REPO)},
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     workers: set[int] = set()
     t0 = time.monotonic()
     while time.monotonic() - t0 < 60 and len(workers) < 3:       # 2 workers + the tracker
