@@ -37,7 +37,7 @@ from .dynamics import (CMGConfig, HALF_PI, N_P, P_L0, P_L0DOT, P_LCG, advance,
                        pd_torque)
 from .hydro import HydroConfig, strips
 from .lowering import winch_payout, winch_profile
-from .model3d import P3_L0, P3_L0DOT, P3_LCG, WORK_SIZE, Model3DConfig, equilibrium_state3d
+from .model3d import N_P3, P3_L0, P3_L0DOT, P3_LCG, WORK_SIZE, Model3DConfig, equilibrium_state3d
 from .observation import (GRIPPER_SCALE_N, OBS_BASE, PILE_ONLY, WIRE_SCALE_RAD, ObsLayout,
                           obs_layout, obs_layout_3d, obs_names, observe)
 from . import core3d
@@ -610,10 +610,9 @@ class Engine:
         f8 = np.float64
         self._3d = cfg.model3d is not None
         if self._3d:                    # the 3-D model's state, plant vector and scratch
-            width = len(cfg.model3d.plant(cfg.params, cfg.cmg, 0.0).vector)
             nx = 2 * (6 + cfg.model3d.n_cmg)
             self.state = np.zeros((n, nx))
-            self.pvec = np.zeros((n, width))
+            self.pvec = np.zeros((n, N_P3))
             self.work = np.zeros((n, WORK_SIZE))
             self.prev = np.zeros((n, nx))
             self.torque = np.zeros((n, 2))

@@ -263,7 +263,7 @@ def _vector(plant: Plant3D) -> np.ndarray:
     if p.gravity_lever == "steel_cg":
         steel_cg = (p.pile_mass_kg * p.pile_length_m / 2.0) / s.m_z
         base["e"] = s.cg_from_top_m - steel_cg
-    v = np.zeros(_NB + 2 * _NC + N_X)
+    v = np.zeros(N_P3)
     for i, n in enumerate(_eom3d.PARAMS):
         v[i] = base[n]
     for k, r in enumerate(plant.rings):
@@ -285,6 +285,7 @@ def _vector(plant: Plant3D) -> np.ndarray:
 
 
 _X0 = _NB + 2 * _NC
+N_P3 = _X0 + N_X                             #: the plant vector's length (one or two rings)
 P3_LCG = _eom3d.PARAMS.index("Lcg")          #: the plant vector's L_cg (reference point)
 P3_L0 = _eom3d.PARAMS.index("L0")            #: the wire's unstretched length, m
 P3_L0DOT = _X0 + X_L0DOT                     #: the winch's pay-out rate dL0/dt, m/s

@@ -155,12 +155,16 @@ def workable_hs(configs: list[Config], tps, heading: float, spread, seeds: int,
     roots = r["root"].reshape(len(configs), len(tps), seeds)
     capped = r["censored_high"].reshape(roots.shape)
     low = r["censored_low"].reshape(roots.shape)
-    return {c.label: {f"{tp:g}": {"hs": _mean_ci(roots[i, j])["mean"],
-                                  "ci": _mean_ci(roots[i, j])["ci"],
-                                  "capped": bool(capped[i, j].any()),
-                                  "unworkable_seeds": int(low[i, j].sum()),
-                                  "per_seed": roots[i, j].tolist()}
-                      for j, tp in enumerate(tps)} for i, c in enumerate(configs)}
+    out = {}
+    for i, c in enumerate(configs):
+        out[c.label] = {}
+        for j, tp in enumerate(tps):
+            m = _mean_ci(roots[i, j])
+            out[c.label][f"{tp:g}"] = {"hs": m["mean"], "ci": m["ci"],
+                                       "capped": bool(capped[i, j].any()),
+                                       "unworkable_seeds": int(low[i, j].sum()),
+                                       "per_seed": roots[i, j].tolist()}
+    return out
 
 
 def _mean_ci(x) -> dict:

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 import gyro_env  # noqa: F401
+from conftest import assert_single_infos_match_vector_rows
 from gyro_env.agents.controllers import PDController, ZeroTorque
 from gyro_env.agents.episodes import rollout
 from gyro_env.observation import GRIPPER_SCALE_N, PILE_ONLY, WIRE_SCALE_RAD
@@ -156,20 +157,6 @@ def test_single_env_info_equals_the_vector_envs_row_in_2d():
     baseline included. Breaks if one builder drops, scales or rounds an entry."""
     kw = dict(wave_sensor="radar", wave_preview_s=(2.0, 4.0), reward_baseline="pd",
               episode_s=20.0)
-    venv = MonopileCMGVectorEnv(2, **kw)
-    envs = [MonopileCMGEnv(**kw) for _ in range(2)]
-    _, vi = venv.reset(seed=7, options=FIXED)
-    infos = [e.reset(seed=7 + i, options=FIXED)[1] for i, e in enumerate(envs)]
-    rng = np.random.default_rng(0)
-    for step in range(40):
-        if step:
-            a = rng.uniform(-1, 1, (2, 1)).astype(np.float32)
-            *_, vi = venv.step(a)
-            infos = [e.step(a[i])[4] for i, e in enumerate(envs)]
-        for i, info in enumerate(infos):
-            for key, value in info.items():
-                if key == "reward_terms":
-                    for q, w in value.items():
-                        assert w == vi[key][q][i], (key, q)
-                else:
-                    np.testing.assert_array_equal(value, vi[key][i], err_msg=key)
+    assert_single_infos_match_vector_rows(MonopileCMGVectorEnv(2, **kw),
+                                          [MonopileCMGEnv(**kw) for _ in range(2)], FIXED,
+                                          40, (1,))

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import gyro_env  # noqa: F401
+from conftest import assert_single_infos_match_vector_rows
 from gyro_env.core import CTRL_PD, Engine, EngineConfig, EpisodeSpec
 from gyro_env.core3d import SERIES_3D
 from gyro_env.env3d import MonopileCMG3DEnv, engine_config3d
@@ -38,26 +39,9 @@ def test_single_env_info_equals_the_vector_envs_row():
     scales an entry (the single env has its own fast path)."""
     kw = dict(configuration="scissored", wave_preview_s=(2.0, 4.0), wave_sensor=True,
               episode_s=20.0)
-    venv = gym.make_vec("MonopileCMG3D-v0", num_envs=2, **kw)
-    envs = [gym.make("MonopileCMG3D-v0", **kw) for _ in range(2)]
-    _, vi = venv.reset(seed=7, options=SEA)
-    infos = [e.reset(seed=7 + i, options=SEA)[1] for i, e in enumerate(envs)]
-    rng = np.random.default_rng(0)
-    for step in range(60):
-        if step:
-            a = rng.uniform(-1, 1, (2, 2)).astype(np.float32)
-            _, _, _, _, vi = venv.step(a)
-            infos = [e.step(a[i])[4] for i, e in enumerate(envs)]
-        for i, info in enumerate(infos):
-            assert set(info) == set(vi), set(info) ^ set(vi)
-            for key, value in info.items():
-                if key == "reward_terms":
-                    for q, w in value.items():
-                        assert w == vi[key][q][i], (key, q)
-                elif key == "spreading_s":
-                    assert value == vi[key][i]
-                else:
-                    np.testing.assert_array_equal(value, vi[key][i], err_msg=key)
+    vi = assert_single_infos_match_vector_rows(
+        gym.make_vec("MonopileCMG3D-v0", num_envs=2, **kw),
+        [gym.make("MonopileCMG3D-v0", **kw) for _ in range(2)], SEA, 60, (2,), same_keys=True)
     assert np.ptp(vi["preview_elevation_m"]) > 0.0
 
 
