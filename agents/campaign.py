@@ -34,7 +34,8 @@ from gyro_env.params import check_int
 
 __all__ = ["RunSpec", "Campaign", "load_campaign", "campaign_file", "train_run", "run_campaign"]
 
-_RUN_KEYS = {"algo", "conf_file", "timesteps", "env_kwargs", "n_envs", "eval_every", "imitation"}
+_RUN_KEYS = {"algo", "conf_file", "timesteps", "env_kwargs", "n_envs", "eval_every", "imitation",
+             "residual"}
 #: a configuration's ``imitation`` mapping -> TrainSettings fields (PPO only)
 _IMITATION_KEYS = {"teacher": "teacher", "episodes": "teacher_episodes",
                    "rounds": "dagger_rounds", "critic_warmup": "critic_warmup",
@@ -54,6 +55,7 @@ class RunSpec:
     n_envs: int | None = None
     eval_every: int = 50_000
     imitation: dict = field(default_factory=dict)
+    residual: dict = field(default_factory=dict)
 
     @property
     def folder(self) -> str:
@@ -66,6 +68,8 @@ class RunSpec:
                              out=str(root / self.folder), eval_every=self.eval_every,
                              progress=False, conf_file=self.conf_file, n_envs=self.n_envs,
                              env_kwargs=dict(self.env_kwargs),
+                             residual=self.residual.get("base"),
+                             residual_scale=self.residual.get("scale", 1.0),
                              **{_IMITATION_KEYS[k]: v for k, v in self.imitation.items()})
 
 
@@ -153,6 +157,11 @@ def load_campaign(path: str | Path, *, only: list[str] | None = None,
                              f"with keys among {sorted(_IMITATION_KEYS)}")
         if imitation and "teacher" not in imitation:
             raise ValueError(f"{path}: configuration {name!r}: imitation needs a teacher")
+        residual = cfg.get("residual") or {}
+        if not isinstance(residual, dict) or set(residual) - {"base", "scale"} \
+                or (residual and "base" not in residual):
+            raise ValueError(f"{path}: configuration {name!r}: residual must be a mapping "
+                             "with a 'base' (pd or pd_scheduled) and optionally a 'scale'")
         conf = cfg.get("conf_file")
         if conf is not None:
             conf = str((path.parent / conf).resolve()) if not Path(conf).is_absolute() else conf
@@ -160,6 +169,7 @@ def load_campaign(path: str | Path, *, only: list[str] | None = None,
             runs.append(RunSpec(config=name, seed=seed, algo=algo, timesteps=steps,
                                 env_kwargs=dict(env_kwargs), conf_file=conf,
                                 n_envs=cfg.get("n_envs"), imitation=dict(imitation),
+                                residual=dict(residual),
                                 eval_every=_steps("eval_every",
                                                   cfg.get("eval_every",
                                                           data.get("eval_every", 50_000)))))
@@ -178,14 +188,25 @@ def _is_finished(root: Path, spec: RunSpec) -> bool:
     return (root / spec.folder / "training.json").is_file()
 
 
+def _check_new_root(root) -> None:
+    from gyro_env.outputs import OutputError, check_output_dir
+    target = check_output_dir(root, flag="--root", command="campaign")
+    if target.is_dir() and any(target.iterdir()):
+        raise OutputError(f"--root {root} is not empty and not a campaign's root: a campaign "
+                          "starts in a new or empty folder")
+
+
 def run_campaign(campaign: Campaign, root: str | Path, *, backend: str = "local",
                  workers: int = 2, ray_address: str | None = None,
                  progress: bool = True) -> dict:
     """Train every run of ``campaign`` not yet finished under ``root``; returns (and writes
     to ``root/campaign.json``) the manifest of all runs."""
     from gyro_env.outputs import check_output_dir, read_manifest, write_manifest
-    if not (Path(root) / "campaign.json").is_file():
-        check_output_dir(root, flag="--root")      # new, empty or an earlier output: nothing lost
+    m = read_manifest(root) if Path(root).is_dir() else None
+    if m is None or m.get("command") != "campaign":
+        # new or empty (an earlier campaign's root is recognized by its manifest, never by a
+        # campaign.json that anyone may have written)
+        _check_new_root(root)
     root = Path(root).resolve()
     # check every run's settings before training any (a bad config fails now, not in an hour)
     from .training import prepare

@@ -182,13 +182,30 @@ class Agent:
     policy_name: str = "MlpPolicy"
     metadata: dict = field(default_factory=dict)
     env_id: str = ENV_ID
+    #: a residual policy's base controller and scale (:mod:`gyro_env.agents.residual`):
+    #: the action is ``clip(base(obs) + scale * policy(obs), -1, 1)``
+    residual: Any = None
 
     def predict(self, obs, state=None, episode_start=None, deterministic: bool = True):
-        o = np.asarray(obs, dtype=np.float32)
+        raw = np.asarray(obs, dtype=np.float32)
+        o = raw
         if self.obs_normalizer is not None:
             o = self.obs_normalizer.normalize_obs(o).astype(np.float32)
-        return self.policy.predict(o, state=state, episode_start=episode_start,
-                                   deterministic=deterministic)
+        action, state = self.policy.predict(o, state=state, episode_start=episode_start,
+                                            deterministic=deterministic)
+        if self.residual is not None:
+            base, _ = self._base_controller().predict(raw)
+            action = self.residual.combine(base, action)
+        return action, state
+
+    def _base_controller(self):
+        base = self.__dict__.get("_base")
+        if base is None:
+            from gyro_env.env import MonopileCMGEnv
+            env = MonopileCMGEnv(**_env_kwargs_for_make(self.env_kwargs))
+            base = self.__dict__["_base"] = self.residual.controller(env.cfg)
+            env.close()
+        return base
 
     @property
     def physics_kwargs(self) -> dict:
@@ -360,12 +377,16 @@ def _lstm_arguments(policy) -> dict:
 
 def save_agent(folder: str | Path, policy, obs_normalizer=None, *, algo: str,
                env_kwargs: dict, policy_name: str = "MlpPolicy",
-               metadata: dict | None = None, env_id: str | None = None) -> Path:
+               metadata: dict | None = None, env_id: str | None = None,
+               residual=None) -> Path:
     """Write ``policy`` (an SB3 policy, or a model with ``.policy``) and its normalization
     (an :class:`ObsNormalizer` or SB3 ``VecNormalize``) into ``folder`` in the safe format.
     ``env_id``: the env it was trained in (default: the one whose physics ``env_kwargs``
-    name, :func:`gyro_env.registration.env_id_for`)."""
+    name, :func:`gyro_env.registration.env_id_for`). ``residual``: a residual policy's
+    :class:`~gyro_env.agents.residual.Residual` (recorded; loading adds its base again)."""
+    from .residual import residual_from_json
     st = require("safetensors.torch", "saving an agent")
+    residual = residual_from_json(residual)
     policy = getattr(policy, "policy", policy)
     if obs_normalizer is not None and not isinstance(obs_normalizer, ObsNormalizer):
         obs_normalizer = ObsNormalizer.from_vecnormalize(obs_normalizer)
@@ -385,6 +406,8 @@ def save_agent(folder: str | Path, policy, obs_normalizer=None, *, algo: str,
            "env_kwargs": _to_json_value(dict(env_kwargs)),
            "obs_normalization": None if obs_normalizer is None else obs_normalizer.to_json(),
            "metadata": _to_json_value(dict(metadata or {}))}
+    if residual is not None:
+        doc["residual"] = residual.to_json()
     from gyro_env import __version__
     doc["package_version"] = __version__
     tensors = {k: v.detach().cpu().contiguous() for k, v in policy.state_dict().items()}
@@ -599,6 +622,7 @@ class _AgentDoc:
     action_shape: tuple
     normalizer: ObsNormalizer | None
     doc: dict
+    residual: Any = None
 
 
 #: the env of a file that records neither an env id nor a gravity lever: the package's
@@ -657,7 +681,13 @@ def _check_doc(doc, path) -> _AgentDoc:
             canonical_env_id(env_id)
         except ValueError as exc:
             raise _error(path, "env_id", str(exc).removeprefix("env_id ")) from None
-    return _AgentDoc(algo, policy_name, kwargs, obs_shape, act_shape, normalizer, doc)
+    from .residual import residual_from_json
+    try:
+        residual = residual_from_json(_require(doc, "residual", dict, path, optional=True))
+    except ValueError as exc:
+        raise _error(path, "residual", str(exc).removeprefix("residual ")) from None
+    return _AgentDoc(algo, policy_name, kwargs, obs_shape, act_shape, normalizer, doc,
+                     residual)
 
 
 def _check_env_kwargs(a: _AgentDoc, path, label: str) -> dict:
@@ -774,7 +804,7 @@ def _load_safe(folder: Path, name: str | None, device: str) -> Agent:
     return Agent(policy, a.normalizer, env_kwargs, label, str(folder), a.algo,
                  a.policy_name, dict(a.doc.get("metadata") or {}),
                  _trained_env_id(a.doc.get("env_id"), env_kwargs,
-                                 unrecorded=UNRECORDED_ENV_ID))
+                                 unrecorded=UNRECORDED_ENV_ID), a.residual)
 
 
 def _pickle_files(p: Path) -> list[Path]:

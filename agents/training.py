@@ -127,24 +127,28 @@ class EvalOnGrid:
 
 
 def make_callbacks(out: Path, env_kwargs: dict, eval_every: int, ckpt_every: int, n_envs: int,
-                   venv_norm, algo: str, policy_name: str = "MlpPolicy"):
+                   venv_norm, algo: str, policy_name: str = "MlpPolicy", residual=None,
+                   resumed: dict | None = None, elapsed_s: float = 0.0):
     """The validation callback (keeps the validation-best policy in ``out/best`` in the safe
-    agent format) and SB3's checkpoint callback (pickle-based, for resuming only)."""
-    from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback
+    agent format) and the checkpoint callback (``out/checkpoints/step-<n>``: SB3's
+    pickle-based model file, the normalization's statistics and the validation records so
+    far, for resuming only). ``resumed``: a checkpoint's state to continue from."""
+    from stable_baselines3.common.callbacks import BaseCallback
 
     from .saved import Agent, save_agent
 
     evaluator = EvalOnGrid(env_kwargs)
+    resumed = resumed or {}
 
     class GridEval(BaseCallback):
         def __init__(self):
             super().__init__()
-            self.records: list[tuple] = []
-            self.best = -np.inf
-            self.t0 = time.time()
+            self.records: list[tuple] = [tuple(r) for r in resumed.get("records", [])]
+            self.best = resumed.get("best", -np.inf)
+            self.t0 = time.time() - elapsed_s
 
         def _evaluate(self):
-            agent = Agent(self.model.policy, venv_norm, env_kwargs)
+            agent = Agent(self.model.policy, venv_norm, env_kwargs, residual=residual)
             r, mpm = evaluator(agent)
             self.records.append((self.num_timesteps, r, mpm, time.time() - self.t0))
             self.logger.record("eval/mean_reward", r)
@@ -152,23 +156,67 @@ def make_callbacks(out: Path, env_kwargs: dict, eval_every: int, ckpt_every: int
             if r > self.best:
                 self.best = r
                 save_agent(out / "best", self.model, venv_norm, algo=algo, env_kwargs=env_kwargs,
-                           policy_name=policy_name,
+                           policy_name=policy_name, residual=residual,
                            metadata={"num_timesteps": int(self.num_timesteps),
                                      "validation_reward": r, "validation_mpm_wire_deg": mpm})
             np.savez(out / "evaluations.npz", records=np.array(self.records))
 
         def _on_training_start(self):
-            self._evaluate()
+            if not resumed:
+                self._evaluate()
 
         def _on_step(self) -> bool:
             if self.n_calls % max(1, eval_every // n_envs) == 0:
                 self._evaluate()
             return True
 
+    class Checkpoint(BaseCallback):
+        def _on_step(self) -> bool:
+            if self.n_calls % max(1, ckpt_every // n_envs) == 0:
+                save_checkpoint(out, self.model, venv_norm,
+                                {"num_timesteps": int(self.model.num_timesteps),
+                                 "elapsed_s": time.time() - grid.t0,
+                                 "records": [list(map(float, r)) for r in grid.records],
+                                 "best": float(grid.best)})
+            return True
+
     grid = GridEval()
-    ckpt = CheckpointCallback(max(1, ckpt_every // n_envs), str(out / "checkpoints"),
-                              name_prefix="model", save_vecnormalize=True)
-    return grid, ckpt
+    return grid, Checkpoint()
+
+
+CHECKPOINTS = "checkpoints"
+
+
+def save_checkpoint(out: Path, model, norm, state: dict) -> Path:
+    """``out/checkpoints/step-<n>``: the model (SB3's own file), the normalization's running
+    statistics and ``state.json`` (written last: a folder without it is incomplete), then the
+    older checkpoints removed."""
+    folder = out / CHECKPOINTS / f"step-{state['num_timesteps']:012d}"
+    folder.mkdir(parents=True, exist_ok=True)
+    model.save(folder / "model.zip")
+    if hasattr(model, "replay_buffer") and model.replay_buffer is not None:
+        model.save_replay_buffer(folder / "replay_buffer.pkl")
+    if norm is not None:
+        np.savez(folder / "normalization.npz", obs_mean=norm.obs_rms.mean,
+                 obs_var=norm.obs_rms.var, obs_count=norm.obs_rms.count,
+                 ret_mean=norm.ret_rms.mean, ret_var=norm.ret_rms.var,
+                 ret_count=norm.ret_rms.count)
+    tmp = folder / "state.json.tmp"
+    tmp.write_text(json.dumps(state) + "\n")
+    tmp.replace(folder / "state.json")
+    import shutil
+    for old in (out / CHECKPOINTS).iterdir():
+        if old != folder and old.name.startswith("step-"):
+            shutil.rmtree(old, ignore_errors=True)
+    return folder
+
+
+def latest_checkpoint(out: Path) -> Path | None:
+    """The newest complete checkpoint in a run folder (``state.json`` present), or None."""
+    found = sorted(d for d in (out / CHECKPOINTS).glob("step-*")
+                   if (d / "state.json").is_file() and (d / "model.zip").is_file()) \
+        if (out / CHECKPOINTS).is_dir() else []
+    return found[-1] if found else None
 
 
 def learning_curve(out: Path, records: np.ndarray, pd_reward: float, pd_mpm: float,
@@ -226,7 +274,8 @@ _FLAGS = {"algo": "--algo", "conf_file": "--conf-file", "name": "--name", "out":
           "student": "--student", "teacher_episodes": "--teacher-episodes",
           "teacher_episode_s": "--teacher-episode-s", "dagger_rounds": "--dagger-rounds",
           "teacher_workers": "--teacher-workers", "student_log_std": "--student-log-std",
-          "fine_tune_lr_scale": "--fine-tune-lr-scale", "critic_warmup": "--critic-warmup"}
+          "fine_tune_lr_scale": "--fine-tune-lr-scale", "critic_warmup": "--critic-warmup",
+          "residual": "--residual", "residual_scale": "--residual-scale"}
 
 
 @dataclass(frozen=True)
@@ -259,6 +308,8 @@ class TrainSettings:
     student_log_std: float = -3.0
     fine_tune_lr_scale: float = 0.1
     critic_warmup: int = 0
+    residual: str | None = None
+    residual_scale: float = 1.0
 
     def __post_init__(self) -> None:
         check_fields(self, _SETTINGS_CHECKS)      # the command line's ranges, for every caller
@@ -305,7 +356,9 @@ _SETTINGS_CHECKS = {
     "teacher_workers": _POSITIVE_INT,
     "student_log_std": functools.partial(check_number, low=-math.inf, finite=True),
     "fine_tune_lr_scale": check_positive,
-    "critic_warmup": functools.partial(check_int, low=0)}
+    "critic_warmup": functools.partial(check_int, low=0),
+    "residual": functools.partial(check_choice, choices=(None, "pd", "pd_scheduled")),
+    "residual_scale": functools.partial(check_number, low=0.0, high=2.0, finite=True)}
 
 
 def prepare(s: TrainSettings) -> dict:
@@ -366,12 +419,19 @@ def prepare(s: TrainSettings) -> dict:
         if student.obs_normalizer is None:
             raise ValueError(f"--student {s.student}: the agent has no observation "
                              "normalization to start from")
+    residual = None
+    if s.residual is not None:
+        from .residual import Residual
+        if imitation is not None or student is not None:
+            raise ValueError("--residual learns a correction to a PD; it does not combine "
+                             "with --teacher or --student (whose policies are whole actions)")
+        residual = Residual(s.residual, s.residual_scale)
     if s.critic_warmup and imitation is None and student is None:
         raise ValueError("--critic-warmup only applies with --teacher or --student")
     if s.critic_warmup and s.critic_warmup >= total:
         raise ValueError(f"--critic-warmup ({s.critic_warmup}) must be below the "
                          f"timesteps ({total})")
-    return {"env_id": env_id, "imitation": imitation, "student": student,
+    return {"env_id": env_id, "imitation": imitation, "student": student, "residual": residual,
             "critic_warmup": s.critic_warmup,
             "conf": conf, "hp": hp, "run": run, "algo_kwargs": algo_kwargs,
             "env_kwargs": env_kwargs, "n_envs": n_envs, "total": total, "out": out}
@@ -399,18 +459,34 @@ def train(s: TrainSettings, *, prepared: dict | None = None) -> tuple[Path, dict
     torch.set_num_threads(s.threads)
     run, algo_kwargs, env_kwargs = p["run"], p["algo_kwargs"], p["env_kwargs"]
     n_envs, total, conf = p["n_envs"], p["total"], p["conf"]
+    residual = p["residual"]
     policy_name = run.get("policy", "MlpPolicy")
     argv = s.argv()
-    with output_dir(p["out"], "train", overwrite=s.overwrite, argv=argv) as out:
+    # an RL run killed part-way continues from its last checkpoint (imitation runs restart)
+    resumable = p["imitation"] is None and p["student"] is None
+    with output_dir(p["out"], "train", overwrite=s.overwrite, argv=argv,
+                    resume=resumable) as out:
+        ckpt = latest_checkpoint(out) if resumable else None
+        state = json.loads((ckpt / "state.json").read_text()) if ckpt else None
         set_random_seed(s.seed)
         venv = make_sb3_vec_env(n_envs, **env_kwargs)
-        venv.seed(s.seed)
+        # a resumed run draws new episodes (the seed advanced by the steps done)
+        venv.seed(s.seed if state is None else s.seed + int(state["num_timesteps"]))
+        if residual is not None:
+            from .residual import ResidualVecEnv
+            venv = ResidualVecEnv(venv, residual, venv.get_attr("cfg")[0])
         norm = None
         if run["normalize"] is not False:
             nk = dict(run["normalize"])
             if "gamma" in algo_kwargs:
                 nk.setdefault("gamma", algo_kwargs["gamma"])
             venv = norm = VecNormalize(venv, **nk)
+            if state is not None and (ckpt / "normalization.npz").is_file():
+                with np.load(ckpt / "normalization.npz") as z:
+                    norm.obs_rms.mean, norm.obs_rms.var = z["obs_mean"], z["obs_var"]
+                    norm.obs_rms.count = float(z["obs_count"])
+                    norm.ret_rms.mean, norm.ret_rms.var = z["ret_mean"], z["ret_var"]
+                    norm.ret_rms.count = float(z["ret_count"])
         tb = None
         try:
             import tensorboard  # noqa: F401
@@ -419,12 +495,23 @@ def train(s: TrainSettings, *, prepared: dict | None = None) -> tuple[Path, dict
             pass
         module, name = ALGORITHMS[s.algo]
         cls = getattr(require(module, f"training {name}"), name)
-        model = cls(policy_name, venv, seed=s.seed, verbose=0, tensorboard_log=tb,
-                    device=s.device, policy_kwargs=run.get("policy_kwargs"), **algo_kwargs)
+        if state is None:
+            model = cls(policy_name, venv, seed=s.seed, verbose=0, tensorboard_log=tb,
+                        device=s.device, policy_kwargs=run.get("policy_kwargs"), **algo_kwargs)
+        else:
+            # SB3's own file, from this run's private partial folder (output_dir checks that
+            # it is this user's and writable by nobody else before continuing in it)
+            schedules = {k: algo_kwargs[k] for k in ("learning_rate", "clip_range")
+                         if k in algo_kwargs}
+            model = cls.load(ckpt / "model.zip", env=venv, device=s.device,
+                             custom_objects=schedules, tensorboard_log=tb)
+            if (ckpt / "replay_buffer.pkl").is_file():
+                model.load_replay_buffer(ckpt / "replay_buffer.pkl")
         resolved = {"algo": s.algo, "env_id": f"{NAMESPACE}/{p['env_id']}", "seed": s.seed,
                     "n_envs": n_envs, "n_timesteps": total, "normalize": run["normalize"],
                     "policy": policy_name, "policy_kwargs": p["hp"].get("policy_kwargs"),
                     "env_kwargs": env_kwargs,
+                    "residual": None if residual is None else residual.to_json(),
                     "hyperparams": {k: (v if not callable(v) else p["hp"].get(k))
                                     for k, v in algo_kwargs.items()},
                     "conf_file": str(conf),
@@ -433,20 +520,24 @@ def train(s: TrainSettings, *, prepared: dict | None = None) -> tuple[Path, dict
         (out / "config.yaml").write_text(yaml.safe_dump(json_safe(resolved), sort_keys=False))
         (out / "command.txt").write_text(
             "monopile-cmg train " + " ".join(shlex.quote(a) for a in argv) + "\n")
-        grid, ckpt = make_callbacks(out, env_kwargs, s.eval_every, s.checkpoint_every,
-                                    n_envs, norm, s.algo, policy_name)
-        t0 = time.time()
+        elapsed0 = 0.0 if state is None else float(state["elapsed_s"])
+        grid, checkpoint = make_callbacks(out, env_kwargs, s.eval_every, s.checkpoint_every,
+                                          n_envs, norm, s.algo, policy_name, residual,
+                                          resumed=state, elapsed_s=elapsed0)
+        t0 = time.time() - elapsed0
         imitation = None
         if p["imitation"] is not None or p["student"] is not None:
             imitation = _imitate(model, norm, env_kwargs, p, s, out)
             write_json(out / "imitation.json", imitation)
-        model.learn(total - p["critic_warmup"], callback=[grid, ckpt],
-                    progress_bar=s.progress, reset_num_timesteps=imitation is None)
+        done = 0 if state is None else int(model.num_timesteps)
+        model.learn(max(1, total - p["critic_warmup"] - done), callback=[grid, checkpoint],
+                    progress_bar=s.progress,
+                    reset_num_timesteps=imitation is None and state is None)
         elapsed = time.time() - t0
         grid._evaluate()
         executed = int(model.num_timesteps)
         save_agent(out, model, norm, algo=s.algo, env_kwargs=env_kwargs,
-                   policy_name=policy_name,
+                   policy_name=policy_name, residual=residual,
                    metadata={"num_timesteps": executed, "seed": s.seed, "run": "final"})
         pd = PDController.thesis(venv.get_attr("cfg")[0])
         pd_r, pd_mpm = EvalOnGrid(env_kwargs)(pd)
@@ -456,6 +547,7 @@ def train(s: TrainSettings, *, prepared: dict | None = None) -> tuple[Path, dict
                        f"{elapsed / 60:.1f} min")
         info = {"requested_timesteps": total, "executed_timesteps": executed,
                 "elapsed_s": elapsed, "fps": executed / elapsed,
+                "resumed_from_step": None if state is None else int(state["num_timesteps"]),
                 "final_validation_reward": records[-1, 1],
                 "final_validation_mpm_wire_deg": records[-1, 2], "pd_validation_reward": pd_r,
                 "pd_validation_mpm_wire_deg": pd_mpm, "best_validation_reward": grid.best}

@@ -164,14 +164,15 @@ def script_main(main_fn: Callable[[list[str]], object]) -> None:
 def add_output_args(ap: argparse.ArgumentParser, default: str | None,
                     what: str = "output folder") -> None:
     """``--out`` and ``--overwrite``, the same for every command (see :mod:`gyro_env.outputs`:
-    an existing folder is replaced only if it is a previous output, or with --overwrite)."""
+    an existing folder is replaced only if it is a previous output of monopile-cmg holding
+    nothing else; one of another command only with --overwrite)."""
     ap.add_argument("--out", default=default,
                     help=f"{what} (default: {default}); written whole when the command "
                          "completes; an existing folder is replaced only if it is a previous "
                          "monopile-cmg output")
     ap.add_argument("--overwrite", action="store_true",
-                    help="replace --out even if it is not a previous output (its files are "
-                         "deleted)")
+                    help="replace --out also where it is another command's output (never a "
+                         "folder monopile-cmg did not write, nor one with files added to it)")
 
 
 def output_dir(args: argparse.Namespace, command: str, out: str | Path | None = None):
@@ -193,11 +194,12 @@ def check_sea_state(ap: argparse.ArgumentParser, hs: float, tp: float) -> None:
         ap.error(f"--hs {hs:g} --tp {tp:g}: {exc}")
 
 
-def check_out(args: argparse.Namespace, out: str | Path | None = None) -> None:
+def check_out(args: argparse.Namespace, out: str | Path | None = None, *,
+              command: str | None = None) -> None:
     """Refuse an output location before any work (the same rules as :func:`output_dir`)."""
     from gyro_env.outputs import check_output_dir
     check_output_dir(args.out if out is None else out,
-                     overwrite=getattr(args, "overwrite", False))
+                     overwrite=getattr(args, "overwrite", False), command=command)
 
 
 # ---------------------------------------------------------------- argparse types

@@ -5,20 +5,26 @@ Every command with ``--out`` writes through :func:`output_dir`:
 
 * the work goes into a hidden partial folder beside the target,
   ``.<name>.partial-<pid>-<random>``, which carries a manifest (:data:`MANIFEST`, a small JSON
-  file naming the command, its arguments, the process and the package version);
-* when the block completes, the partial folder takes the target's place in one atomic step
-  (``renameat2(RENAME_EXCHANGE)`` where the kernel has it) under a lock on the parent folder,
-  so two runs into one target end with one complete output and no strays; the previous output
-  is then removed;
+  file naming the command, its arguments, the process, its owner and the package version);
+* when the block completes, the manifest lists every file written, and the partial folder
+  takes the target's place in one atomic step (``renameat2(RENAME_EXCHANGE)`` where the
+  kernel has it) under a lock on the parent folder, so two runs into one target end with one
+  complete output and no strays; the previous output is then removed;
 * if the block fails or is interrupted, the partial folder is removed and the target is left
-  as it was; a partial folder left by a run that was killed (SIGKILL leaves no chance to clean
-  up) is removed by the next run into the same place once its process is gone.
+  as it was. A partial folder left by a run that was killed (SIGKILL leaves no chance to clean
+  up) is removed by the next run of the same command into the same place -- only if its
+  manifest proves it: written by this package, for this target (names are compared
+  literally, never as patterns), by a process of this user that is gone. A training run asked
+  to resume (``resume=True``) takes such a folder over instead, checkpoints and all.
 
-What may be replaced: a target that does not exist, an empty folder, or a folder that holds a
-manifest (a previous output of a ``monopile-cmg`` command); anything else only with
-``overwrite=True`` (``--overwrite``). Never a regular file or a link, and never the working
-directory or a folder that contains it. A refusal is an :class:`OutputError` (a
-``ValueError``: one line and status 2 from the commands), raised before any work is done.
+What may be replaced, whatever ``overwrite`` says: a target that does not exist, an empty
+folder, or a *complete* output of a ``monopile-cmg`` command that holds nothing but what its
+manifest lists (a folder the user added a file to is the user's again). An output of another
+command is replaced only with ``overwrite=True`` (``--overwrite``); a campaign's root (its
+trained runs accumulate in it) never. Never a folder without a manifest (a home folder, a
+repository), a regular file or a link, and never the working directory or a folder that
+contains it. A refusal is an :class:`OutputError` (a ``ValueError``: one line and status 2
+from the commands), raised before any work is done.
 """
 
 from __future__ import annotations
@@ -39,8 +45,8 @@ import time
 from pathlib import Path
 from typing import Iterator
 
-__all__ = ["MANIFEST", "OutputError", "check_output_dir", "check_plain_name", "output_dir",
-           "read_manifest", "write_manifest"]
+__all__ = ["MANIFEST", "MAX_OUTPUT_ENTRIES", "OutputError", "check_output_dir",
+           "check_plain_name", "output_dir", "read_manifest", "write_manifest"]
 
 MANIFEST = ".monopile-cmg.json"
 
@@ -88,9 +94,47 @@ def _is_empty_dir(p: Path) -> bool:
         return next(it, None) is None
 
 
-def check_output_dir(out: str | Path, *, overwrite: bool = False, flag: str = "--out") -> Path:
-    """Raise :class:`OutputError` unless ``out`` may be written (see the module's rules);
-    returns it as an absolute path (symbolic links in its parents resolved)."""
+#: entries looked at when proving that a folder holds only what its manifest lists
+MAX_OUTPUT_ENTRIES = 100_000
+#: commands whose folders collect work over many calls and are never replaced as a whole
+NEVER_REPLACED = ("campaign",)
+
+
+def _unlisted(folder: Path, files: list) -> list[str] | None:
+    """The entries of ``folder`` that its manifest's ``files`` do not account for (their
+    parent folders count as listed); ``None`` where the folder is too large to tell."""
+    listed = {MANIFEST}
+    for f in files:
+        if not isinstance(f, str):
+            return None
+        parts = Path(f).parts
+        listed.update(str(Path(*parts[:k])) for k in range(1, len(parts) + 1))
+    extra, seen = [], 0
+    stack = [folder]
+    while stack:
+        d = stack.pop()
+        try:
+            it = os.scandir(d)
+        except OSError:
+            return None
+        with it:
+            for e in it:
+                seen += 1
+                if seen > MAX_OUTPUT_ENTRIES:
+                    return None
+                rel = str(Path(e.path).relative_to(folder))
+                if rel not in listed:
+                    extra.append(rel)
+                elif e.is_dir(follow_symlinks=False):
+                    stack.append(Path(e.path))
+    return sorted(extra)
+
+
+def check_output_dir(out: str | Path, *, overwrite: bool = False, flag: str = "--out",
+                     command: str | None = None) -> Path:
+    """Raise :class:`OutputError` unless ``out`` may be written by ``monopile-cmg
+    <command>`` (see the module's rules); returns it as an absolute path (symbolic links in
+    its parents resolved)."""
     if str(out).strip() == "":
         raise OutputError(f"{flag} is empty: name an output folder")
     p = Path(out).expanduser()
@@ -103,11 +147,30 @@ def check_output_dir(out: str | Path, *, overwrite: bool = False, flag: str = "-
         raise OutputError(f"{flag} {out} is a symbolic link; name the folder itself")
     if target.exists() and not target.is_dir():
         raise OutputError(f"{flag} {out} exists and is not a folder; it is left as it is")
-    if target.is_dir() and not overwrite and read_manifest(target) is None \
-            and not _is_empty_dir(target):
+    if not target.is_dir() or _is_empty_dir(target):
+        return target
+    m = read_manifest(target)
+    if m is None:
         raise OutputError(f"{flag} {out} exists and is not an output of monopile-cmg (no "
-                          f"{MANIFEST} in it): choose another folder, or pass --overwrite to "
-                          "replace it and everything in it")
+                          f"{MANIFEST} in it): choose another folder (--overwrite replaces "
+                          "only monopile-cmg outputs)")
+    if m["command"] in NEVER_REPLACED:
+        raise OutputError(f"{flag} {out} is the root of a training campaign (its runs are "
+                          "in it): monopile-cmg never replaces it; choose another folder")
+    if m.get("complete") is not True:
+        raise OutputError(f"{flag} {out} is an unfinished monopile-cmg output; choose another "
+                          "folder")
+    extra = _unlisted(target, m.get("files") or [])
+    if extra is None:
+        raise OutputError(f"{flag} {out}: cannot tell that it holds only a monopile-cmg "
+                          "output (too many entries, or unreadable); choose another folder")
+    if extra:
+        shown = ", ".join(extra[:3]) + (f" and {len(extra) - 3} more" if len(extra) > 3 else "")
+        raise OutputError(f"{flag} {out} holds files monopile-cmg did not write ({shown}): "
+                          "choose another folder, or move them away first")
+    if command is not None and m["command"] != command and not overwrite:
+        raise OutputError(f"{flag} {out} is an output of 'monopile-cmg {m['command']}', not of "
+                          f"'{command}': pass --overwrite to replace it")
     return target
 
 
@@ -135,23 +198,58 @@ def _alive(pid: object, start: object) -> bool:
     now = _start_ticks(pid)
     return now is None or start is None or now == start      # a reused pid is not the writer
 
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
 
-def _clean_stale(parent: Path, name: str, command: str) -> None:
+
+def _ours(path: Path) -> bool:
+    """Owned by this user and writable by nobody else (a folder whose contents we may trust
+    or remove)."""
+    try:
+        st = path.lstat()
+    except OSError:
+        return False
+    return st.st_uid == os.getuid() and not st.st_mode & 0o022
+
+
+def _leftovers(parent: Path, name: str) -> list[Path]:
+    """The folders beside ``parent/name`` that a run into it may have left: their names
+    start with ``.<name>.partial-`` or ``.<name>.old-``, compared literally."""
+    prefixes = (f".{name}.partial-", f".{name}.old-")
+    try:
+        with os.scandir(parent) as it:
+            found = [Path(e.path) for e in it if e.name.startswith(prefixes)
+                     and e.is_dir(follow_symlinks=False)]
+    except OSError:
+        return []
+    return sorted(found)
+
+
+def _dead_run(p: Path, name: str) -> dict | None:
+    """The manifest of ``p`` if it proves that this package made ``p`` for the target
+    ``name`` in a run of this user that has ended; else None."""
+    m = read_manifest(p)
+    if m is None or not _ours(p) or m.get("uid", os.getuid()) != os.getuid():
+        return None
+    target = m.get("target")
+    if target is not None and target != name:
+        return None
+    if _alive(m.get("pid"), m.get("start_ticks")):
+        return None
+    return m
+
+
+def _clean_stale(parent: Path, name: str, command: str, keep: Path | None = None) -> None:
     """Remove partial (and replaced) folders left beside ``parent/name`` by runs of the same
-    command that are no longer running; report, and leave, those of other commands."""
-    for p in sorted(parent.glob(f".{name}.partial-*")) + sorted(parent.glob(f".{name}.old-*")):
-        if not p.is_dir() or p.is_symlink():
+    command that have ended (their manifests say so); report, and leave, those of other
+    commands; never touch a folder without such a manifest (nor ``keep``)."""
+    for p in _leftovers(parent, name):
+        m = None if p == keep else _dead_run(p, name)
+        if m is None:
             continue
-        m = read_manifest(p)
-        if m is not None and _alive(m.get("pid"), m.get("start_ticks")):
-            continue                                       # a run in progress
-        try:
-            just_made = p.stat().st_mtime > _PROCESS_STARTED
-        except FileNotFoundError:
-            continue                                       # its run just put it in place
-        if m is None and just_made:
-            continue                                       # just made by a run now starting
-        if m is not None and m.get("command") != command:
+        if m.get("command") != command:
             print(f"note: {p} was left by a killed 'monopile-cmg {m.get('command')}' run; "
                   "remove it when you no longer need it", file=sys.stderr)
             continue
@@ -159,7 +257,24 @@ def _clean_stale(parent: Path, name: str, command: str) -> None:
         print(f"note: removed {p}, left by a killed run", file=sys.stderr)
 
 
-_PROCESS_STARTED = time.time()
+def _resumable(parent: Path, name: str, command: str, argv: list[str]) -> Path | None:
+    """The newest partial folder of an ended run of the same command with the same
+    arguments into the same target (a run to continue), or None."""
+    best = None
+    for p in _leftovers(parent, name):
+        if not p.name.startswith(f".{name}.partial-"):
+            continue
+        m = _dead_run(p, name)
+        if m is None or m.get("command") != command or m.get("complete") is not False \
+                or m.get("argv") != argv:
+            continue
+        try:
+            t = p.stat().st_mtime
+        except OSError:
+            continue
+        if best is None or t > best[0]:
+            best = (t, p)
+    return None if best is None else best[1]
 
 
 # ---------------------------------------------------------------- the swap
@@ -207,10 +322,11 @@ def _locked(folder: Path) -> Iterator[None]:
         signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
-def _put_in_place(tmp: Path, target: Path, overwrite: bool) -> None:
+def _put_in_place(tmp: Path, target: Path, overwrite: bool, command: str) -> None:
     with _locked(target.parent):
         if target.is_symlink() or target.exists():
-            check_output_dir(target, overwrite=overwrite)      # it may have appeared meanwhile
+            check_output_dir(target, overwrite=overwrite, command=command)   # it may have
+            # appeared, or been changed, meanwhile
             if _exchange(tmp, target):
                 shutil.rmtree(tmp, ignore_errors=True)         # tmp now holds the old output
                 return
@@ -224,24 +340,34 @@ def _put_in_place(tmp: Path, target: Path, overwrite: bool) -> None:
 
 @contextlib.contextmanager
 def output_dir(out: str | Path, command: str, *, overwrite: bool = False,
-               argv: list[str] | None = None) -> Iterator[Path]:
+               argv: list[str] | None = None, resume: bool = False) -> Iterator[Path]:
     """A fresh partial folder for ``monopile-cmg <command>``'s output, put in place as ``out``
     when the block completes (see the module's rules); removed, and ``out`` left as it was,
     if the block fails or is interrupted. Refusals (:class:`OutputError`) and an unwritable
-    location (``PermissionError``) come before the block runs."""
-    target = check_output_dir(out, overwrite=overwrite)
+    location (``PermissionError``) come before the block runs. ``resume``: continue in the
+    partial folder of an ended run with the same command and arguments, if there is one (its
+    files are there; the manifest's ``resumed`` counts the takeovers)."""
+    target = check_output_dir(out, overwrite=overwrite, command=command)
     parent = target.parent
+    argv = list(sys.argv[1:] if argv is None else argv)
+    resumed = 0
     try:
         parent.mkdir(parents=True, exist_ok=True)
-        _clean_stale(parent, target.name, command)
         tmp = parent / f".{target.name}.partial-{os.getpid()}-{secrets.token_hex(4)}"
-        tmp.mkdir()
+        earlier = _resumable(parent, target.name, command, argv) if resume else None
+        if earlier is not None:
+            resumed = int((read_manifest(earlier) or {}).get("resumed", 0)) + 1
+            os.rename(earlier, tmp)
+            print(f"note: continuing the run left in {earlier}", file=sys.stderr)
+        _clean_stale(parent, target.name, command, keep=tmp)
+        if earlier is None:
+            tmp.mkdir(mode=0o700)          # private while in progress (resume trusts it)
     except OSError as exc:
         raise PermissionError(f"cannot write the output folder {out}: "
                               f"{exc.strerror or exc}") from None
     try:
-        fields = {"argv": list(sys.argv[1:] if argv is None else argv), "pid": os.getpid(),
-                  "start_ticks": _start_ticks(os.getpid()),
+        fields = {"argv": argv, "pid": os.getpid(), "start_ticks": _start_ticks(os.getpid()),
+                  "uid": os.getuid(), "target": target.name, "resumed": resumed,
                   "started": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
         write_manifest(tmp, command, complete=False, **fields)
         yield tmp
@@ -249,7 +375,8 @@ def output_dir(out: str | Path, command: str, *, overwrite: bool = False,
                        if f.is_file() and f.name != MANIFEST)
         write_manifest(tmp, command, complete=True, files=files,
                        finished=time.strftime("%Y-%m-%dT%H:%M:%S%z"), **fields)
-        _put_in_place(tmp, target, overwrite)
+        tmp.chmod(0o777 & ~_umask())       # the finished output: as any folder the user makes
+        _put_in_place(tmp, target, overwrite, command)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise

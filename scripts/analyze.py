@@ -80,7 +80,7 @@ def main(argv=None) -> dict:
     if args.crossover_hz > 2.0:
         ap.error("--crossover-hz must be at most 2 Hz (the PD's crossover lies between the "
                  "pile's modes, 0.1-0.4 Hz)")
-    cli.check_out(args)
+    cli.check_out(args, command="analyze")
     with cli.output_dir(args, "analyze") as out:
         return _analyze(args, out)
 

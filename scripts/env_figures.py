@@ -29,7 +29,7 @@ def main(argv=None) -> dict:
     ap = argparse.ArgumentParser(prog="monopile-cmg env-figures", description=__doc__)
     cli.add_output_args(ap, "results/env_figures")
     args = ap.parse_args(argv)
-    cli.check_out(args)
+    cli.check_out(args, command="env-figures")
     with cli.output_dir(args, "env-figures") as out:
         return _figures(out)
 

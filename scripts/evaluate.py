@@ -254,7 +254,7 @@ def parse(argv=None):
     if not MIN_DURATION_S <= args.duration <= MAX_DURATION_S:
         ap.error(f"--duration must be within [{MIN_DURATION_S:g}, {MAX_DURATION_S:g}] s (the "
                  f"first {SKIP_S:g} s are left out of the statistics)")
-    cli.check_out(args)
+    cli.check_out(args, command="evaluate")
     return args
 
 

@@ -74,7 +74,7 @@ def parse(argv=None):
                          "on the validation sea states (writes <out>/tuning_<kind>.json)")
     cli.add_output_args(ap, "results/fair_benchmark")
     args = ap.parse_args(argv)
-    cli.check_out(args)
+    cli.check_out(args, command="fair-benchmark")
     if args.merge is not None:
         clash = [k for k in ("campaign_root", "agent", "tasks", "seeds", "duration",
                              "no_preview_curve", "no_mpc", "workers", "backend",

@@ -157,7 +157,7 @@ def parse(argv=None):
                          "add those controllers' root searches, at the file's settings")
     cli.add_output_args(ap, "results/operability")
     args = ap.parse_args(argv)
-    cli.check_out(args)
+    cli.check_out(args, command="operability")
     if args.from_results is not None:
         # --controllers and --agent add rows: their root searches run at the file's settings
         added = {k: getattr(args, k) != ap.get_default(k) for k in _ADDABLE}

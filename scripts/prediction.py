@@ -156,7 +156,7 @@ def main(argv=None) -> dict:
     args = ap.parse_args(argv)
     if args.duration < 200.0:
         ap.error("--duration must be at least 200 s (the longest horizon is 120 s)")
-    cli.check_out(args)
+    cli.check_out(args, command="prediction")
     with cli.output_dir(args, "prediction") as out:
         return _run(args, out)
 

@@ -95,7 +95,7 @@ def main(argv=None) -> dict:
     args = ap.parse_args(argv)
     if args.duration < 200.0:
         ap.error("--duration must be at least 200 s (the statistics skip twice the 50 s ramp)")
-    cli.check_out(args)
+    cli.check_out(args, command="reproduce-thesis")
     make_plant(SystemParams(), submergence_m=args.submergence)     # a reachable depth
     with cli.output_dir(args, "reproduce-thesis") as out:
         return _run(args, out)

@@ -72,7 +72,7 @@ def parse(argv=None):
         ap.error(f"--duration must be within [{MIN_DURATION_S:g}, {MAX_DURATION_S:g}] s (the "
                  "statistics leave out twice the 50 s ramp)")
     cli.check_sea_state(ap, args.hs, args.tp)
-    cli.check_out(args)
+    cli.check_out(args, command="study3d")
     return args
 
 

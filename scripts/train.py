@@ -22,8 +22,19 @@ directory) is written as a whole when training ends: ``agent.json`` + ``policy.s
 (the final policy, in the format that runs no code when loaded), ``best/`` (the
 validation-best policy, same format), ``config.yaml`` (the resolved settings),
 ``command.txt``, ``training.json`` (executed steps, time, fps, validation figures),
-``evaluations.npz``, ``learning_curve.png`` and ``checkpoints/`` (SB3's pickle-based
-checkpoints, for resuming only).
+``evaluations.npz``, ``learning_curve.png`` and ``checkpoints/`` (the last checkpoint:
+SB3's pickle-based model file and the run's records, for resuming only).
+
+A run that is killed (or whose session ends) leaves its partial folder beside ``--out``; the
+same command run again continues it from its last checkpoint (``--checkpoint-every``) with
+its step count, schedules, normalization and validation records intact (new episodes are
+drawn, so a resumed run is not bit for bit an uninterrupted one); ``training.json`` says
+from which step. DAgger runs (``--teacher``) start over.
+
+``--residual pd_scheduled`` learns a correction to the scheduled PD
+(:mod:`gyro_env.agents.residual`): the env gets ``clip(PD + scale * policy, -1, 1)``, so
+the first policy is the PD itself; the saved agent records it and adds the PD again when it
+acts.
 
 ``--teacher mpc`` starts PPO from a student of the preview MPC (DAgger,
 :mod:`gyro_env.agents.imitation`; ``imitation.json`` in the run folder): the student's
@@ -67,6 +78,12 @@ def parse(argv=None):
     ap.add_argument("--device", type=cli.torch_device, default="cpu",
                     help="torch device: cpu, cuda, cuda:N, mps or auto")
     ap.add_argument("--no-progress", action="store_true")
+    ap.add_argument("--residual", choices=["pd", "pd_scheduled"], default=None,
+                    help="learn a correction to this controller: the env gets "
+                    "clip(base + scale * policy, -1, 1), so learning starts at the base "
+                    "(gyro_env.agents.residual)")
+    ap.add_argument("--residual-scale", type=cli.positive_float, default=1.0,
+                    help="the correction's authority in action units (0 < scale <= 2)")
     im = ap.add_argument_group(
         "imitation first", "start from a student of a model-based teacher (DAgger; "
         "gyro_env.agents.imitation), then fine-tune with RL (PPO only)")

@@ -62,7 +62,7 @@ def parse(argv=None):
     ap.add_argument("--workers", type=cli.positive_int, default=2)
     cli.add_output_args(ap, "results/workability")
     args = ap.parse_args(argv)
-    cli.check_out(args)
+    cli.check_out(args, command="workability")
     if args.duration < 100.0:
         ap.error("--duration must be at least 100 s")
     if args.ray_address and args.backend != "ray":

@@ -111,12 +111,16 @@ def test_the_working_directory_files_and_links_are_never_replaced(where, tmp_pat
     assert (work / "link").is_symlink() and (work / "notes.txt").is_file()
 
 
-def test_previous_outputs_and_empty_folders_are_replaced_others_only_with_overwrite(tmp_path):
+def test_only_whole_outputs_and_empty_folders_are_replaced_whatever_the_flag(tmp_path):
+    """The bug: ``--overwrite`` (or a manifest) that lets a command delete what the user
+    made -- a plain folder, or an output the user added a file to."""
     out = tmp_path / "out"
     with output_dir(out, "evaluate", argv=["x"]) as d:
         (d / "a.txt").write_text("first")
+        (d / "sub").mkdir()
+        (d / "sub" / "b.txt").write_text("first")
     m = read_manifest(out)
-    assert m["command"] == "evaluate" and m["complete"] and m["files"] == ["a.txt"]
+    assert m["command"] == "evaluate" and m["complete"] and m["files"] == ["a.txt", "sub/b.txt"]
     with output_dir(out, "evaluate") as d:                         # a previous output
         (d / "b.txt").write_text("second")
     assert sorted(p.name for p in out.iterdir()) == [MANIFEST, "b.txt"]
@@ -126,13 +130,79 @@ def test_previous_outputs_and_empty_folders_are_replaced_others_only_with_overwr
         (d / "c.txt").write_text("c")
     assert (empty / "c.txt").is_file()
     victim = user_folder(tmp_path)
-    with pytest.raises(OutputError, match="not an output of monopile-cmg"):
-        with output_dir(victim, "evaluate"):
+    for flag in (False, True):                                     # never a user's folder
+        with pytest.raises(OutputError, match="not an output of monopile-cmg"):
+            with output_dir(victim, "evaluate", overwrite=flag):
+                raise AssertionError("the block must not run")
+    # an output of another command: only when asked for
+    with pytest.raises(OutputError, match="'monopile-cmg analyze', not of 'evaluate'.*--overwrite"):
+        with output_dir(empty, "evaluate"):
             raise AssertionError("the block must not run")
-    with output_dir(victim, "evaluate", overwrite=True) as d:      # asked for
-        (d / "d.txt").write_text("d")
-    assert sorted(p.name for p in victim.iterdir()) == [MANIFEST, "d.txt"]
+    with output_dir(empty, "evaluate", overwrite=True) as d:
+        (d / "e.txt").write_text("e")
+    # an output the user added a file to is the user's again, whatever the flag
+    (out / "paper.md").write_text("my notes")
+    before = tree(out)
+    for flag in (False, True):
+        with pytest.raises(OutputError, match=r"did not write \(paper.md\)"):
+            with output_dir(out, "evaluate", overwrite=flag):
+                raise AssertionError("the block must not run")
+    assert tree(out) == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["empty", "out", "victim"]
+
+
+@pytest.mark.parametrize("kind", ["home", "repository"])
+def test_overwrite_never_empties_a_home_folder_or_a_repository(kind, tmp_path, monkeypatch,
+                                                              capsys):
+    home = tmp_path / "home"
+    (home / ".git" if kind == "repository" else home / ".config").mkdir(parents=True)
+    (home / "thesis.tex").write_text("years of work")
+    monkeypatch.setenv("HOME", str(home))
+    work = tmp_path / "work"
+    work.mkdir()
+    monkeypatch.chdir(work)
+    before = tree(tmp_path)
+    out = "~" if kind == "home" else str(home)
+    assert status_of(["evaluate", "--baselines", "PD", "--tp", "6", "--seeds", "1",
+                      "--duration", "100", "--overwrite", "--out", out]) == 2
+    err = capsys.readouterr().err
+    assert "not an output of monopile-cmg" in err and len(err.strip().splitlines()) == 1, err
+    assert tree(tmp_path) == before
+
+
+def test_a_campaign_json_does_not_make_a_folder_a_campaign_root(tmp_path, monkeypatch, capsys):
+    """The bug: ``campaign --root DIR`` trusting any ``DIR/campaign.json``, stamping the folder
+    as an output, after which another command's ``--out DIR`` deletes it."""
+    pytest.importorskip("torch")
+    monkeypatch.chdir(tmp_path)
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "campaign.json").write_text('{"my": "own file"}')
+    (mine / "paper.md").write_text("draft")
+    before = tree(tmp_path)
+    assert status_of(["campaign", "--campaign", "benchmark", "--only", "ppo_blind",
+                      "--seeds", "0", "--timesteps", "64", "--root", str(mine)]) == 2
+    assert "not an output of monopile-cmg" in capsys.readouterr().err
+    assert read_manifest(mine) is None and tree(tmp_path) == before
+    results = REPO / "docs" / "results" / "operability" / "results.json"
+    for flag in ([], ["--overwrite"]):
+        assert status_of(["operability", "--from-results", str(results), "--out", str(mine)]
+                         + flag) == 2
+    assert tree(tmp_path) == before
+
+
+def test_a_campaign_root_is_never_replaced_by_another_command(tmp_path, capsys):
+    root = tmp_path / "campaign"
+    root.mkdir()
+    write_manifest(root, "campaign")
+    (root / "ppo" / "seed0").mkdir(parents=True)
+    (root / "ppo" / "seed0" / "agent.json").write_text("{}")
+    before = tree(tmp_path)
+    for flag in (False, True):
+        with pytest.raises(OutputError, match="root of a training campaign"):
+            with output_dir(root, "evaluate", overwrite=flag):
+                raise AssertionError("the block must not run")
+    assert tree(tmp_path) == before
 
 
 def test_an_interrupted_run_leaves_the_previous_output_and_no_partial_folder(tmp_path):
@@ -191,6 +261,75 @@ def test_stale_partials_of_killed_runs_are_removed_and_others_kept(tmp_path, cap
     assert other.name in left and live.name in left               # another command's; running
     err = capsys.readouterr().err
     assert f"removed {dead}" in err and str(other) in err
+
+
+def test_cleanup_removes_only_what_a_manifest_proves_and_matches_names_literally(tmp_path):
+    """The bugs: a user's folder named like a partial (no manifest) removed as 'stale'; the
+    target's name used as a glob (``--out 'r*'`` widening the clean-up to ``.run.partial-*``);
+    a folder others may write to (its manifest may be planted) trusted."""
+    def planted(name: str, mode: int | None = None, **fields) -> Path:
+        p = tmp_path / name
+        p.mkdir()
+        (p / "data.txt").write_text("user data")
+        if fields:
+            write_manifest(p, "evaluate", pid=999_999_999, complete=False, **fields)
+        if mode is not None:
+            p.chmod(mode)
+        return p
+
+    no_manifest = planted(".r*.partial-mine")
+    other_target = planted(".run.partial-999-dead", target="run", uid=os.getuid())
+    writable = planted(".r*.partial-999-open", mode=0o777, target="r*")
+    claims_other = planted(".r*.partial-999-else", target="elsewhere")
+    other_user = planted(".r*.old-999-user", target="r*", uid=os.getuid() + 1)
+    dead = planted(".r*.partial-999-dead", target="r*", uid=os.getuid())
+    with output_dir(tmp_path / "r*", "evaluate") as d:
+        (d / "x").write_text("x")
+    left = {p.name for p in tmp_path.iterdir()}
+    for kept in (no_manifest, other_target, writable, claims_other, other_user):
+        assert kept.name in left and (kept / "data.txt").read_text() == "user data", kept
+    assert dead.name not in left
+
+
+def test_a_killed_training_run_continues_where_it_stopped(tmp_path):
+    """The bug: a run killed part-way (a session's end) that starts over, or whose
+    continuation loses its step count, validation records or schedule."""
+    pytest.importorskip("stable_baselines3")
+    argv = [sys.executable, "-m", "gyro_env.cli", "train", "--algo", "ppo", "--n-envs", "4",
+            "--timesteps", "12288", "--eval-every", "2048", "--checkpoint-every", "1024",
+            "--residual", "pd_scheduled", "--no-progress", "--out", "run",
+            "--env-kwargs", '{"wave_sensor": false, "wave_preview_s": []}']
+    env = {**os.environ, "PYTHONPATH": str(REPO)}
+    p = subprocess.Popen(argv, cwd=tmp_path, env=env, stdout=subprocess.DEVNULL,
+                         stderr=subprocess.DEVNULL)
+    deadline = time.time() + 240
+    ckpts = []
+    while time.time() < deadline and p.poll() is None:
+        ckpts = sorted(tmp_path.glob(".run.partial-*/checkpoints/step-*/state.json"))
+        if ckpts and json.loads(ckpts[-1].read_text())["num_timesteps"] >= 4096:
+            break
+        time.sleep(0.2)
+    assert p.poll() is None, "the run ended before it could be killed"
+    p.kill()
+    p.wait()
+    stopped = json.loads(sorted(tmp_path.glob(
+        ".run.partial-*/checkpoints/step-*/state.json"))[-1].read_text())
+    done = subprocess.run(argv, cwd=tmp_path, env=env, capture_output=True, text=True,
+                          timeout=600)
+    assert done.returncode == 0, done.stderr
+    assert "continuing the run" in done.stderr
+    info = json.loads((tmp_path / "run" / "training.json").read_text())
+    assert info["resumed_from_step"] == stopped["num_timesteps"] >= 4096
+    assert info["executed_timesteps"] == 12288                    # not 12288 more
+    import numpy as np
+    records = np.load(tmp_path / "run" / "evaluations.npz")["records"]
+    n_before = len(stopped["records"])
+    np.testing.assert_array_equal(records[:n_before], np.array(stopped["records"]))
+    assert list(records[:, 0]) == sorted(records[:, 0])           # steps go on, not restart
+    assert info["elapsed_s"] >= stopped["elapsed_s"]
+    agent = json.loads((tmp_path / "run" / "agent.json").read_text())
+    assert agent["residual"] == {"base": "pd_scheduled", "scale": 1.0}
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]  # the partial taken over
 
 
 # ---------------------------------------------------------------- killed runs
