@@ -1,10 +1,14 @@
 """The compiled-code cache cannot serve stale code: it is keyed by the package's source."""
 
+import math
 import os
 import shutil
+import stat
 import subprocess
 import sys
 from pathlib import Path
+
+import pytest
 
 from gyro_env import _jit, dynamics
 
@@ -63,3 +67,91 @@ def test_an_edited_callee_in_another_module_is_recompiled(tmp_path):
     dyn.write_text(text.replace("return kp * (HALF_PI - phi) - kd * phidot",
                                 "return 3.0 * kp * (HALF_PI - phi) - kd * phidot"))
     assert run() == 3.0 * first
+
+
+# ---------------------------------------------------------------- a private cache
+
+_USE = ("from gyro_env import dynamics; "
+        "print(dynamics.pd_torque(1.0, 0.0, 2.0, 0.0), dynamics.pd_torque.stats.cache_path)")
+
+
+def _run(tmp_path, cache, pythonpath=None):
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(cache)}
+    if pythonpath is not None:
+        env["PYTHONPATH"] = str(pythonpath)
+    r = subprocess.run([sys.executable, "-c", _USE], env=env, cwd=tmp_path,
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr[-2000:]
+    value, path = r.stdout.split()
+    assert abs(float(value) - 2.0 * (math.pi / 2 - 1.0)) < 1e-12    # pd_torque's value
+    return Path(path), r.stderr
+
+
+class _Planted:
+    """A pickle that, when loaded, writes a marker file: the attack on numba's index."""
+
+    def __init__(self, marker: Path):
+        self.marker = marker
+
+    def __reduce__(self):
+        return (exec, (f"open({str(self.marker)!r}, 'w').write('ran')",))
+
+
+@pytest.mark.parametrize("how", ["shared", "parent_shared", "foreign"])
+def test_code_planted_in_the_cache_never_runs(how, tmp_path):
+    """The bug: numba unpickling an index file that someone else could write (a shared or
+    foreign cache folder), running their code at import."""
+    import pickle
+    if how == "foreign" and os.geteuid() != 0:
+        pytest.skip("giving a folder to another user needs root")
+    cache = tmp_path / "cache"
+    used, _ = _run(tmp_path, cache)
+    key_dir = next(cache.glob("gyro_env-src-*"))
+    assert used.is_relative_to(key_dir)
+    assert stat.S_IMODE(key_dir.stat().st_mode) == 0o700           # created private
+    marker = tmp_path / "pwned"
+    indexes = list(key_dir.rglob("*.nbi"))
+    assert indexes
+    for f in indexes:
+        f.write_bytes(pickle.dumps(_Planted(marker)))
+    if how == "shared":
+        key_dir.chmod(0o777)
+    elif how == "parent_shared":
+        cache.chmod(0o777)
+    else:
+        for p in [key_dir, *key_dir.rglob("*")]:
+            os.chown(p, 65534, 65534)
+    used, err = _run(tmp_path, cache)
+    assert not marker.exists(), "the planted index was unpickled"
+    assert not used.is_relative_to(cache)                           # compiled elsewhere
+    assert "is not used" in err and str(key_dir) in err, err
+    want = {"shared": "can be written by other users",
+            "parent_shared": "can be written by other users", "foreign": "another user"}[how]
+    assert want in err, err
+
+
+def test_a_cache_setting_that_is_a_file_never_writes_into_the_package(tmp_path):
+    """The bug: numba falling back to ``__pycache__`` beside the installed package (keyed by
+    timestamps: stale kernels) when NUMBA_CACHE_DIR is unusable."""
+    src = tmp_path / "src"
+    shutil.copytree(PACKAGE, src / "gyro_env", ignore=shutil.ignore_patterns("__pycache__"))
+    setting = tmp_path / "not_a_folder"
+    setting.write_text("a file")
+    used, err = _run(tmp_path, setting, pythonpath=src)
+    assert "is not used" in err and "cannot be created" in err, err
+    assert not list(src.rglob("*.nbi")) and not list(src.rglob("*.nbc"))
+    assert setting.read_text() == "a file"
+
+
+def test_a_corrupted_cache_compiles_again(tmp_path):
+    """The bug: a truncated or garbled cache file failing every run until deleted by hand."""
+    cache = tmp_path / "cache"
+    _run(tmp_path, cache)
+    files = list(cache.rglob("*.nbi")) + list(cache.rglob("*.nbc"))
+    assert files
+    for f in files:
+        f.write_bytes(b"\x80\x05garbage")
+    _, err = _run(tmp_path, cache)
+    assert "cannot be read" in err and "compiling it again" in err, err
+    _, err = _run(tmp_path, cache)                                  # rewritten: clean again
+    assert "cannot be read" not in err, err
