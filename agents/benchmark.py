@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -39,7 +40,7 @@ from .evaluation import (THESIS_TPS, Case, ControllerSpec, Task, _job_key,  # no
                          run_jobs)
 from .scores import iqm, normalized_score, stratified_bootstrap_ci
 
-__all__ = ["Task", "benchmark_tasks", "classical_controllers", "preview_controllers",
+__all__ = ["Task", "check_raw_results", "benchmark_tasks", "classical_controllers", "preview_controllers",
            "campaign_agents", "run_benchmark", "summarize_benchmark", "AGENT_PREVIEW_S",
            "PREVIEW_CURVE_S", "RADAR_CURVE_S", "BUOY_CURVE_S", "CURVE_TASKS", "REFERENCE",
            "mpc_label", "preview_layout", "merge_results"]
@@ -152,7 +153,7 @@ def campaign_agents(*roots: str | Path) -> dict[str, list[ControllerSpec]]:
         manifest = root / "campaign.json"
         if not manifest.is_file():
             raise FileNotFoundError(f"{root} is not a campaign folder (no campaign.json)")
-        runs = json.loads(manifest.read_text())["runs"]
+        runs = _campaign_runs(manifest)
         for folder, r in runs.items():
             if r.get("status") != "finished":
                 continue
@@ -169,6 +170,30 @@ def campaign_agents(*roots: str | Path) -> dict[str, list[ControllerSpec]]:
             have.append(ControllerSpec("agent", folder, str(best),
                                        agent.physics_kwargs["gravity_lever"]))
     return out
+
+
+_RUN_FOLDER = re.compile(r"^([A-Za-z0-9][A-Za-z0-9_.-]*)/seed([0-9]{1,20})$")
+
+
+def _campaign_runs(manifest: Path) -> dict:
+    """The runs of a ``campaign.json``, checked: each run's folder is ``<config>/seed<k>``
+    inside the campaign (never a path out of it) and agrees with its spec."""
+    from gyro_env._files import read_json, show
+    doc = read_json(manifest, "campaign manifest")
+    runs = doc.get("runs") if isinstance(doc, dict) else None
+    if not isinstance(runs, dict):
+        raise ValueError(f"campaign manifest {manifest}: no 'runs' object")
+    for folder, r in runs.items():
+        m = _RUN_FOLDER.match(folder) if isinstance(folder, str) else None
+        if m is None or ".." in folder:
+            raise ValueError(f"campaign manifest {manifest}: run {show(folder)} is not a "
+                             "<config>/seed<k> folder of the campaign")
+        spec = r.get("spec") if isinstance(r, dict) else None
+        if not isinstance(spec, dict) or spec.get("config") != m.group(1) \
+                or spec.get("seed") != int(m.group(2)):
+            raise ValueError(f"campaign manifest {manifest}: run {folder}'s spec does not name "
+                             "its folder's configuration and seed")
+    return runs
 
 
 def run_benchmark(tasks: dict[str, Task], classical: list[ControllerSpec],
@@ -218,6 +243,40 @@ def run_benchmark(tasks: dict[str, Task], classical: list[ControllerSpec],
                               "controllers": ctrl, "bound": bound or None,
                               "agents_skipped": skipped.get(name, [])}
     return out
+
+
+def check_raw_results(raw: dict, label: str) -> None:
+    """A benchmark's raw results as read from a file: the shape :func:`merge_results` reads
+    (tasks with cases, duration and controllers, each controller a label and per-case
+    figures) and every MPM a finite number >= 0; ``ValueError`` naming ``label`` and the
+    field otherwise."""
+    from gyro_env._files import show
+
+    def bad(where: str, what: str):
+        raise ValueError(f"{label}: {where} {what}")
+
+    for name, t in raw["tasks"].items():
+        if not isinstance(t, dict) or not isinstance(t.get("cases"), list) \
+                or not isinstance(t.get("controllers"), list) or "duration_s" not in t:
+            bad(f"task {show(name)}", "needs cases, duration_s and controllers")
+        for c in t["controllers"]:
+            if not isinstance(c, dict) or not isinstance(c.get("label"), str) \
+                    or not isinstance(c.get("cases"), list):
+                bad(f"task {show(name)}", "has a controller without a label or cases")
+            for k, case in enumerate(c["cases"]):
+                if not isinstance(case, dict):
+                    bad(f"task {show(name)}, {show(c['label'])}", f"case {k} is not an object")
+                for m, v in case.items():
+                    if m.startswith("mpm") and (isinstance(v, bool) or not isinstance(
+                            v, (int, float)) or not math.isfinite(v) or v < 0):
+                        bad(f"task {show(name)}, {show(c['label'])}, case {k}: {m}",
+                            f"must be a finite number >= 0; got {show(v)}")
+        for k, b in enumerate(t.get("bound") or []):
+            v = b.get("mpm_wire_deg") if isinstance(b, dict) else None
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) \
+                    or v < 0:
+                bad(f"task {show(name)}, bound case {k}: mpm_wire_deg",
+                    f"must be a finite number >= 0; got {show(v)}")
 
 
 def merge_results(raws: list[dict], *, rtol: float = 1e-9) -> dict:

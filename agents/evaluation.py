@@ -323,11 +323,14 @@ def _job_key(kind, payload, task: Task) -> str:
 
 def _run(kind, payload, task: Task, cache: str | None = None):
     """One job; with ``cache`` (a folder) its result is kept there and reused."""
-    f = None
+    f = key = None
     if cache is not None:
-        f = Path(cache) / f"{task.name}-{_job_key(kind, payload, task)}.json"
+        key = _job_key(kind, payload, task)
+        f = Path(cache) / f"{task.name}-{key}.json"
         if f.is_file():
-            return json.loads(f.read_text())
+            res = _cached(f, key)
+            if res is not None:
+                return res
     if kind == "ctrl":
         res = run_controller(payload, list(task.cases), task.duration_s, task.env_kwargs,
                              skip_s=task.skip_s, keep_series=task.keep_series)
@@ -336,9 +339,33 @@ def _run(kind, payload, task: Task, cache: str | None = None):
     if f is not None:
         f.parent.mkdir(parents=True, exist_ok=True)
         tmp = f.with_suffix(".tmp")
-        tmp.write_text(json.dumps(res))
+        tmp.write_text(json.dumps({"key": key, "sha256": _digest(res), "result": res}))
         tmp.replace(f)
     return res
+
+
+def _digest(res) -> str:
+    import hashlib
+    return hashlib.sha256(json.dumps(res, sort_keys=True).encode()).hexdigest()
+
+
+def _cached(f: Path, key: str):
+    """A cache entry's result if the entry is whole and unchanged since it was written (its
+    key and the digest of its result agree), else None (the job runs again, with a note)."""
+    import sys
+
+    from gyro_env._files import read_json
+    try:
+        doc = read_json(f, "cache entry")
+    except ValueError as exc:
+        print(f"note: {exc}; computing it again", file=sys.stderr)
+        return None
+    if isinstance(doc, dict) and doc.get("key") == key and "result" in doc \
+            and doc.get("sha256") == _digest(doc["result"]):
+        return doc["result"]
+    print(f"note: cache entry {f} was changed or is of another version; computing it again",
+          file=sys.stderr)
+    return None
 
 
 def _cost(job, tasks) -> float:

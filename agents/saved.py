@@ -466,26 +466,11 @@ def _require(d: dict, key: str, kind, path, where: str = "", *, optional: bool =
 def _read_json(path: Path, limit: int, data: bytes | None = None):
     """The JSON document in ``path`` (or ``data`` read from it), at most ``limit`` bytes and
     ``MAX_DEPTH`` levels deep: checked without recursion, so any nesting is refused cleanly."""
-    if data is None:
-        with open(path, "rb") as fh:
-            data = fh.read(limit + 1)
-    if len(data) > limit:
-        raise AgentFileError(f"{path}: larger than the {limit >> 10} KiB limit of the file")
-    too_deep = AgentFileError(f"{path}: nested deeper than {MAX_DEPTH} levels")
+    from gyro_env._files import read_json
     try:
-        doc = json.loads(data)
-    except RecursionError:
-        raise too_deep from None
-    except ValueError as exc:                              # JSONDecodeError, not UTF-8
-        raise AgentFileError(f"{path}: not valid JSON ({exc})") from None
-    stack = [(doc, 1)]
-    while stack:                                           # depth-first, iterative
-        v, level = stack.pop()
-        if isinstance(v, (dict, list)):
-            if level > MAX_DEPTH:
-                raise too_deep
-            stack += [(x, level + 1) for x in (v.values() if isinstance(v, dict) else v)]
-    return doc
+        return read_json(path, max_bytes=limit, max_depth=MAX_DEPTH, data=data)
+    except ValueError as exc:                              # one line, naming the file
+        raise AgentFileError(str(exc)) from None
 
 
 def _resolve_class(spec: dict, base: type, field: str, path):

@@ -34,12 +34,10 @@ def _yaml_loader():
 
 
 def read_yaml(path: Path) -> dict:
-    """A YAML file (ours or RL Zoo's) as a dict, without running code."""
-    yaml = require("yaml", "reading a config file")
-    try:
-        data = yaml.load(Path(path).read_text(), Loader=_yaml_loader())  # noqa: S506
-    except yaml.YAMLError as exc:
-        raise ValueError(f"{path} is not a readable config: {exc}".splitlines()[0]) from None
+    """A YAML file (ours or RL Zoo's) as a dict, without running code, bounded in size,
+    depth and alias expansion (:func:`gyro_env._files.read_yaml`)."""
+    from gyro_env._files import read_yaml as _read
+    data = _read(path, loader=_yaml_loader())
     if data is None:
         return {}
     if not isinstance(data, dict):

@@ -236,11 +236,42 @@ positive_int = _bounded(int, lambda v: v > 0, "a positive integer", "positive_in
 nonnegative_int = _bounded(int, lambda v: v >= 0, "a non-negative integer", "nonnegative_int")
 
 
+# Caps on counts and durations: no command line the package accepts may ask for days of
+# compute or gigabytes of memory by a typo (docs/development.md lists them)
+MAX_SEEDS = 1000              #: wave seeds per sea state
+MAX_DURATION_S = 6 * 3600.0   #: one simulated record (s)
+MAX_TIMESTEPS = 10 ** 9       #: a training's environment steps
+MAX_ENVS = 4096               #: parallel environments of a training
+MAX_PILES = 10_000            #: piles of an installation campaign
+MAX_YEARS = 1000.0            #: years of a synthetic sea-state series
+MAX_STARTS = 100_000          #: campaign start dates sampled
+MAX_PERSISTENCE_H = 8760.0    #: e-folding time of a sea-state series (a year)
+MAX_OPERATION_H = 720.0       #: one operation's planned period (a month)
+MAX_DAY_RATE = 1e9            #: a vessel's day rate (USD)
+
+seeds_count = _bounded(int, lambda v: 0 < v <= MAX_SEEDS, f"an integer in [1, {MAX_SEEDS}]",
+                       "seeds_count")
+duration_s = _bounded(float, lambda v: 0 < v <= MAX_DURATION_S,
+                      f"in (0, {MAX_DURATION_S:g}] s", "duration_s")
+n_envs = _bounded(int, lambda v: 0 < v <= MAX_ENVS, f"an integer in [1, {MAX_ENVS}]", "n_envs")
+piles = _bounded(int, lambda v: 0 < v <= MAX_PILES, f"an integer in [1, {MAX_PILES}]", "piles")
+years = _bounded(float, lambda v: 0 < v <= MAX_YEARS, f"in (0, {MAX_YEARS:g}] years", "years")
+starts = _bounded(int, lambda v: 0 < v <= MAX_STARTS, f"an integer in [1, {MAX_STARTS}]",
+                  "starts")
+persistence_h = _bounded(float, lambda v: 0 < v <= MAX_PERSISTENCE_H,
+                         f"in (0, {MAX_PERSISTENCE_H:g}] hours", "persistence_h")
+operation_h = _bounded(float, lambda v: 0 < v <= MAX_OPERATION_H,
+                       f"in (0, {MAX_OPERATION_H:g}] hours", "operation_h")
+day_rate = _bounded(float, lambda v: 0 <= v <= MAX_DAY_RATE, f"in [0, {MAX_DAY_RATE:g}] USD",
+                    "day_rate")
+
+
 def timesteps(text: str) -> int:
-    """A step count, also written as a float (``2e6``): a positive whole number."""
+    """A step count, also written as a float (``2e6``): a whole number in [1, 1e9]."""
     v = _number(float, text)
-    if v <= 0 or v != int(v):
-        raise argparse.ArgumentTypeError(f"{text!r} must be a positive whole number of steps")
+    if v <= 0 or v != int(v) or v > MAX_TIMESTEPS:
+        raise argparse.ArgumentTypeError(f"{text!r} must be a whole number of steps in "
+                                         f"[1, {MAX_TIMESTEPS:g}]")
     return int(v)
 
 

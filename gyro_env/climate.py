@@ -75,6 +75,7 @@ from __future__ import annotations
 
 import csv
 import functools
+import io
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -390,18 +391,25 @@ def site(name_or_path: str) -> Scatter:
 def read_scatter_csv(path: str | Path) -> Scatter:
     """A scatter table from a CSV file (format in the module docstring); ``ValueError``
     naming the file and the problem (missing cells, bad numbers, bins, sums)."""
+    from ._files import read_text
     path = Path(path)
-    if not path.is_file():
+    if not path.exists():
         raise FileNotFoundError(f"scatter table {str(path)!r}: no such file")
+    text = read_text(path, "scatter table", max_bytes=1 << 20)
     rows, notes = [], []
-    with path.open(newline="") as f:
-        for k, row in enumerate(csv.reader(f), start=1):
+    try:
+        for k, row in enumerate(csv.reader(io.StringIO(text, newline="")), start=1):
             if not row or not "".join(row).strip():
                 continue
             if row[0].lstrip().startswith("#"):
-                notes.append(",".join(row).lstrip("# ").strip())
+                notes.append(",".join(row).lstrip("# ").strip()[:200])
                 continue
+            if len(row) > 200 or any(len(c) > 64 for c in row):
+                raise ValueError(f"scatter table {path.name}: row {k} has over-long fields "
+                                 "or more than 200 columns")
             rows.append((k, [c.strip() for c in row]))
+    except csv.Error as exc:
+        raise ValueError(f"scatter table {path.name}: not a CSV table ({exc})") from None
     where = f"scatter table {path.name}"
     if len(rows) < 2:
         raise ValueError(f"{where}: needs a header row and at least one Hs row")

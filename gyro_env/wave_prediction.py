@@ -119,7 +119,6 @@ exact: a wave gauge at the pile; the sensor kind changes the preview entries onl
 
 from __future__ import annotations
 
-import functools
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
@@ -128,6 +127,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from .params import (InputTypeError, check_fields, check_int, check_number, check_numbers)
+from ._cache import bytes_lru
 from ._jit import njit
 from .synthesis import ramp_factor
 from .waves import GRAVITY, _shape, cos2s_spreading, dnv_gamma, irregular_waves, wave_number
@@ -160,9 +160,17 @@ def sensor_kind(value) -> str | None:
 
 
 def _nonneg_finite(name, value):
-    return check_number(name, value, strict=False, finite=True,
+    return check_number(name, value, strict=False, high=10.0, finite=True,
                         what=" (a fraction of the sea's standard deviation Hs/4)")
 
+
+#: memory the predictors of the sea states met so far may hold (each: its weights); and the
+#: spreading averages' tables
+MAX_PREDICTOR_CACHE_BYTES = 256 << 20
+MAX_SPREAD_CACHE_BYTES = 64 << 20
+#: samples a sensor's record may hold (points x frames): its predictor's covariance over
+#: them is at most 4000^2 doubles (128 MB) at a reset
+MAX_SENSOR_SAMPLES = 4000
 
 RADAR_CHECKS = {
     "r_min_m": lambda n, v: check_number(n, v, strict=False, high=1e5, finite=True,
@@ -201,16 +209,25 @@ class RadarConfig:
         if self.cell_m > self.r_max_m - self.r_min_m:
             raise ValueError(f"cell_m must be at most r_max_m - r_min_m = "
                              f"{self.r_max_m - self.r_min_m:g} m; got {self.cell_m!r}")
-        if self.points_m().size > 2000:
-            raise ValueError(f"the radar image holds {self.points_m().size} range cells "
-                             "(at most 2000): a larger cell_m or a shorter range")
+        n = self.n_points                       # counted before any array is built
+        if n > 2000:
+            raise ValueError(f"the radar image holds {n} range cells (at most 2000): a "
+                             "larger cell_m or a shorter range")
+        if n * self.n_frames > MAX_SENSOR_SAMPLES:
+            raise ValueError(f"the radar's record holds {n} cells x {self.n_frames} scans = "
+                             f"{n * self.n_frames} samples (at most {MAX_SENSOR_SAMPLES}): "
+                             "fewer scans, a larger cell_m or a shorter range")
 
     kind = "radar"
 
+    @property
+    def n_points(self) -> int:
+        """The number of range cells."""
+        return int(math.floor((self.r_max_m - self.r_min_m) / self.cell_m + 1e-9)) + 1
+
     def points_m(self) -> np.ndarray:
         """The range cells' distances up-wave (m)."""
-        n = int(math.floor((self.r_max_m - self.r_min_m) / self.cell_m + 1e-9)) + 1
-        return self.r_min_m + self.cell_m * np.arange(n)
+        return self.r_min_m + self.cell_m * np.arange(self.n_points)
 
     @property
     def period_s(self) -> float:
@@ -259,9 +276,9 @@ class BuoyConfig:
         if self.record_s < self.sample_period_s:
             raise ValueError(f"record_s must be at least sample_period_s="
                              f"{self.sample_period_s:g} s; got {self.record_s!r}")
-        if len(self.distances_m) * self.n_frames > 4000:
-            raise ValueError("the buoys' record holds more than 4000 samples: fewer buoys, a "
-                             "shorter record_s or a longer sample_period_s")
+        if len(self.distances_m) * self.n_frames > MAX_SENSOR_SAMPLES:
+            raise ValueError(f"the buoys' record holds more than {MAX_SENSOR_SAMPLES} samples: "
+                             "fewer buoys, a shorter record_s or a longer sample_period_s")
 
     kind = "buoy"
     coherent_std = 0.0
@@ -323,7 +340,8 @@ def group_velocity(omega, depth: float, g: float = GRAVITY) -> np.ndarray:
     if math.isinf(depth):
         return w / (2.0 * k)
     kh = k * depth
-    return 0.5 * w / k * (1.0 + 2.0 * kh / np.sinh(2.0 * kh))
+    with np.errstate(over="ignore"):         # deep water: sinh overflows, the term -> 0
+        return 0.5 * w / k * (1.0 + 2.0 * kh / np.sinh(2.0 * kh))
 
 
 def _prior(hs: float, tp: float, gamma: float) -> tuple[np.ndarray, np.ndarray]:
@@ -385,7 +403,7 @@ def _spread_weights(spreading_s: float) -> tuple[np.ndarray, np.ndarray]:
     return b, d / d.sum()
 
 
-@functools.lru_cache(maxsize=16)
+@bytes_lru(MAX_SPREAD_CACHE_BYTES, lambda a: a.nbytes)
 def _spread_table(spreading_s: float, n: int) -> np.ndarray:
     """``F(a) = <e^{i a cos b}>_D`` at ``a = -h, 0, h, ..., (n - 2) h`` (``h`` =
     :data:`_SPREAD_STEP`): the cos-2s spreading's average by a
@@ -610,7 +628,8 @@ class WavePredictor:
         return reach
 
 
-@functools.lru_cache(maxsize=64)
+@bytes_lru(MAX_PREDICTOR_CACHE_BYTES,
+           lambda p: p.weights.nbytes + p.std.nbytes + p.mask.nbytes)
 def _solve(key, hs: float, tp: float, gamma: float) -> Prediction:
     config, depth_m, preview_s, step_s, spreading_s = key
     p = WavePredictor(config, depth_m=depth_m, preview_s=preview_s, step_s=step_s,

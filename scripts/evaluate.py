@@ -213,11 +213,11 @@ def parse(argv=None):
                     help="peak periods, s")
     ap.add_argument("--hs", type=cli.positive_float, default=2.0, help="significant wave height, m")
     ap.add_argument("--submergence", type=cli.nonnegative_float, default=15.0, help="m")
-    ap.add_argument("--seeds", type=cli.positive_int, default=3, help="wave seeds per Tp")
+    ap.add_argument("--seeds", type=cli.seeds_count, default=3, help="wave seeds per Tp")
     ap.add_argument("--seed-base", type=cli.nonnegative_int, default=HELD_OUT_SEED_BASE,
                     help="first wave seed (default 2^30: never drawn in training); the seeds "
                          "are seed-base, seed-base + 1, ...")
-    ap.add_argument("--duration", type=cli.positive_float, default=None,
+    ap.add_argument("--duration", type=cli.duration_s, default=None,
                     help=f"seconds per run (at least {MIN_DURATION_S:g}; default 1800, or the "
                          "lowering's length with --lowering)")
     ap.add_argument("--lowering", type=cli.positive_float, default=None, metavar="SPEED",

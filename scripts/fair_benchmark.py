@@ -47,8 +47,8 @@ def parse(argv=None):
                     help="an agent (shipped name or folder) as a one-seed configuration")
     ap.add_argument("--tasks", nargs="+", default=None, metavar="TASK",
                     help="thesis depths rough calm lowering cmg3x (default: all)")
-    ap.add_argument("--seeds", type=cli.positive_int, default=2, help="wave seeds per sea state")
-    ap.add_argument("--duration", type=cli.positive_float, default=600.0,
+    ap.add_argument("--seeds", type=cli.seeds_count, default=2, help="wave seeds per sea state")
+    ap.add_argument("--duration", type=cli.duration_s, default=600.0,
                     help="s per run (the lowering task takes its own length)")
     ap.add_argument("--no-preview-curve", action="store_true",
                     help="leave out the MPC's value-of-preview curves")
@@ -534,17 +534,17 @@ def merge(args, argv) -> dict:
     """The report of several runs' ``results.json`` together (checked before anything is
     written: a missing or foreign file, or a shared controller whose cases differ, is an
     error naming it)."""
-    from gyro_env.agents.benchmark import merge_results, summarize_benchmark
+    from gyro_env._files import read_json
+    from gyro_env.agents.benchmark import check_raw_results, merge_results, summarize_benchmark
     raws, sources = [], []
     for f in args.merge:
         path = Path(f)
-        try:
-            doc = json.loads(path.read_text())
-        except (OSError, ValueError) as exc:
-            raise ValueError(f"--merge {f}: not a readable results.json ({exc})") from exc
-        if not isinstance(doc, dict) or "raw" not in doc or "tasks" not in doc["raw"]:
+        doc = read_json(path, "--merge")
+        if not isinstance(doc, dict) or not isinstance(doc.get("raw"), dict) \
+                or not isinstance(doc["raw"].get("tasks"), dict):
             raise ValueError(f"--merge {f}: not a fair-benchmark results.json (no raw "
-                                 "tasks)")
+                             "tasks)")
+        check_raw_results(doc["raw"], f"--merge {f}")
         raws.append(doc["raw"])
         sources.append({"file": str(path), "command": doc.get("command"),
                         "elapsed_s": doc.get("elapsed_s")})

@@ -93,7 +93,7 @@ def parse(argv=None):
     ap.add_argument("--site", default="north-sea",
                     help="north-sea, northern-north-sea (Haver & Nyhus 1986), or a scatter "
                          "table FILE.csv (format: gyro_env.climate)")
-    ap.add_argument("--duration-h", type=cli.positive_float, default=None,
+    ap.add_argument("--duration-h", type=cli.operation_h, default=None,
                     help="planned operation period T_POP, hours (default: --setup-h + "
                          "--lowering-m at --winch-speed)")
     ap.add_argument("--setup-h", type=cli.nonnegative_float, default=5.0,
@@ -102,8 +102,8 @@ def parse(argv=None):
                     help="lowering distance, m (default 40: to the seabed at 40 m depth)")
     ap.add_argument("--winch-speed", type=cli.positive_float, default=1.0,
                     help="winch speed, m/min (default 1)")
-    ap.add_argument("--piles", type=cli.positive_int, default=100)
-    ap.add_argument("--day-rate", type=cli.nonnegative_float, default=250_000.0,
+    ap.add_argument("--piles", type=cli.piles, default=100)
+    ap.add_argument("--day-rate", type=cli.day_rate, default=250_000.0,
                     help="vessel day rate, USD (default 250,000: thesis, chapter 1)")
     ap.add_argument("--controllers", default=None,
                     help="comma-separated: locked, passive, PD, PD capped, PD scheduled, LQR, "
@@ -120,9 +120,9 @@ def parse(argv=None):
     ap.add_argument("--bound-scales", type=cli.positive_float, nargs="+", default=[1.0],
                     help="CMG sizes for the bound (default: the thesis CMG only)")
     ap.add_argument("--tps", type=cli.positive_float, nargs="+", default=list(DEFAULT_TPS))
-    ap.add_argument("--seeds", type=cli.positive_int, default=6,
+    ap.add_argument("--seeds", type=cli.seeds_count, default=6,
                     help="held-out wave seeds per Tp (at least 2 for an interval; default 6)")
-    ap.add_argument("--duration", type=cli.positive_float, default=1200.0,
+    ap.add_argument("--duration", type=cli.duration_s, default=1200.0,
                     help="simulated record per evaluation, s (the MPM is over it)")
     ap.add_argument("--limit", type=cli.positive_float, default=2.0,
                     help="MPM crane-wire angle limit, deg")
@@ -137,13 +137,13 @@ def parse(argv=None):
     ap.add_argument("--beyond", choices=BEYOND, default="unworkable",
                     help="sea states with Tp outside the computed range: not workable "
                          "(default), an error, or the curve's nearest end value (extrapolation)")
-    ap.add_argument("--persistence-h", type=cli.positive_float, default=48.0,
+    ap.add_argument("--persistence-h", type=cli.persistence_h, default=48.0,
                     help="e-folding time of the synthetic sea-state series, hours")
-    ap.add_argument("--persistence-sensitivity", type=cli.positive_float, nargs="*",
+    ap.add_argument("--persistence-sensitivity", type=cli.persistence_h, nargs="*",
                     default=[24.0, 96.0], help="other persistence times reported beside it")
-    ap.add_argument("--years", type=cli.positive_float, default=200.0,
+    ap.add_argument("--years", type=cli.years, default=200.0,
                     help="length of the synthetic series, years")
-    ap.add_argument("--starts", type=cli.positive_int, default=400,
+    ap.add_argument("--starts", type=cli.starts, default=400,
                     help="campaign start times drawn on the series")
     ap.add_argument("--no-power", action="store_true", help="skip the gimbal-drive power runs")
     ap.add_argument("--workers", type=cli.positive_int, default=2)
@@ -157,6 +157,7 @@ def parse(argv=None):
                          "add those controllers' root searches, at the file's settings")
     cli.add_output_args(ap, "results/operability")
     args = ap.parse_args(argv)
+    args._parser = ap                          # --from-results' settings are checked by it
     cli.check_out(args, command="operability")
     if args.from_results is not None:
         # --controllers and --agent add rows: their root searches run at the file's settings
@@ -262,18 +263,35 @@ class Cache:
     did the work (so that a run served from the cache can still say what the work cost)."""
 
     TIMING = "__timing__"
+    DIGESTS = "__sha256__"          # each entry's digest: an edited entry is not served
 
     def __init__(self, path):
+        from gyro_env._files import read_json
         self.path = Path(path) if path else None
         self.data = {}
+        if self.path is not None:
+            where = self.path.parent if str(self.path.parent) else Path(".")
+            if not where.is_dir() or not os.access(where, os.W_OK | os.X_OK) or (
+                    self.path.exists() and not os.access(self.path, os.W_OK)):
+                raise ValueError(f"--cache {self.path}: cannot be written here (checked "
+                                 "before any work)")
         if self.path is not None and self.path.exists():
-            try:
-                self.data = json.loads(self.path.read_text())
-            except (OSError, ValueError) as exc:
-                raise ValueError(f"--cache {self.path}: not a cache file of this command "
-                                 f"({exc})") from None
-            if not isinstance(self.data, dict):
+            self.data = read_json(self.path, "--cache")
+            if not isinstance(self.data, dict) or not isinstance(
+                    self.data.get(self.TIMING, {}), dict):
                 raise ValueError(f"--cache {self.path}: not a cache file of this command")
+            digests = self.data.get(self.DIGESTS)
+            digests = digests if isinstance(digests, dict) else {}
+            changed = [k for k in self.data if k not in (self.TIMING, self.DIGESTS)
+                       and digests.get(k) != _digest(self.data[k])]
+            for k in changed:
+                del self.data[k]
+            if changed:
+                print(f"note: --cache {self.path}: {len(changed)} entries changed since they "
+                      "were written (or from an older version); computing them again",
+                      file=sys.stderr)
+        self.data[self.DIGESTS] = {k: _digest(v) for k, v in self.data.items()
+                                   if k not in (self.TIMING, self.DIGESTS)}
         self.hits = self.misses = 0
 
     @property
@@ -282,6 +300,7 @@ class Cache:
 
     def put(self, key, value) -> None:
         self.data[key] = value
+        self.data[self.DIGESTS][key] = _digest(value)
         self._save()
 
     def _save(self) -> None:
@@ -289,6 +308,11 @@ class Cache:
             tmp = self.path.with_name(self.path.name + ".tmp")
             tmp.write_text(json.dumps(self.data))
             os.replace(tmp, self.path)
+
+
+def _digest(value) -> str:
+    import hashlib
+    return hashlib.sha256(json.dumps(value, sort_keys=True).encode()).hexdigest()
 
 
 def _run_cached(cache: Cache, fn, jobs: list, keys: list, workers: int, desc: str) -> list:
@@ -302,6 +326,7 @@ def _run_cached(cache: Cache, fn, jobs: list, keys: list, workers: int, desc: st
         def store(i, r):                       # wall seconds since the previous result
             now = time.perf_counter()
             cache.data[keys[todo[i]]] = r
+            cache.data[cache.DIGESTS][keys[todo[i]]] = _digest(r)
             cache.timing[desc] = cache.timing.get(desc, 0.0) + (now - last[0])
             last[0] = now
             cache._save()
@@ -392,15 +417,52 @@ def earlier_results(args) -> list[dict]:
     mean and spread, the censoring marks) with each controller's drive power; ``args`` takes
     that run's root-search settings, so the report states them. A file that is not an
     operability results.json, or lacks the per-seed values, is an error naming it."""
+    from gyro_env._files import InputFileError, read_json
     path = Path(args.from_results)
+    doc = read_json(path, "--from-results")
     try:
-        doc = json.loads(path.read_text())
         settings, controllers = doc["settings"], doc["controllers"]
+        _check_settings(args, path, settings)
         return _earlier(args, path, doc, settings, controllers)
+    except InputFileError:
+        raise
     except (OSError, ValueError, KeyError, TypeError, AttributeError) as exc:
         what = f"no {exc}" if isinstance(exc, KeyError) else f"{type(exc).__name__}: {exc}"
         raise ValueError(f"--from-results {path}: not an operability results.json "
                          f"({what})") from exc
+
+
+def _check_settings(args, path, settings) -> None:
+    """An earlier run's root-search settings, checked by this command's own argument types
+    (a file edited to a negative limit or a thousand-hour record is refused like the flag)."""
+    from gyro_env._files import InputFileError, show
+    if not isinstance(settings, dict):
+        raise InputFileError(f"--from-results {path}: settings must be an object")
+    actions = {a.dest: a for a in args._parser._actions}
+    for k in ROOT_SEARCH_ARGS:
+        if k not in settings:
+            continue
+        a, v = actions[k], settings[k]
+        if v is None and a.default is None:
+            continue
+        if a.nargs == 0:                                  # a switch
+            ok = isinstance(v, bool)
+        else:
+            values = v if isinstance(v, list) and a.nargs in ("+", "*") else [v]
+            ok = bool(values) or a.nargs == "*"
+            try:
+                for x in values:
+                    if isinstance(x, (bool, dict, list)) or x is None:
+                        ok = False
+                    elif a.type is not None:
+                        a.type(str(x))
+                    if a.choices is not None and x not in a.choices:
+                        ok = False
+            except (argparse.ArgumentTypeError, ValueError, TypeError):
+                ok = False
+        if not ok:
+            raise InputFileError(f"--from-results {path}: settings.{k} = {show(v)} is not a "
+                                 f"valid --{k.replace('_', '-')}")
 
 
 def _earlier(args, path, doc, settings, controllers) -> list[dict]:
@@ -416,6 +478,9 @@ def _earlier(args, path, doc, settings, controllers) -> list[dict]:
                              "(hs_limit_per_seed)")
         tps = [float(t) for t in c.get("tp_s", c["workable_hs_m"])]
         per_seed = np.array(c["hs_limit_per_seed"], float)
+        if not (np.all(np.isfinite(per_seed)) and np.all(per_seed >= 0)):
+            raise ValueError(f"--from-results {path}: {name!r}'s per-seed workable Hs must be "
+                             "finite numbers >= 0")
         scale = float(c["spin_momentum_scale"])
         base = name[:-len(f" ({scale:g}x)")] if scale != 1.0 else name
         label = base if _sized(base, scale) == name else name     # "PD (2x)" -> "PD"

@@ -147,9 +147,9 @@ def main(argv=None) -> dict:
     ap = argparse.ArgumentParser(prog="monopile-cmg prediction", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     cli.add_output_args(ap, "results/prediction")
-    ap.add_argument("--seeds", type=cli.positive_int, default=20,
+    ap.add_argument("--seeds", type=cli.seeds_count, default=20,
                     help="wave seeds per configuration (default 20)")
-    ap.add_argument("--duration", type=cli.positive_float, default=900.0,
+    ap.add_argument("--duration", type=cli.duration_s, default=900.0,
                     help="s of record per seed (default 900)")
     ap.add_argument("--quick", action="store_true",
                     help="one Tp and one case per group (a smoke run)")

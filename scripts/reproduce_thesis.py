@@ -79,9 +79,9 @@ def main(argv=None) -> dict:
     ap.add_argument("--hs", type=cli.positive_float, default=2.0)
     ap.add_argument("--tp", type=cli.positive_float, nargs="+",
                     default=list(np.arange(5.0, 8.01, 0.5)))
-    ap.add_argument("--seeds", type=cli.positive_int, default=3,
+    ap.add_argument("--seeds", type=cli.seeds_count, default=3,
                     help="number of wave seeds (0, 1, ...)")
-    ap.add_argument("--duration", type=cli.positive_float, default=10800.0, help="s per run")
+    ap.add_argument("--duration", type=cli.duration_s, default=10800.0, help="s per run")
     ap.add_argument("--submergence", type=cli.nonnegative_float, default=15.0)
     ap.add_argument("--systems", nargs="+", default=list(SYSTEMS), choices=list(SYSTEMS))
     ap.add_argument("--workers", type=cli.positive_int, default=os.cpu_count() or 1,

@@ -58,9 +58,9 @@ WORK_TPS = (5.0, 6.0, 7.0, 8.0, 9.0)
 def parse(argv=None):
     ap = argparse.ArgumentParser(prog="monopile-cmg study3d", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--seeds", type=cli.positive_int, default=10,
+    ap.add_argument("--seeds", type=cli.seeds_count, default=10,
                     help="held-out wave seeds per case (at least 2 for an interval)")
-    ap.add_argument("--duration", type=cli.positive_float, default=600.0, help="s per run")
+    ap.add_argument("--duration", type=cli.duration_s, default=600.0, help="s per run")
     ap.add_argument("--hs", type=cli.positive_float, default=2.0)
     ap.add_argument("--tp", type=cli.positive_float, default=6.5)
     ap.add_argument("--workers", type=cli.positive_int, default=2,

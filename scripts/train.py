@@ -64,7 +64,7 @@ def parse(argv=None):
     cli.add_output_args(ap, None, "run folder (overrides --name's results/train/<algo>_<name>)")
     ap.add_argument("--seed", type=cli.seed, default=0, help="0 to 2**32 - 1")
     ap.add_argument("--timesteps", type=cli.timesteps, default=None, help="override n_timesteps")
-    ap.add_argument("--n-envs", type=cli.positive_int, default=None)
+    ap.add_argument("--n-envs", type=cli.n_envs, default=None)
     ap.add_argument("--env", type=cli.env_id, default=ENV_ID, metavar="ENV_ID",
                     help="the env to train in: MonopileCMG-v1 (today's physics, default) or "
                          "MonopileCMG-v0 (the thesis' model), with or without 'gyro_env/'; "

@@ -47,8 +47,8 @@ def parse(argv=None):
                     help="MPM wire-angle limit, deg")
     ap.add_argument("--gripper-limit", type=cli.positive_float, default=None,
                     help="MPM gripper-force limit, kN")
-    ap.add_argument("--seeds", type=cli.positive_int, default=3)
-    ap.add_argument("--duration", type=cli.positive_float, default=1200.0)
+    ap.add_argument("--seeds", type=cli.seeds_count, default=3)
+    ap.add_argument("--duration", type=cli.duration_s, default=1200.0)
     ap.add_argument("--submergence", type=cli.nonnegative_float, nargs="+", default=[15.0])
     ap.add_argument("--sizing", action="store_true", help="add the CMG design axis (PD, passive)")
     ap.add_argument("--scales", type=cli.positive_float, nargs="+",

@@ -19,7 +19,7 @@ LAYER_NAMES = ["utility and parameters", "physics", "control design", "engine",
                "envs and runs", "the clairvoyant bound", "agents", "scripts and cli"]
 LAYERS = {
     # parameters, seeds, statistics and small utilities: import nothing above them
-    **dict.fromkeys(["_jit", "_optional", "_sources", "defaults", "outputs", "params", "seeds",
+    **dict.fromkeys(["_cache", "_files", "_jit", "_optional", "_sources", "defaults", "outputs", "params", "seeds",
                      "stats",
                      "registration", "lowering", "climate"], UTILITY),
     # physics: the models of the waves, the loads, the pile, the CMG and the sensors
