@@ -250,12 +250,19 @@ def check_raw_results(raw: dict, label: str) -> None:
     (tasks with cases, duration and controllers, each controller a label and per-case
     figures) and every MPM a finite number >= 0; ``ValueError`` naming ``label`` and the
     field otherwise."""
-    from gyro_env._files import show
+    from gyro_env._files import check_label, show
 
     def bad(where: str, what: str):
         raise ValueError(f"{label}: {where} {what}")
 
+    for cfg, names in (raw.get("agents") or {}).items():
+        check_label(cfg, f"{label}: agents")
+        if not isinstance(names, list):
+            bad(f"agents.{cfg}", "must be a list of run names")
+        for n in names:
+            check_label(n, f"{label}: agents.{cfg}")
     for name, t in raw["tasks"].items():
+        check_label(name, f"{label}: tasks")
         if not isinstance(t, dict) or not isinstance(t.get("cases"), list) \
                 or not isinstance(t.get("controllers"), list) or "duration_s" not in t:
             bad(f"task {show(name)}", "needs cases, duration_s and controllers")
@@ -263,6 +270,7 @@ def check_raw_results(raw: dict, label: str) -> None:
             if not isinstance(c, dict) or not isinstance(c.get("label"), str) \
                     or not isinstance(c.get("cases"), list):
                 bad(f"task {show(name)}", "has a controller without a label or cases")
+            check_label(c["label"], f"{label}: task {name}")
             for k, case in enumerate(c["cases"]):
                 if not isinstance(case, dict):
                     bad(f"task {show(name)}, {show(c['label'])}", f"case {k} is not an object")

@@ -468,7 +468,8 @@ def _read_json(path: Path, limit: int, data: bytes | None = None):
     ``MAX_DEPTH`` levels deep: checked without recursion, so any nesting is refused cleanly."""
     from gyro_env._files import read_json
     try:
-        return read_json(path, max_bytes=limit, max_depth=MAX_DEPTH, data=data)
+        return read_json(path, max_bytes=limit, max_depth=MAX_DEPTH, data=data,
+                         allow_nan=True)       # the schema names the field that holds one
     except ValueError as exc:                              # one line, naming the file
         raise AgentFileError(str(exc)) from None
 

@@ -23,12 +23,14 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import reprlib
 import stat
 from pathlib import Path
 
-__all__ = ["InputFileError", "MAX_INPUT_BYTES", "MAX_DEPTH", "MAX_YAML_NODES", "read_bytes",
-           "read_text", "read_json", "read_yaml", "check_depth", "show", "regular_file"]
+__all__ = ["InputFileError", "MAX_INPUT_BYTES", "MAX_DEPTH", "MAX_YAML_NODES", "MAX_LABEL",
+           "read_bytes", "read_text", "read_json", "read_yaml", "check_depth", "show",
+           "regular_file", "check_label", "md_text"]
 
 MAX_INPUT_BYTES = 64 << 20          #: the largest input file read (results, caches, tables)
 MAX_DEPTH = 32                      #: nesting of JSON/YAML objects and lists
@@ -38,6 +40,31 @@ _repr = reprlib.Repr()
 _repr.maxstring = _repr.maxother = 40
 _repr.maxlist = _repr.maxdict = 4
 _repr.maxlevel = 2
+
+
+MAX_LABEL = 80                      #: characters of a name read from a file (reports show it)
+_LABEL = re.compile(r"^[A-Za-z0-9][A-Za-z0-9 _.,:;=()+/%'-]*$")
+_MD_SPECIAL = re.compile(r"([\\`*_{}\[\]<>()#+!|~])")
+
+
+def check_label(text, label: str) -> str:
+    """A name read from an input (a controller, an agent, a task) that reports will show:
+    at most :data:`MAX_LABEL` characters of letters, digits, spaces and ``_ . , : ; = ( ) +
+    / % ' -`` (no markdown or HTML), else :class:`InputFileError` naming ``label``."""
+    if not isinstance(text, str) or not text or len(text) > MAX_LABEL \
+            or not _LABEL.match(text):
+        raise InputFileError(f"{label}: the name {show(text)} must be 1-{MAX_LABEL} letters, "
+                             "digits, spaces or _.,:;=()+/%'- (no markup)")
+    return text
+
+
+def md_text(text: str, max_len: int = 300) -> str:
+    """Free text from an input as plain markdown: cut to ``max_len`` characters, one line,
+    markdown's and HTML's special characters escaped."""
+    one = " ".join(str(text).split())
+    if len(one) > max_len:
+        one = one[:max_len - 3] + "..."
+    return _MD_SPECIAL.sub(r"\\\1", one)
 
 
 def show(value) -> str:
@@ -114,9 +141,11 @@ def _no_constant(name: str):
 
 
 def read_json(path: str | Path, what: str = "", *, max_bytes: int = MAX_INPUT_BYTES,
-              max_depth: int = MAX_DEPTH, data: bytes | None = None):
+              max_depth: int = MAX_DEPTH, data: bytes | None = None,
+              allow_nan: bool = False):
     """The JSON document in a regular file (or ``data`` read from it), bounded as the module
-    says; ``NaN`` and ``Infinity`` are refused."""
+    says; ``NaN`` and ``Infinity`` are refused unless ``allow_nan`` (for a schema that
+    checks each field and names the one that holds them)."""
     label = f"{what} {path}" if what else str(path)
     if data is None:
         data = read_bytes(path, what, max_bytes=max_bytes)
@@ -125,9 +154,10 @@ def read_json(path: str | Path, what: str = "", *, max_bytes: int = MAX_INPUT_BY
     try:
         text = data.decode("utf-8") if isinstance(data, bytes) else data
     except UnicodeDecodeError as exc:
-        raise InputFileError(f"{label}: not UTF-8 text (byte {exc.start})") from None
+        raise InputFileError(f"{label}: not valid JSON (not UTF-8 text at byte "
+                             f"{exc.start})") from None
     try:
-        doc = json.loads(text, parse_constant=_no_constant)
+        doc = json.loads(text, parse_constant=None if allow_nan else _no_constant)
     except RecursionError:
         raise InputFileError(f"{label}: nested deeper than {max_depth} levels") from None
     except json.JSONDecodeError as exc:

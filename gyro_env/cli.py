@@ -68,6 +68,7 @@ COMMANDS = {
 }
 
 # what counts as a user's error (one line, exit 2) rather than a bug (traceback)
+MAX_MESSAGE = 600                 #: characters of an error's one line
 USER_ERRORS = (ValueError, TypeError, FileNotFoundError, NotADirectoryError,
                PermissionError, ImportError, ConnectionError)
 
@@ -113,6 +114,8 @@ def _run(main_fn, argv, prog, debug) -> int:
         if debug:
             raise
         msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        if len(msg) > MAX_MESSAGE:               # an unbounded value never floods the terminal
+            msg = msg[:MAX_MESSAGE - 3] + "..."
         print(f"{prog}: error: {msg}", file=sys.stderr)
         return 2
     return 0

@@ -391,7 +391,7 @@ def site(name_or_path: str) -> Scatter:
 def read_scatter_csv(path: str | Path) -> Scatter:
     """A scatter table from a CSV file (format in the module docstring); ``ValueError``
     naming the file and the problem (missing cells, bad numbers, bins, sums)."""
-    from ._files import read_text
+    from ._files import md_text, read_text
     path = Path(path)
     if not path.exists():
         raise FileNotFoundError(f"scatter table {str(path)!r}: no such file")
@@ -402,7 +402,7 @@ def read_scatter_csv(path: str | Path) -> Scatter:
             if not row or not "".join(row).strip():
                 continue
             if row[0].lstrip().startswith("#"):
-                notes.append(",".join(row).lstrip("# ").strip()[:200])
+                notes.append(md_text(",".join(row).lstrip("# ").strip(), 200))
                 continue
             if len(row) > 200 or any(len(c) > 64 for c in row):
                 raise ValueError(f"scatter table {path.name}: row {k} has over-long fields "

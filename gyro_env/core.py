@@ -1078,6 +1078,16 @@ class Engine:
                                     and abs(s[3] - HALF_PI) >= cfg.end_stop_rad * (1 - 1e-9)),
                 **self._preview_info(i)}
 
+    def termination_reason(self, i: int) -> str | None:
+        """Why episode ``i`` terminated: ``"wire_angle_limit"`` (the wire passed the env's
+        limit) or ``"diverged"`` (the state stopped being finite: the integration is unstable
+        at this step for the model's stiffness, e.g. an extreme spring; the last finite state
+        is kept); ``None`` while it runs."""
+        if not self.terminated[i]:
+            return None
+        wire = self.outs[i, 8 if self._3d else 0]     # where each model's kernel has it
+        return "wire_angle_limit" if abs(wire) > self.cfg.wire_limit_rad else "diverged"
+
     def _preview_info(self, i: int) -> dict:
         """Episode ``i``'s ``preview_elevation_m`` and ``preview_std_m`` (copies)."""
         sensor = self.sensor

@@ -56,6 +56,10 @@ def engine_config(*, params: SystemParams | None = None, gravity_lever: str | No
     buoys' configuration (a RadarConfig / BuoyConfig or a dict of its fields)."""
     kind = sensor_kind(wave_sensor)
     prediction = sensor_config(kind, wave_sensor_config)
+    if prediction is not None and len(tuple(wave_preview_s or ())) == 0:
+        raise ValueError(f"wave_sensor={kind!r} predicts the preview, and wave_preview_s is "
+                         "empty: the elevation and its rate at the pile come from a gauge "
+                         "there (give wave_preview_s, or use wave_sensor=True)")
     params = check_instance("params", SystemParams() if params is None else params,
                             SystemParams)
     if gravity_lever is not None:             # the physics by name (JSON-friendly)
@@ -284,7 +288,8 @@ class MonopileCMGEnv(gym.Env):
 
     ## Episode End
     Terminated when the wire angle passes ``wire_angle_limit_deg`` (default 10 deg) or the
-    state is not finite (the last finite observation is returned). Truncated after
+    state is not finite (the last finite observation is returned); ``info["termination"]``
+    then says which (``"wire_angle_limit"`` or ``"diverged"``). Truncated after
     ``episode_s`` (default 300 s = 3000 control steps of 0.1 s: long enough for ~40 wave
     periods and the slow gimbal drift, short enough for RL); the env truncates itself, so
     ``gym.make(..., episode_s=1200)`` runs 1200 s. ``step()`` after the end raises
@@ -402,6 +407,8 @@ class MonopileCMGEnv(gym.Env):
         info = eng.info(0)
         info.update(action_saturated=saturated, n_action_saturated=self._n_sat)
         terminated = bool(eng.terminated[0])
+        if terminated:
+            info["termination"] = eng.termination_reason(0)
         truncated = bool(eng.k[0] >= self.cfg.max_steps)
         self._done = terminated or truncated
         if self.render_mode == "human":

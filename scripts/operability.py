@@ -88,6 +88,14 @@ def _specs():
 
 
 def parse(argv=None):
+    ap = parser()
+    args = ap.parse_args(argv)
+    cli.check_out(args, command="operability")
+    return _checked(ap, args)
+
+
+def parser() -> argparse.ArgumentParser:
+    """The command's arguments (their types also check an earlier run's settings)."""
     ap = argparse.ArgumentParser(prog="monopile-cmg operability", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--site", default="north-sea",
@@ -156,9 +164,10 @@ def parse(argv=None):
                          "the file's (give none of them). --controllers/--agent beside it "
                          "add those controllers' root searches, at the file's settings")
     cli.add_output_args(ap, "results/operability")
-    args = ap.parse_args(argv)
-    args._parser = ap                          # --from-results' settings are checked by it
-    cli.check_out(args, command="operability")
+    return ap
+
+
+def _checked(ap: argparse.ArgumentParser, args: argparse.Namespace) -> argparse.Namespace:
     if args.from_results is not None:
         # --controllers and --agent add rows: their root searches run at the file's settings
         added = {k: getattr(args, k) != ap.get_default(k) for k in _ADDABLE}
@@ -438,7 +447,7 @@ def _check_settings(args, path, settings) -> None:
     from gyro_env._files import InputFileError, show
     if not isinstance(settings, dict):
         raise InputFileError(f"--from-results {path}: settings must be an object")
-    actions = {a.dest: a for a in args._parser._actions}
+    actions = {a.dest: a for a in parser()._actions}
     for k in ROOT_SEARCH_ARGS:
         if k not in settings:
             continue
@@ -448,8 +457,9 @@ def _check_settings(args, path, settings) -> None:
         if a.nargs == 0:                                  # a switch
             ok = isinstance(v, bool)
         else:
-            values = v if isinstance(v, list) and a.nargs in ("+", "*") else [v]
-            ok = bool(values) or a.nargs == "*"
+            many = a.nargs in ("+", "*") or isinstance(a, argparse._AppendAction)
+            values = v if isinstance(v, list) and many else [v]
+            ok = bool(values) or a.nargs == "*" or isinstance(a, argparse._AppendAction)
             try:
                 for x in values:
                     if isinstance(x, (bool, dict, list)) or x is None:
@@ -472,7 +482,9 @@ def _earlier(args, path, doc, settings, controllers) -> list[dict]:
             setattr(args, k, settings[k])
     args.tp_list = list(args.tps)
     out = []
+    from gyro_env._files import check_label
     for name, c in controllers.items():
+        check_label(name, f"--from-results {path}: controllers")
         if "hs_limit_per_seed" not in c:
             raise ValueError(f"--from-results {path}: {name!r} has no per-seed workable Hs "
                              "(hs_limit_per_seed)")
