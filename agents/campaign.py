@@ -104,6 +104,7 @@ def load_campaign(path: str | Path, *, only: list[str] | None = None,
                   seeds: list[int] | None = None, timesteps: int | None = None) -> Campaign:
     """Read and check a campaign file; ``only``/``seeds``/``timesteps`` narrow or override it
     (a smoke test of a campaign on a tiny budget)."""
+    from gyro_env._files import show
     from gyro_env.outputs import check_plain_name
 
     from .training import TRAINABLE
@@ -117,7 +118,9 @@ def load_campaign(path: str | Path, *, only: list[str] | None = None,
         raise ValueError(f"{path}: a campaign needs a non-empty 'configs' mapping")
     unknown = set(data) - {"seeds", "timesteps", "configs", "eval_every"}
     if unknown:
-        raise ValueError(f"{path}: unknown top-level keys {sorted(unknown)}")
+        raise ValueError(f"{path}: unknown top-level key {show(sorted(map(str, unknown))[0])}"
+                         f" ({len(unknown)} unknown; allowed: seeds, timesteps, eval_every, "
+                         "configs)")
     run_seeds = seeds if seeds is not None else data.get("seeds", [0])
     if not isinstance(run_seeds, list) or not run_seeds:
         raise ValueError(f"{path}: seeds must be a non-empty list")
@@ -141,7 +144,8 @@ def load_campaign(path: str | Path, *, only: list[str] | None = None,
             raise ValueError(f"{path}: configuration {name!r} must be a mapping")
         bad = set(cfg) - _RUN_KEYS
         if bad:
-            raise ValueError(f"{path}: configuration {name!r}: unknown keys {sorted(bad)} "
+            raise ValueError(f"{path}: configuration {show(name)}: unknown key "
+                             f"{show(sorted(map(str, bad))[0])} "
                              f"(allowed: {sorted(_RUN_KEYS)})")
         algo = cfg.get("algo")
         if algo not in TRAINABLE:

@@ -55,8 +55,8 @@ def load_hyperparams(path: str | Path, env_id: str = ENV_ID) -> dict:
     """The entry for ``env_id`` of an RL-Zoo YAML file (a ``ValueError`` if absent)."""
     data = read_yaml(Path(path))
     if env_id not in data:
-        from gyro_env._files import show
-        raise ValueError(f"{path} has no entry for {env_id!r} (its keys: {show(list(data))})")
+        raise ValueError(f"{path} has no entry for {env_id!r} ({len(data)} other top-level "
+                         "keys): not a hyperparameter file for this env")
     entry = data[env_id]
     if not isinstance(entry, dict):
         raise ValueError(f"{path}: the entry for {env_id!r} must be a mapping")

@@ -37,6 +37,8 @@ import sys
 from pathlib import Path
 from typing import Callable
 
+from .params import MAX_NUM_ENVS
+
 __all__ = ["main", "run", "output_dir", "add_output_args", "check_out", "positive_float", "positive_int",
            "finite_float", "nonnegative_float", "nonnegative_int", "plain_name", "COMMANDS"]
 
@@ -244,7 +246,7 @@ nonnegative_int = _bounded(int, lambda v: v >= 0, "a non-negative integer", "non
 MAX_SEEDS = 1000              #: wave seeds per sea state
 MAX_DURATION_S = 6 * 3600.0   #: one simulated record (s)
 MAX_TIMESTEPS = 10 ** 9       #: a training's environment steps
-MAX_ENVS = 4096               #: parallel environments of a training
+MAX_ENVS = MAX_NUM_ENVS       #: parallel environments of a training (a vector env's cap)
 MAX_PILES = 10_000            #: piles of an installation campaign
 MAX_YEARS = 1000.0            #: years of a synthetic sea-state series
 MAX_STARTS = 100_000          #: campaign start dates sampled

@@ -33,7 +33,7 @@ __all__ = ["SystemParams", "Scenario", "scenario", "cmg_ring", "max_submergence_
            "SPIN_SCALE_DT_S", "check_number", "check_bool", "check_int", "check_seed",
            "check_choice", "check_sequence", "check_numbers", "check_positive",
            "check_nonnegative", "check_instance", "check_fields", "optional",
-           "InputTypeError", "SEED_MAX"]
+           "InputTypeError", "SEED_MAX", "MAX_NUM_ENVS"]
 
 
 class InputTypeError(TypeError, ValueError):
@@ -72,6 +72,7 @@ def _interval(low: float, strict: bool, high: float, finite: bool) -> str:
 
 
 GRAVITY_LEVERS = ("steel_cg", "reference_point")
+MAX_NUM_ENVS = 4096        #: episodes one vector env (or a training) steps together
 SEED_MAX = 2 ** 63          #: seeds are integers in [0, 2^63), stored and reported exactly
 
 

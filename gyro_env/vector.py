@@ -30,7 +30,7 @@ from gymnasium.vector.utils import batch_space
 from .core import Engine, check_reset_options, draw_episode
 from .env import (DEFAULT_HS_RANGE, action_space, check_action, engine_config,
                   episode_ranges, observation_space)
-from .params import check_int, check_seed, max_submergence_m
+from .params import MAX_NUM_ENVS, check_int, check_seed, max_submergence_m
 
 __all__ = ["MonopileCMGVectorEnv"]
 
@@ -52,7 +52,7 @@ class MonopileCMGVectorEnv(VectorEnv):
 
     def __init__(self, num_envs: int = 1, *, autoreset_mode="next_step",
                  render_mode: str | None = None, **kwargs):
-        n = check_int("num_envs", num_envs, low=1)
+        n = check_int("num_envs", num_envs, low=1, high=MAX_NUM_ENVS + 1)
         if autoreset_mode not in _MODES:
             raise ValueError(f"autoreset_mode must be 'next_step' or 'same_step'; "
                              f"got {autoreset_mode!r}")

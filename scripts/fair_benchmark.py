@@ -539,7 +539,7 @@ def merge(args, argv) -> dict:
     raws, sources = [], []
     for f in args.merge:
         path = Path(f)
-        doc = read_json(path, "--merge")
+        doc = read_json(path, "--merge", allow_nan=True)   # NaN: a figure not defined
         if not isinstance(doc, dict) or not isinstance(doc.get("raw"), dict) \
                 or not isinstance(doc["raw"].get("tasks"), dict):
             raise ValueError(f"--merge {f}: not a fair-benchmark results.json (no raw "
