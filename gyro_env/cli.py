@@ -65,6 +65,8 @@ COMMANDS = {
     "env-figures": ("gyro_env.scripts.env_figures", "the environment figures of the docs (docs/img)"),
     "study3d": ("gyro_env.scripts.study3d",
                 "the 3-D model: does one CMG disturb the other axes, what a second ring buys"),
+    "export-dataset": ("gyro_env.scripts.export_dataset",
+                       "the MPC's and the PD's episodes as Minari datasets (offline RL)"),
     "benchmark": ("gyro_env.scripts.benchmark", "speed of the simulator and the environment"),
     "agents": ("gyro_env.cli", "list the shipped agents"),
 }
@@ -307,6 +309,22 @@ def torch_device(text: str) -> str:
         if m.group(1) == "mps" and not torch.backends.mps.is_available():
             raise argparse.ArgumentTypeError(f"{text!r}: MPS is not available on this machine")
     return text
+
+
+def json_object(text: str | None, flag: str) -> dict:
+    """A command line's JSON dict (``--env-kwargs``): ``{}`` for none, else a ``ValueError``
+    naming ``flag`` for text that is not a JSON object."""
+    import json
+    if not text:
+        return {}
+    try:
+        kw = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{flag} is not valid JSON ({exc.msg} at character "
+                         f"{exc.pos})") from None
+    if not isinstance(kw, dict):
+        raise ValueError(f"{flag} must be a JSON object (a dict of arguments)")
+    return kw
 
 
 def plain_name(text: str) -> str:

@@ -111,24 +111,11 @@ def parse(argv=None):
     return ap.parse_args(argv)
 
 
-def _env_kwargs_arg(text: str | None) -> dict:
-    if not text:
-        return {}
-    try:
-        kw = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"--env-kwargs is not valid JSON ({exc.msg} at character "
-                         f"{exc.pos}): {text!r}") from None
-    if not isinstance(kw, dict):
-        raise ValueError(f"--env-kwargs must be a JSON object, not {text!r}")
-    return kw
-
-
 def settings(args: argparse.Namespace) -> TrainSettings:
     """The parsed flags as the library's :class:`TrainSettings` (same names)."""
     from dataclasses import fields
     kw = {f.name: getattr(args, f.name) for f in fields(TrainSettings) if hasattr(args, f.name)}
-    kw.update(env_kwargs=_env_kwargs_arg(args.env_kwargs), progress=not args.no_progress)
+    kw.update(env_kwargs=cli.json_object(args.env_kwargs, "--env-kwargs"), progress=not args.no_progress)
     return TrainSettings(**kw)
 
 
