@@ -1,7 +1,7 @@
 """The CMG's power: the gimbal drive per sea state and the spin motor, with the ring's mass.
 
 **Gimbal drive.** The drive's torque is what makes the gimbal move as it does -- the gimbal
-equation of SPEC §1 solved for ``M_phi``::
+equation (``docs/model.md``, Equations) solved for ``M_phi``::
 
     M_phi = I_xy phi'' - (I_xy - I_z) theta'^2 sin(phi) cos(phi) + H_s sin(phi) theta'
 

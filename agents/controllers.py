@@ -7,7 +7,7 @@ models have this method already (:func:`gyro_env.agents.sb3.load_agent` adds the
 the baselines here implement it from the observation alone:
 
 * :class:`PDController` -- the thesis' gimbal PD ``M_phi = K_p (pi/2 - phi) - K_d phidot``
-  (section 2.2.5 / SPEC §4), from the gimbal entries of the observation (it needs no pile
+  (thesis section 2.2.5), from the gimbal entries of the observation (it needs no pile
   sensor, so it runs with ``gimbal_only_obs`` too). Gains from :func:`gyro_env.linear.tune_pd`
   (:meth:`PDController.thesis`) or given.
 * :class:`ScheduledPD` -- the same PD law with its gains re-tuned (the same loop shaping)

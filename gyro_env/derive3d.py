@@ -5,7 +5,7 @@ Re-run after changing the model (needs sympy, in the ``dev`` extra)::
 
     python -m gyro_env.derive3d            # writes gyro_env/_eom3d.py
 
-Model (the 2-D model of :mod:`gyro_env.dynamics` extended to three dimensions; SPEC §1, §9):
+Model (the 2-D model of :mod:`gyro_env.dynamics` extended to three dimensions; ``docs/model.md``, Three dimensions):
 
 * Generalized coordinates ``q = (x, y, z, theta, chi, psi, phi_1 [, phi_2])``: the
   reference point (centre of the horizontal mass), the pile's attitude

@@ -1,10 +1,10 @@
-"""Nonlinear equations of motion of the monopile--wire--gripper--CMG system (SPEC §1, §3).
+"""Nonlinear equations of motion of the monopile--wire--gripper--CMG system (``docs/model.md``: Equations; The CMG).
 
 State ``s = (x, z, theta, phi, xdot, zdot, thetadot, phidot)``: the reference point (centre
 of the horizontal mass, thesis 3.130) in m, the pile tilt and the gimbal (nutation) angle in
 rad (equilibrium ``phi = pi/2``), and their rates.
 
-Lagrangian (SPEC §1, with ``H_s = I_z psi_dot0``)::
+Lagrangian (``docs/model.md``, Equations, with ``H_s = I_z psi_dot0``)::
 
     T = 1/2 m_x xdot^2 + 1/2 m_z zdot^2 + 1/2 I thetadot^2
         + 1/2 I_xy (phidot^2 + thetadot^2 sin^2 phi) + 1/2 I_z (psi_dot0 + thetadot cos phi)^2

@@ -202,7 +202,7 @@ class MonopileCMGEnv(gym.Env):
     ## Action Space
     ``Box(-1, 1, (1,), float32)``: the gimbal torque as a fraction of ``max_torque_Nm``
     (default 4e5 N m), held over the control step. The drive is modelled as rate-limited,
-    not torque-limited (SPEC §3), so the scale must let a controller hold any gimbal rate
+    not torque-limited (``docs/model.md``, The CMG), so the scale must let a controller hold any gimbal rate
     against the gyroscopic reaction ``H_s thetadot sin(phi)`` -- 6.7e4 N m per deg/s of pile
     rate; the clairvoyant bound's moment history needs 6e4 N m typically and 3.6e5 N m at
     most in a 2 m sea. (The PD's torques stay below 1.3e4 N m.) Finite values

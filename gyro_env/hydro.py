@@ -1,4 +1,4 @@
-"""Hydrodynamic loads on the submerged pile: Morison strip integration (SPEC §2).
+"""Hydrodynamic loads on the submerged pile: Morison strip integration (``docs/model.md``, Equations).
 
 Per unit length at a strip of the submerged pile (horizontal, the waves' direction)::
 

@@ -9,7 +9,7 @@ and the equilibrium ``z`` (thesis 3.123-3.141, with the buoyancy and gravity-lev
 our potential). States ``(x, z, theta, phi, xdot, zdot, thetadot, phidot)``; inputs
 ``(F_x, F_z, M_theta, M_phi)``; outputs the full state.
 
-PD tuning follows the thesis' loop shaping (section 2.2.5, SPEC §4): with ``G`` the plant
+PD tuning follows the thesis' loop shaping (thesis section 2.2.5): with ``G`` the plant
 ``M_phi -> phi`` at the crossover ``f_c``, ``K_t = 1/|G(f_c)|``, ``K_p = K_t/3``,
 ``K_d = K_p/omega_d``, ``omega_d = 2 pi f_c/3``; the integral action is left out (``K_i = 0``),
 as the thesis found it redundant. The PD feeds back the gimbal state only:
@@ -134,7 +134,7 @@ def bode(sys: control.StateSpace, inp: str, out: str, freqs_hz: np.ndarray
 
 def tune_pd(params: SystemParams | None = None, *, submergence_m: float = 15.0,
             crossover_hz: float = 0.3) -> dict:
-    """The thesis' loop-shaping PD for the gimbal (SPEC §4).
+    """The thesis' loop-shaping PD for the gimbal (thesis section 2.2.5).
 
     Returns a dict with ``kp`` (N m/rad), ``kd`` (N m s/rad), ``ki`` (0, as in the thesis),
     ``plant_gain_db`` (``|M_phi -> phi|`` at the crossover), ``phase_margin_deg``,

@@ -1,5 +1,5 @@
 """The pile in three dimensions: one or two CMGs with their full gyroscopic coupling, the
-wire and gripper in 3-D, Morison loads in both horizontal directions (SPEC §9).
+wire and gripper in 3-D, Morison loads in both horizontal directions (``docs/model.md``, Three dimensions).
 
 The equations come from the Lagrangian in :mod:`gyro_env.derive3d` (sympy), generated into
 :mod:`gyro_env._eom3d`; this module assembles the plant's parameter vector, adds what is

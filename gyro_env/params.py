@@ -1,7 +1,7 @@
 """System parameters of the monopile / crane wire / gripper / CMG model.
 
 All quantities are SI (m, kg, s, N, rad) unless the name says otherwise. The defaults are the
-thesis' tables 3.1 and 3.5 (see ``shared/SPEC.md`` §1).
+thesis' tables 3.1 and 3.5 (see ``docs/model.md``, Parameters).
 
 Two layers:
 
@@ -16,7 +16,7 @@ Conventions (thesis §3.1): origin at the crane tip, ``x`` horizontal (wave dire
 mean sea level at ``z = -crane_height_m``. Distances along the pile are measured from its top
 (the hook). The generalized coordinate ``(x, z)`` is the centre of the horizontal (``m_x``)
 mass distribution -- pile, CMG, trapped and added water -- as in thesis eq. 3.130, with the
-CMG as a point mass at the pile top (SPEC slip 3.130).
+CMG as a point mass at the pile top (a slip of the thesis, eq. 3.130: ``docs/model.md``, Where the model differs from the thesis).
 """
 
 from __future__ import annotations

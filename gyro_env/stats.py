@@ -1,4 +1,4 @@
-"""Statistics of response records (SPEC §6).
+"""Statistics of response records (``docs/evaluation.md``).
 
 * :func:`mpm` -- most probable maximum ``mu + sigma sqrt(2 ln(T / T_z))`` (thesis 4.3) with
   ``T_z`` the mean zero up-crossing period of the record (about its mean).

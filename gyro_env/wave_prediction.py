@@ -22,11 +22,11 @@ waves' mean direction, one scan every ``scan_period_s``; the last ``n_scans`` ar
 ===================  ==========  ====================================================
 field                default     source
 ===================  ==========  ====================================================
-``scan_period_s``    1.5 s       issue 22 / SPEC §10 ("a scan every ~1.5 s")
+``scan_period_s``    1.5 s       a typical X-band scan ("a scan every ~1.5 s")
 ``r_min_m``          100 m       assumed: the near range beside the vessel, whose own
                                  motion and shadow disturb the wave field and image
 ``r_max_m``          700 m       assumed; the sea must be seen ~375 m up-wave for 60 s
-                                 at Tp 8 s (SPEC §10); X-band sea clutter carries wave
+                                 at Tp 8 s; X-band sea clutter carries wave
                                  signatures out to about 3 nautical miles (Coastal Wiki,
                                  "Waves and currents by X-band radar")
 ``cell_m``           7.5 m       assumed: a short radar pulse's range resolution

@@ -1,4 +1,4 @@
-"""Sea states: JONSWAP spectra, irregular linear wave trains and their kinematics (SPEC §2).
+"""Sea states: JONSWAP spectra, irregular linear wave trains and their kinematics (``docs/model.md``, Equations).
 
 * :func:`jonswap` -- JONSWAP spectral density ``S(omega)`` in m^2 s/rad (sigma 0.07 / 0.09),
   peak enhancement by the DNV rule (:func:`dnv_gamma`, thesis 2.73) unless given, normalized

@@ -125,7 +125,7 @@ def write_report(res: dict, summ: dict, out: Path, elapsed_s: float | None = Non
         ths = "–" if th is None else " / ".join("–" if v is None else f"{v} %" for v in th)
         lines.append(f"| {lab} | {100 * max(r):.0f} % | {100 * np.mean(r):.0f} % | {ths} |")
     lines += ["", "The thesis' percentages are for its linear CMG without rate limit, end stops or "
-              "sin(phi): an upper bound, not a machine (SPEC §3). Ours are under the limits above.", ""]
+              "sin(phi): an upper bound, not a machine (docs/model.md, The CMG). Ours are under the limits above.", ""]
     for name, cap in (("mpm_vs_tp.png", "MPM wire angle against Tp"),
                       ("timeseries.png", "time-series excerpt (first case shown)"),
                       ("spectra.png", "response spectra of the wire angle")):

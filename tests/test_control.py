@@ -121,7 +121,7 @@ def test_preview_mpc_beats_the_pd_within_its_time_budget():
 
 
 def test_mpc_without_sensor_is_no_better_than_the_pd():
-    """Without wave information the constrained MPC is at the PD's level (SPEC: the PD is
+    """Without wave information the constrained MPC is at the PD's level (the PD is
     already as good as a constrained controller without preview); a leak of the future
     into the blind MPC would show as a clear gain."""
     from gyro_env.agents.mpc import TUNED, PreviewMPC

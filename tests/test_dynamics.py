@@ -145,7 +145,7 @@ def test_energy_test_can_fail_with_a_coarse_step():
     e_eq = dyn.total_energy(dyn.equilibrium_state(plant), p)
     traj = dyn.simulate(s0, p, 72000, 0.05, np.zeros(1), np.zeros(3))
     drift = abs(dyn.total_energy(traj[-1], p) - dyn.total_energy(s0, p)) / (dyn.total_energy(s0, p) - e_eq)
-    assert drift > 1e-4       # SPEC §8: RK4 at 0.05 s damps the heave mode measurably
+    assert drift > 1e-4       # docs/model.md, numerical facts: RK4 at 0.05 s damps the heave mode measurably
 
 
 def test_wire_is_tension_only():

@@ -1,4 +1,4 @@
-"""Thesis numbers of the derived quantities (SPEC §5) and input validation."""
+"""Thesis numbers of the derived quantities (thesis tables 3.1-3.5) and input validation."""
 
 import dataclasses
 import math

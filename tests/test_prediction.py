@@ -1,4 +1,4 @@
-"""The realistic wave sensors (issue 22): radar and buoys up-wave, the deterministic wave
+"""The realistic wave sensors: radar and buoys up-wave, the deterministic wave
 prediction of the preview (:mod:`gyro_env.wave_prediction`), what the 2-D and 3-D envs
 observe and report with them, and the bad inputs. Each test says which bug would break it."""
 

@@ -17,7 +17,7 @@ from gyro_env.linear import linear_model_of, numerical_jacobian
 from gyro_env.registration import ENV_VERSIONS, canonical_env_id, env_id_for, physics_of
 
 ROOT = Path(__file__).resolve().parents[1]
-# the locked pile's first natural frequency at 15 m (issue 24; thesis model: 0.1302 Hz)
+# the locked pile's first natural frequency at 15 m (thesis model: 0.1302 Hz)
 FIRST_MODE_HZ = {"MonopileCMG-v1": 0.1152, "MonopileCMG-v0": 0.1302}
 
 
