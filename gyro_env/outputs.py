@@ -45,7 +45,7 @@ import time
 from pathlib import Path
 from typing import Iterator
 
-__all__ = ["MANIFEST", "MAX_OUTPUT_ENTRIES", "OutputError", "check_output_dir",
+__all__ = ["MANIFEST", "MAX_OUTPUT_ENTRIES", "OutputError", "check_output_dir", "check_writable",
            "check_plain_name", "output_dir", "read_manifest", "write_manifest"]
 
 MANIFEST = ".monopile-cmg.json"
@@ -147,6 +147,10 @@ def check_output_dir(out: str | Path, *, overwrite: bool = False, flag: str = "-
         raise OutputError(f"{flag} {out} is a symbolic link; name the folder itself")
     if target.exists() and not target.is_dir():
         raise OutputError(f"{flag} {out} exists and is not a folder; it is left as it is")
+    if target.is_dir() and os.path.ismount(target):
+        raise OutputError(f"{flag} {out} is a mount point: an output takes its folder's place "
+                          "in one rename, which a mount point cannot; name a folder in it")
+    check_writable(target.parent, flag, out)
     if not target.is_dir() or _is_empty_dir(target):
         return target
     m = read_manifest(target)
@@ -172,6 +176,19 @@ def check_output_dir(out: str | Path, *, overwrite: bool = False, flag: str = "-
         raise OutputError(f"{flag} {out} is an output of 'monopile-cmg {m['command']}', not of "
                           f"'{command}': pass --overwrite to replace it")
     return target
+
+
+def check_writable(folder: str | Path, flag: str, shown=None) -> Path:
+    """Refuse (:class:`OutputError`, before any work) a location whose nearest existing folder
+    cannot be written: ``folder`` itself or, if it does not exist yet, its first existing
+    parent (where it would be created)."""
+    p = Path(folder)
+    while not p.exists() and p != p.parent:
+        p = p.parent
+    if not p.is_dir() or not os.access(p, os.W_OK | os.X_OK):
+        raise OutputError(f"{flag} {shown if shown is not None else folder}: {p} cannot be "
+                          "written (checked before any work)")
+    return p
 
 
 # ---------------------------------------------------------------- processes

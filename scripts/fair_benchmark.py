@@ -86,6 +86,11 @@ def parse(argv=None):
         ap.error("--merge-rtol needs --merge")
     if args.duration < 100.0:
         ap.error("--duration must be at least 100 s (the first 40 s are left out)")
+    if args.cache is not None:
+        from gyro_env.outputs import check_writable
+        if Path(args.cache).exists() and not Path(args.cache).is_dir():
+            ap.error(f"--cache {args.cache} is not a folder")
+        check_writable(args.cache, "--cache")        # not a read-only folder found mid-run
     return args
 
 

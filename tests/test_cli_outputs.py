@@ -450,7 +450,8 @@ def test_the_source_hash_sees_an_edit(tmp_path, monkeypatch):
 @pytest.mark.parametrize("argv, match", [
     (["train", "--algo", "ppo", "--device", "foo"], "not a torch device"),
     (["train", "--algo", "ppo", "--seed", str(2 ** 64)], r"within \[0, 2\*\*32\)"),
-    (["evaluate", "--baselines", "PD", "--duration", "1e12"], "--duration must be within"),
+    (["evaluate", "--baselines", "PD", "--duration", "1e12"],
+     r"--duration: .1e12. must be in \(0, 21600\] s"),
     (["analyze", "--submergence", "45"], "--submergence must be at most 40"),
     (["analyze", "--crossover-hz", "0"], "must be > 0"),
     (["study3d", "--duration", "10"], "--duration must be within"),
