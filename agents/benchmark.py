@@ -37,7 +37,7 @@ from gyro_env.seeds import HELD_OUT_SEED_BASE
 from gyro_env.wave_prediction import sensor_kind
 
 from .evaluation import (THESIS_TPS, Case, ControllerSpec, Task, _job_key,  # noqa: F401
-                         run_jobs)
+                         run_controller, run_jobs)
 from .scores import iqm, normalized_score, stratified_bootstrap_ci
 
 __all__ = ["Task", "check_raw_results", "benchmark_tasks", "classical_controllers", "preview_controllers",

@@ -205,7 +205,7 @@ def run_campaign(campaign: Campaign, root: str | Path, *, backend: str = "local"
                  progress: bool = True) -> dict:
     """Train every run of ``campaign`` not yet finished under ``root``; returns (and writes
     to ``root/campaign.json``) the manifest of all runs."""
-    from gyro_env.outputs import check_output_dir, read_manifest, write_manifest
+    from gyro_env.outputs import read_manifest, write_manifest
     m = read_manifest(root) if Path(root).is_dir() else None
     if m is None or m.get("command") != "campaign":
         # new or empty (an earlier campaign's root is recognized by its manifest, never by a

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gyro_env.core import EngineConfig
+from gyro_env.defaults import MAX_TORQUE_NM
 from gyro_env.dynamics import HALF_PI, pd_torque
 from gyro_env.observation import obs_layout
 from gyro_env.params import SystemParams, check_number
@@ -72,7 +73,7 @@ class PDController(Controller):
     kd: float
     end_stop_rad: float = math.pi / 3
     rate_limit: float = 0.3
-    max_torque_Nm: float = 4e5
+    max_torque_Nm: float = MAX_TORQUE_NM
     name: str = "PD"
 
     def __post_init__(self) -> None:

@@ -31,7 +31,7 @@ import numpy as np
 from numba import prange
 
 from ._jit import njit
-from .defaults import CONTROL_DT_S, DT_S, ENV_COMPONENTS, ENV_RAMP_S
+from .defaults import CONTROL_DT_S, DT_S, ENV_COMPONENTS, ENV_RAMP_S, MAX_TORQUE_NM
 from .dynamics import (CMGConfig, HALF_PI, N_P, P_L0, P_L0DOT, P_LCG, advance,
                        equilibrium_state, make_plant, moment_tracking_torque, outputs,
                        pd_torque)
@@ -208,7 +208,7 @@ class EngineConfig:
     hydro: HydroConfig = field(default_factory=HydroConfig)
     dt: float = DT_S
     n_sub: int = round(CONTROL_DT_S / DT_S)
-    max_torque_Nm: float = 4e5
+    max_torque_Nm: float = MAX_TORQUE_NM
     max_steps: int = 3000
     wire_limit_rad: float = math.radians(10.0)
     reward_weights: tuple = (1.0, 0.5, 0.05, 0.0)

@@ -38,3 +38,5 @@ RUN_RAMP_S = 50.0             #: the waves' build-up in a whole run, s
 ENV_MPM_SKIP_S = 2 * ENV_RAMP_S   #: an episode's statistics start here, s
 RUN_MPM_SKIP_S = 2 * RUN_RAMP_S   #: a whole run's statistics start here, s
 SUBMERGENCE_M = 15.0          #: the thesis' tuning case, m
+MAX_TORQUE_NM = 4e5           #: the action's scale: gimbal torque at action 1, N m (enough to
+                              #: hold any gimbal rate against the gyroscopic reaction)

@@ -14,7 +14,8 @@ from gymnasium import spaces
 
 from .core import (DEFAULT_LOWERING_TO_M, ENGINE_CHECKS, Engine, EngineConfig, EpisodeSpec,
                    check_lowering_to, draw_episode, _range)
-from .defaults import CONTROL_DT_S, DT_S, ENV_COMPONENTS, ENV_RAMP_S, SUBMERGENCE_M
+from .defaults import (CONTROL_DT_S, DT_S, ENV_COMPONENTS, ENV_RAMP_S, MAX_TORQUE_NM,
+                       SUBMERGENCE_M)
 from .dynamics import CMG_MODELS, CMG_MODES, CMGConfig, DEFAULT_END_STOP_DEG
 from .hydro import HydroConfig
 from .params import (SystemParams, check_choice, check_instance, check_int, check_number,
@@ -35,7 +36,7 @@ def engine_config(*, params: SystemParams | None = None, gravity_lever: str | No
                   cmg_model: str = "nonlinear",
                   cmg_mode: str = "active", rate_limit: float | None = None,
                   end_stop_deg: float = DEFAULT_END_STOP_DEG, moment_cap_Nm: float = math.inf,
-                  spin_momentum_scale: float = 1.0, max_torque_Nm: float = 4e5,
+                  spin_momentum_scale: float = 1.0, max_torque_Nm: float = MAX_TORQUE_NM,
                   control_dt: float = CONTROL_DT_S, dt: float = DT_S, episode_s: float = 300.0,
                   wire_angle_limit_deg: float = 10.0, reward_weights=(1.0, 0.5, 0.05, 0.0),
                   gimbal_only_obs: bool = False, wave_sensor: bool | str = False,

@@ -55,13 +55,12 @@ from ._jit import njit
 
 from . import _eom3d
 from .dynamics import _CMG_CHECKS, DEFAULT_END_STOP_DEG, HALF_PI, pushes_past_stop
-from .hydro import HydroConfig, strips
 from .params import (Scenario, SystemParams, check_bool, check_choice, check_fields,
                      check_instance, check_nonnegative, check_number, check_positive,
                      cmg_ring, optional, scenario)
 
 __all__ = ["Ring", "Model3DConfig", "MOUNTINGS", "CONFIGURATIONS", "Plant3D", "make_plant3d", "rhs3d",
-           "rk4_step3d", "energy3d", "outputs3d", "equilibrium_state3d", "STATE_NAMES_3D",
+           "rk4_step3d", "energy3d", "outputs3d", "equilibrium_state3d",
            "DEFAULT_YAW_STIFFNESS", "DEFAULT_YAW_DAMPING_RATIO", "linear_model3d",
            "numerical_jacobian3d", "natural_frequencies_hz", "project3d", "morison3d",
            "free_motion3d", "work3d", "assemble3d", "WORK_SIZE"]
@@ -82,11 +81,6 @@ _NC = len(_eom3d.CMG_PARAMS)
 # extra entries after the generated parameters and the rings
 X_NCMG, X_MODE, X_RATE, X_STOP, X_CPSI, X_PLANAR, X_TMAX, X_L0DOT = range(8)
 N_X = 8
-
-
-def STATE_NAMES_3D(n_cmg: int) -> tuple[str, ...]:
-    q = DOF_3D + tuple(f"phi{k + 1}" for k in range(n_cmg))
-    return q + tuple(f"{n}dot" for n in q)
 
 
 @dataclass(frozen=True)
@@ -606,11 +600,6 @@ def equilibrium_state3d(plant: Plant3D, *, theta_deg: float = 0.0,
     s[4] = math.radians(chi_deg)
     s[6:plant.nq] = HALF_PI
     return s
-
-
-def plant_strips(plant: Plant3D, hydro: HydroConfig = HydroConfig()):
-    """The Morison strips of the plant's scenario (the 2-D ones)."""
-    return strips(plant.scenario, hydro)
 
 
 def linear_model3d(plant: Plant3D) -> np.ndarray:

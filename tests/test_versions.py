@@ -151,8 +151,15 @@ def test_save_agent_records_the_env_id(tmp_path):
 # ---------------------------------------------------------------- release
 
 def test_version_is_one_and_the_changelog_names_it():
-    project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
-    assert project["version"] == gyro_env.__version__ == "0.2.0"
+    """The version is written once (gyro_env.__version__, read by setuptools) and the
+    installed distribution reports it."""
+    from importlib.metadata import version
+    toml = tomllib.loads((ROOT / "pyproject.toml").read_text())
+    project = toml["project"]
+    assert "version" not in project and project["dynamic"] == ["version"]
+    assert toml["tool"]["setuptools"]["dynamic"]["version"] == {"attr": "gyro_env.__version__"}
+    assert re.fullmatch(r"\d+\.\d+\.\d+", gyro_env.__version__)
+    assert version("monopile-cmg") == gyro_env.__version__
     log = (ROOT / "CHANGELOG.md").read_text()
     releases = re.findall(r"^## \[(\d+\.\d+\.\d+)\] - (\d{4}-\d{2}-\d{2})$", log, re.M)
     assert releases and releases[0][0] == gyro_env.__version__, releases
