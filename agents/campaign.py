@@ -32,7 +32,8 @@ from pathlib import Path
 
 from gyro_env.params import check_int
 
-__all__ = ["RunSpec", "Campaign", "load_campaign", "campaign_file", "train_run", "run_campaign"]
+__all__ = ["RunSpec", "Campaign", "load_campaign", "campaign_file", "train_run", "run_campaign",
+           "run_records", "learning_curves", "plot_learning_curves"]
 
 _RUN_KEYS = {"algo", "conf_file", "timesteps", "env_kwargs", "n_envs", "eval_every", "imitation",
              "residual"}
@@ -257,3 +258,77 @@ def run_campaign(campaign: Campaign, root: str | Path, *, backend: str = "local"
               unit="run", on_result=finished)
     write()
     return manifest
+
+
+# ---------------------------------------------------------------- learning curves
+
+def run_records(root: str | Path, spec: RunSpec) -> dict | None:
+    """A run's validation records so far, ``(steps, reward, MPM wire deg, wall s)`` rows:
+    a finished run's ``evaluations.npz``, or an unfinished one's last checkpoint (in the
+    partial folder it left beside its target); None before its first checkpoint."""
+    import numpy as np
+
+    from gyro_env._files import read_json
+    from gyro_env.outputs import _leftovers, read_manifest
+    folder = Path(root) / spec.folder
+    if (folder / "training.json").is_file():
+        with np.load(folder / "evaluations.npz") as z:
+            return {"records": z["records"].tolist(), "finished": True}
+    best = None
+    for p in _leftovers(folder.parent, folder.name):
+        m = read_manifest(p)
+        if m is None or m.get("command") != "train":
+            continue
+        for s in sorted((p / "checkpoints").glob("step-*/state.json")):
+            state = read_json(s, "checkpoint")
+            if best is None or state["num_timesteps"] > best["num_timesteps"]:
+                best = state
+    return None if best is None else {"records": best["records"], "finished": False}
+
+
+def learning_curves(campaign: Campaign, root: str | Path) -> dict:
+    """Every run's validation records (:func:`run_records`) by configuration and seed."""
+    out: dict[str, dict] = {}
+    for spec in campaign.runs:
+        rec = run_records(root, spec)
+        if rec is not None:
+            out.setdefault(spec.config, {})[spec.seed] = rec
+    return out
+
+
+def plot_learning_curves(curves: dict, references: dict, path: str | Path,
+                         title: str = "") -> None:
+    """Validation MPM wire angle against environment steps and against wall time, one line
+    per run, with the references (label -> MPM, e.g. the PD's and the MPC's with the same
+    sensor) as horizontal lines."""
+    from gyro_env._optional import require
+    matplotlib = require("matplotlib", "the learning-curve plot")
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+    fig, ax = plt.subplots(1, 2, figsize=(11, 3.8), sharey=True)
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for j, (cfg, runs) in enumerate(sorted(curves.items())):
+        for k, (seed, rec) in enumerate(sorted(runs.items())):
+            r = np.asarray(rec["records"], float)
+            if r.size == 0:
+                continue
+            lab = cfg if k == 0 else None
+            style = "-" if rec["finished"] else "--"
+            ax[0].plot(r[:, 0] / 1e6, r[:, 2], style, color=colours[j % len(colours)],
+                       lw=1.2, label=lab)
+            ax[1].plot(r[:, 3] / 3600.0, r[:, 2], style, color=colours[j % len(colours)],
+                       lw=1.2, label=lab)
+    for i, (lab, v) in enumerate(references.items()):
+        for a in ax:
+            a.axhline(v, color="k", ls=[":", "-."][i % 2], lw=1, label=lab)
+    ax[0].set_xlabel("environment steps (millions)")
+    ax[1].set_xlabel("wall time (hours, one core)")
+    ax[0].set_ylabel("validation MPM wire angle (deg)")
+    for a in ax:
+        a.grid(alpha=0.3)
+    ax[1].legend(fontsize=7, loc="upper right")
+    fig.suptitle(title or "learning curves (dashed: run still in progress)", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

@@ -37,6 +37,10 @@ def parse(argv=None):
     ap.add_argument("--workers", type=cli.positive_int, default=2)
     ap.add_argument("--ray-address", default=None)
     ap.add_argument("--dry-run", action="store_true", help="list the runs and their state")
+    ap.add_argument("--curves", default=None, metavar="OUT",
+                    help="train nothing: write the runs' learning curves so far (finished "
+                         "and in progress) into the folder OUT (curves.png, curves.json) with "
+                         "the PD's and the same-sensor preview MPC's validation MPM as lines")
     ap.add_argument("--no-progress", action="store_true")
     return ap.parse_args(argv)
 
@@ -49,6 +53,8 @@ def main(argv=None) -> dict:
     path = Path(args.file) if args.file else campaign_file(args.campaign)
     camp = load_campaign(path, only=args.only, seeds=args.seeds, timesteps=args.timesteps)
     root = Path(args.root)
+    if args.curves is not None:
+        return _curves(args, camp, root)
     if args.dry_run:
         for r in camp.runs:
             done = (root / r.folder / "training.json").is_file()
@@ -66,6 +72,36 @@ def main(argv=None) -> dict:
               f"{'  (resumed)' if r.get('resumed') else ''}")
     print(f"manifest: {root / 'campaign.json'}")
     return manifest
+
+
+def _curves(args, camp, root) -> dict:
+    import json
+    from pathlib import Path
+
+    from gyro_env.agents.campaign import learning_curves, plot_learning_curves
+    from gyro_env.agents.controllers import PDController
+    from gyro_env.agents.mpc import PreviewMPC
+    from gyro_env.agents.training import EvalOnGrid, prepare
+    cli.check_out(args, args.curves, command="campaign-curves")
+    curves = learning_curves(camp, root)
+    if not curves:
+        raise ValueError(f"--root {root}: no run has a checkpoint or a result yet")
+    # the references on the validation set, with the first configuration's sensor
+    spec = next(s for s in camp.runs if s.config in curves)
+    env_kwargs = prepare(spec.settings(root / ".curves-check"))["env_kwargs"]
+    from gyro_env.env import engine_config
+    cfg = engine_config(**{k: v for k, v in env_kwargs.items()
+                           if k not in ("hs_range", "submergence_range")})
+    refs = {"thesis PD": EvalOnGrid(env_kwargs)(PDController.thesis(cfg))[1],
+            "preview MPC, same sensor": EvalOnGrid(env_kwargs)(PreviewMPC(cfg))[1]}
+    with cli.output_dir(args, "campaign-curves", out=args.curves) as out:
+        plot_learning_curves(curves, refs, out / "curves.png",
+                             f"{Path(camp.path).name}: validation MPM (dashed: in progress)")
+        doc = {"campaign": camp.path, "root": str(root), "references_mpm_wire_deg": refs,
+               "runs": {c: {str(k): v for k, v in r.items()} for c, r in curves.items()}}
+        (out / "curves.json").write_text(json.dumps(doc, indent=1) + "\n")
+    print(f"wrote {args.curves}/curves.png and curves.json")
+    return doc
 
 
 if __name__ == "__main__":
