@@ -366,11 +366,70 @@ NORTHERN_NORTH_SEA = HaverModel(
            "lognormal-Weibull Hs and lognormal Tp | Hs, parameters as tabulated by Sagli "
            "(2000, NTNU PhD thesis, pp. 45-47) and as the defaults of WAFO's pdfseastate")
 
+def scatter_from_tz(name: str, hs_m, tz_s, cells, *, source: str = "",
+                    tp_step: float = 1.0) -> "Scatter":
+    """A scatter table in Hs x Tp from one in Hs x Tz (zero-crossing period, as DNV-RP-C205
+    and IACS Rec. 34 give theirs): each cell's Tp is its JONSWAP sea's under the DNV
+    peak-enhancement rule (:func:`gyro_env.waves.tp_from_tz`: from the spectral moments,
+    ``Tp / Tz`` 1.25-1.41 as gamma falls from 5 to 1, not a constant), and its probability
+    is shared between the two Tp centres ``tp_step`` apart around it in proportion to its
+    distance from each (which keeps each row's probability and mean Tp)."""
+    from .waves import tp_from_tz
+    hs = np.asarray(hs_m, float)
+    tz = np.asarray(tz_s, float)
+    p = np.asarray(cells, float)
+    if p.shape != (hs.size, tz.size):
+        raise ValueError(f"scatter {name}: cells must be ({hs.size}, {tz.size}); got {p.shape}")
+    tp = np.array([[tp_from_tz(h, t) for t in tz] for h in hs])
+    step = check_number("tp_step", tp_step, finite=True)
+    lo = math.floor(tp.min() / step) * step
+    grid = lo + step * np.arange(int(math.ceil((tp.max() - lo) / step)) + 1)
+    out = np.zeros((hs.size, grid.size))
+    for i in range(hs.size):
+        x = (tp[i] - lo) / step
+        j = np.minimum(np.floor(x).astype(int), grid.size - 2)
+        f = x - j
+        np.add.at(out[i], j, p[i] * (1.0 - f))
+        np.add.at(out[i], j + 1, p[i] * f)
+    keep = out.sum(axis=0) > 0
+    first, last = np.flatnonzero(keep)[[0, -1]]
+    return Scatter(name, tuple(hs), tuple(grid[first:last + 1]),
+                   tuple(map(tuple, out[:, first:last + 1] / out.sum())), source)
+
+
+@functools.lru_cache(maxsize=None)
+def north_atlantic() -> "Scatter":
+    """The North Atlantic (IACS Rec. 34 = DNV-RP-C205 Table C-2: Hs x Tz per 100 000
+    observations; the package's copy with its provenance: ``gyro_env/data/
+    north_atlantic_scatter_iacs_rec34.csv``) in Hs x Tp (:func:`scatter_from_tz`)."""
+    from ._files import read_text
+    f = Path(__file__).resolve().parent / "data" / "north_atlantic_scatter_iacs_rec34.csv"
+    text = read_text(f, "the North Atlantic table")
+    notes, rows = [], []
+    for line in text.splitlines():
+        if line.startswith("#"):
+            notes.append(line.lstrip("# ").strip())
+        elif line.strip():
+            rows.append(line.split(","))
+    head, body = rows[0], [r for r in rows[1:] if r[0] != "col_sum_published"]
+    col_sums = next(r for r in rows if r[0] == "col_sum_published")
+    tz = [float(c) for c in head[1:-1]]                  # the last column: published sums
+    hs = [float(r[0]) for r in body]
+    cells = np.array([[float(c) for c in r[1:-1]] for r in body])
+    row_pub = np.array([float(r[-1]) for r in body])
+    col_pub = np.array([float(c) for c in col_sums[1:len(tz) + 1]])
+    if abs(cells.sum() - 1e5) > 1.0 or np.max(np.abs(cells.sum(axis=1) - row_pub)) > 0.5 \
+            or np.max(np.abs(cells.sum(axis=0) - col_pub)) > 0.5:
+        raise ValueError(f"{f}: its cells do not sum to the published totals")
+    return scatter_from_tz("north-atlantic", hs, tz, cells / 1e5,
+                           source="IACS Rec. 34 / DNV-RP-C205 Table C-2 (North Atlantic), "
+                                  "Hs x Tz converted to Tp by the JONSWAP moments with the "
+                                  "DNV gamma; " + " ".join(notes[:3]))
+
+
 SITES = {"north-sea": NORTH_SEA, "northern-north-sea": NORTHERN_NORTH_SEA}
-_NOT_SHIPPED = {"north-atlantic": "DNV-RP-C205 Table C-2 (North Atlantic, Hs x Tz) is not "
-                                  "shipped: its numbers could not be verified here; give the "
-                                  "table as a CSV file (Tz converted to Tp; format: "
-                                  "gyro_env.climate)"}
+#: sites read from tables in the package, by name
+TABLE_SITES = {"north-atlantic": north_atlantic}
 
 
 def site(name_or_path: str) -> Scatter:
@@ -379,13 +438,13 @@ def site(name_or_path: str) -> Scatter:
     key = str(name_or_path)
     if key in SITES:
         return SITES[key].scatter(key)
-    if key in _NOT_SHIPPED:
-        raise ValueError(f"site {key!r}: {_NOT_SHIPPED[key]}")
+    if key in TABLE_SITES:
+        return TABLE_SITES[key]()
     path = Path(key)
     if path.suffix.lower() == ".csv" or path.exists():
         return read_scatter_csv(path)
-    raise ValueError(f"unknown site {key!r}: choose {sorted(SITES)} or a CSV scatter table "
-                     "(FILE.csv)")
+    raise ValueError(f"unknown site {key!r}: choose {sorted(SITES) + sorted(TABLE_SITES)} or "
+                     "a CSV scatter table (FILE.csv)")
 
 
 def read_scatter_csv(path: str | Path) -> Scatter:

@@ -39,7 +39,8 @@ from .params import check_number
 
 __all__ = ["dnv_gamma", "tp_range", "jonswap", "spectral_moment", "wave_number", "WaveTrain",
            "irregular_waves", "regular_wave", "cos2s_spreading", "spreading_directions",
-           "directional_tables", "GRAVITY", "DEFAULT_COMPONENTS"]
+           "directional_tables", "tp_over_tz", "tp_from_tz", "GRAVITY",
+           "DEFAULT_COMPONENTS"]
 
 GRAVITY = 9.81
 #: the structural damping ratio assumed for the response-resolving bins (the locked pile's
@@ -393,3 +394,43 @@ def directional_tables(train: WaveTrain, directions: np.ndarray, t0: float, dt: 
             t0, dt, n, z, diffraction_radius=diffraction_radius)
         out[i], out[2 + i] = u, a
     return eta, out
+
+
+# ---------------------------------------------------------------- periods of a spectrum
+
+@functools.lru_cache(maxsize=1024)
+def tp_over_tz(gamma: float) -> float:
+    """``Tp / Tz`` of the JONSWAP spectrum with peak enhancement ``gamma`` (the shape is
+    scale-free, so the ratio depends on gamma alone): ``Tz = 2 pi sqrt(m0 / m2)`` from the
+    spectral moments, integrated in ``x = omega / omega_p`` to 1e-12. 1.408 for
+    Pierson-Moskowitz (gamma 1), 1.286 at gamma 3.3."""
+    gamma = _positive("gamma", gamma)
+    f0 = lambda x: float(_shape(np.array([x]), 1.0, gamma)[0])          # noqa: E731
+    f2 = lambda x: x * x * f0(x)                                           # noqa: E731
+    pts = [0.2, 0.93, 1.0, 1.09, 20.0]
+
+    def integral(f):
+        inner = sum(integrate.quad(f, a, b, limit=200, epsabs=0, epsrel=1e-12)[0]
+                    for a, b in zip(pts[:-1], pts[1:]))
+        return inner + integrate.quad(f, 20.0, np.inf, epsabs=0, epsrel=1e-12)[0]
+
+    # omega_p = 1: Tp = 2 pi, Tz = 2 pi sqrt(m0 / m2)
+    return math.sqrt(integral(f2) / integral(f0))
+
+
+def tp_from_tz(hs: float, tz: float) -> float:
+    """The peak period of the JONSWAP sea with significant height ``hs`` and zero-crossing
+    period ``tz`` under the DNV peak-enhancement rule (:func:`dnv_gamma`, which depends on
+    ``Tp / sqrt(Hs)``): the root of ``Tp = tp_over_tz(dnv_gamma(hs, Tp)) Tz`` (unique: the
+    ratio falls from 1.408 to 1.25 as gamma rises), by bisection to 1e-12 s."""
+    hs, tz = _positive("hs", hs), _positive("tz", tz)
+    lo, hi = 1.0 * tz, 1.5 * tz                 # the ratio lies within [1.2, 1.41]
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if mid - tp_over_tz(dnv_gamma(hs, mid)) * tz < 0.0:
+            lo = mid
+        else:
+            hi = mid
+        if hi - lo < 1e-12:
+            break
+    return 0.5 * (lo + hi)

@@ -21,10 +21,10 @@ LAYERS = {
     # parameters, seeds, statistics and small utilities: import nothing above them
     **dict.fromkeys(["_cache", "_files", "_jit", "_optional", "_sources", "defaults", "outputs", "params", "seeds",
                      "stats",
-                     "registration", "lowering", "climate"], UTILITY),
+                     "registration", "lowering"], UTILITY),
     # physics: the models of the waves, the loads, the pile, the CMG and the sensors
     **dict.fromkeys(["waves", "hydro", "dynamics", "_eom3d", "derive3d", "model3d", "synthesis",
-                     "observation", "forecast", "wave_prediction"], PHYSICS),
+                     "observation", "forecast", "wave_prediction", "climate"], PHYSICS),
     **dict.fromkeys(["core", "core3d"], ENGINE),
     **dict.fromkeys(["env", "vector", "simulation", "env3d", "simulation3d", "rendering"], ENVS),
     # control design on the linear models (PD tuning, ring gains, the moment programme):

@@ -98,10 +98,9 @@ def test_northern_north_sea_reproduces_haver_and_nyhus():
     assert s.mean_hs() > site("north-sea").mean_hs()
 
 
-def test_the_north_atlantic_table_is_refused_with_the_reason():
-    with pytest.raises(ValueError, match="not shipped.*could not be verified"):
-        site("north-atlantic")
-    with pytest.raises(ValueError, match="unknown site 'baltic'"):
+def test_unknown_sites_are_refused_with_the_choices():
+    # a typo must not fall through to a file read or a default site
+    with pytest.raises(ValueError, match="unknown site 'baltic'.*north-atlantic"):
         site("baltic")
     with pytest.raises(FileNotFoundError, match="no such file"):
         site("nothere.csv")
@@ -435,7 +434,6 @@ def test_committed_ordering_locked_pd_wave_sensor_bound(committed):
 
 @pytest.mark.parametrize("argv, match", [
     (["--site", "baltic"], "unknown site 'baltic'"),
-    (["--site", "north-atlantic"], "not shipped"),
     (["--site", "missing.csv"], "no such file"),
     (["--site", "bad.csv"], "negative probability"),
     (["--duration-h", "0"], r"must be in \(0, 720\] hours"),
