@@ -33,6 +33,7 @@ from pathlib import Path
 from gyro_env.params import check_int
 
 __all__ = ["RunSpec", "Campaign", "load_campaign", "campaign_file", "train_run", "run_campaign",
+           "check_runs",
            "run_records", "learning_curves", "plot_learning_curves"]
 
 _RUN_KEYS = {"algo", "conf_file", "timesteps", "env_kwargs", "n_envs", "eval_every", "imitation",
@@ -92,12 +93,13 @@ def campaign_file(name: str) -> Path:
 
 
 def _steps(name: str, v) -> int:
+    from gyro_env._files import show
     try:
         f = float(v)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number of steps; got {v!r}") from None
-    if not f >= 1 or f != int(f):
-        raise ValueError(f"{name} must be a positive whole number of steps; got {v!r}")
+    except (TypeError, ValueError, OverflowError):
+        raise ValueError(f"{name} must be a number of steps; got {show(v)}") from None
+    if not f >= 1 or f != int(f) or f > 1e9:
+        raise ValueError(f"{name} must be a whole number of steps in [1, 1e9]; got {show(v)}")
     return int(f)
 
 
@@ -152,7 +154,8 @@ def load_campaign(path: str | Path, *, only: list[str] | None = None,
         if algo not in TRAINABLE:
             raise ValueError(f"{path}: configuration {name!r}: algo must be one of {TRAINABLE}")
         steps = timesteps if timesteps is not None else \
-            _steps(f"{name}.timesteps", cfg.get("timesteps", data.get("timesteps", 2e6)))
+            _steps(f"{path}: {name}.timesteps",
+                   cfg.get("timesteps", data.get("timesteps", 2e6)))
         env_kwargs = cfg.get("env_kwargs") or {}
         if not isinstance(env_kwargs, dict):
             raise ValueError(f"{path}: configuration {name!r}: env_kwargs must be a mapping")
@@ -175,7 +178,7 @@ def load_campaign(path: str | Path, *, only: list[str] | None = None,
                                 env_kwargs=dict(env_kwargs), conf_file=conf,
                                 n_envs=cfg.get("n_envs"), imitation=dict(imitation),
                                 residual=dict(residual),
-                                eval_every=_steps("eval_every",
+                                eval_every=_steps(f"{path}: eval_every",
                                                   cfg.get("eval_every",
                                                           data.get("eval_every", 50_000)))))
     return Campaign(str(path), tuple(runs))
@@ -191,6 +194,18 @@ def train_run(spec: RunSpec, root: str) -> dict:
 
 def _is_finished(root: Path, spec: RunSpec) -> bool:
     return (root / spec.folder / "training.json").is_file()
+
+
+def check_runs(campaign: Campaign, root) -> None:
+    """Every run's settings checked before training any (a bad configuration fails now, not
+    in an hour): a refusal names the campaign file and the configuration."""
+    from .training import prepare
+    for spec in campaign.runs:
+        try:
+            prepare(spec.settings(Path(root)))
+        except (ValueError, TypeError) as exc:
+            msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+            raise ValueError(f"{campaign.path}: configuration {spec.config!r}: {msg}") from None
 
 
 def _check_new_root(root) -> None:
@@ -213,10 +228,7 @@ def run_campaign(campaign: Campaign, root: str | Path, *, backend: str = "local"
         # campaign.json that anyone may have written)
         _check_new_root(root)
     root = Path(root).resolve()
-    # check every run's settings before training any (a bad config fails now, not in an hour)
-    from .training import prepare
-    for spec in campaign.runs:
-        prepare(spec.settings(root))
+    check_runs(campaign, root)
     root.mkdir(parents=True, exist_ok=True)
     if read_manifest(root) is None:
         write_manifest(root, "campaign")

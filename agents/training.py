@@ -432,10 +432,52 @@ def prepare(s: TrainSettings) -> dict:
     if s.critic_warmup and s.critic_warmup >= total:
         raise ValueError(f"--critic-warmup ({s.critic_warmup}) must be below the "
                          f"timesteps ({total})")
+    _check_hyperparameters(s.algo, conf, run, algo_kwargs, env_kwargs, n_envs)
     return {"env_id": env_id, "imitation": imitation, "student": student, "residual": residual,
             "critic_warmup": s.critic_warmup,
             "conf": conf, "hp": hp, "run": run, "algo_kwargs": algo_kwargs,
             "env_kwargs": env_kwargs, "n_envs": n_envs, "total": total, "out": out}
+
+
+MAX_BUFFER_SIZE = 10_000_000      #: an off-policy replay buffer's transitions
+
+
+def _check_hyperparameters(algo: str, conf, run: dict, algo_kwargs: dict, env_kwargs: dict,
+                           n_envs: int) -> None:
+    """The YAML's algorithm arguments, checked before any training: each a parameter of the
+    algorithm, numbers finite, a replay buffer of at most :data:`MAX_BUFFER_SIZE`, and the
+    model built once on the env (SB3's own checks); a refusal names the file and the key,
+    never its value's text."""
+    import inspect
+
+    from gyro_env._files import show
+
+    from .saved import ALGORITHMS
+    module, name = ALGORITHMS[algo]
+    try:
+        cls = getattr(require(module, f"training {name}"), name)
+    except ImportError:
+        return                                   # train() names the missing extra
+    allowed = set(inspect.signature(cls.__init__).parameters) - {"self", "policy", "env"}
+    for k, v in algo_kwargs.items():
+        if k not in allowed:
+            raise ValueError(f"{conf}: {show(k)} is not a {name} hyperparameter")
+        if isinstance(v, float) and not math.isfinite(v):
+            raise ValueError(f"{conf}: {k} must be a finite number")
+        if isinstance(v, int) and not isinstance(v, bool) and abs(v) > 10 ** 12:
+            raise ValueError(f"{conf}: {k} is out of any sensible range")
+    if int(algo_kwargs.get("buffer_size", 0) or 0) > MAX_BUFFER_SIZE:
+        raise ValueError(f"{conf}: buffer_size must be at most {MAX_BUFFER_SIZE:,}")
+    from .sb3 import make_sb3_vec_env
+    venv = make_sb3_vec_env(n_envs, monitor=False, **env_kwargs)
+    try:
+        cls(run.get("policy", "MlpPolicy"), venv, device="cpu", verbose=0,
+            policy_kwargs=run.get("policy_kwargs"), **algo_kwargs)
+    except Exception as exc:                     # whatever SB3 or torch raise on a value
+        raise ValueError(f"{conf}: {name} refuses these hyperparameters "
+                         f"({type(exc).__name__}); check each value's kind and range") from None
+    finally:
+        venv.close()
 
 
 def train(s: TrainSettings, *, prepared: dict | None = None) -> tuple[Path, dict]:

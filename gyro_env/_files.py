@@ -22,6 +22,7 @@ quotes at most a short, cut, ``repr`` of a value (:func:`show`), never lines of 
 from __future__ import annotations
 
 import json
+import math
 import os
 import re
 import reprlib
@@ -140,6 +141,13 @@ def _no_constant(name: str):
     raise ValueError(f"{name} is not a JSON number")
 
 
+def _finite_float(text: str) -> float:
+    v = float(text)
+    if not math.isfinite(v):                   # 1e400 reads as inf
+        raise ValueError("a number beyond the range of a double")
+    return v
+
+
 def read_json(path: str | Path, what: str = "", *, max_bytes: int = MAX_INPUT_BYTES,
               max_depth: int = MAX_DEPTH, data: bytes | None = None,
               allow_nan: bool = False):
@@ -157,7 +165,8 @@ def read_json(path: str | Path, what: str = "", *, max_bytes: int = MAX_INPUT_BY
         raise InputFileError(f"{label}: not valid JSON (not UTF-8 text at byte "
                              f"{exc.start})") from None
     try:
-        doc = json.loads(text, parse_constant=None if allow_nan else _no_constant)
+        doc = json.loads(text, parse_constant=None if allow_nan else _no_constant,
+                         parse_float=float if allow_nan else _finite_float)
     except RecursionError:
         raise InputFileError(f"{label}: nested deeper than {max_depth} levels") from None
     except json.JSONDecodeError as exc:
@@ -200,6 +209,9 @@ def read_yaml(path: str | Path, what: str = "", *, loader=None,
             where = f" at line {mark.line + 1}" if mark else ""
             problem = getattr(exc, "problem", None) or type(exc).__name__
             raise InputFileError(f"{label}: refused YAML ({problem}{where})") from None
+        except (ValueError, OverflowError, TypeError) as exc:    # e.g. a 10^5-digit number
+            raise InputFileError(f"{label}: a value YAML cannot build "
+                                 f"({type(exc).__name__})") from None
     finally:
         ld.dispose()
 

@@ -12,7 +12,8 @@ unchanged package finds its code again.
 file into the cache folder can make the next import run code of theirs. The package's cache
 folder is therefore private: created with mode 0700, and used only while it is a folder of
 this user that nobody else can write to (nor swap: its parent is this user's and writable by
-nobody else, or sticky like ``/tmp``). A folder that fails this -- shared, another user's, a
+nobody else, or sticky like ``/tmp``), and nothing inside it is a link, another user's, or
+writable by others. A folder that fails this -- shared, another user's, a
 file, unwritable -- is not used: a warning says why, and the functions are compiled in a
 private temporary folder for this process instead (slower to start, never unsafe). numba's
 own fall-backs (``__pycache__`` beside the installed package, keyed by timestamps) are never
@@ -95,6 +96,29 @@ def _unfit(folder: Path, *, parent: bool = False) -> str | None:
     return None
 
 
+def _unfit_inside(folder: Path, limit: int = 10_000) -> str | None:
+    """Why an entry inside the cache folder makes it unfit (a link, another user's, or
+    writable by others: a file planted there, or a folder one could plant in), else None."""
+    seen = 0
+    for top, dirs, files in os.walk(folder, followlinks=False):
+        for name in dirs + files:
+            seen += 1
+            if seen > limit:
+                return f"holds more than {limit} entries"
+            p = os.path.join(top, name)
+            try:
+                st = os.lstat(p)
+            except OSError:
+                continue
+            if stat.S_ISLNK(st.st_mode):
+                return f"holds a symbolic link ({p})"
+            if st.st_uid != os.getuid():
+                return f"holds an entry of another user ({p})"
+            if st.st_mode & 0o022:
+                return f"holds an entry others can write to ({p})"
+    return None
+
+
 def _prepare(folder: Path) -> str | None:
     """Create ``folder`` private (0700) if missing and check it; None when fit, else why not."""
     try:
@@ -109,6 +133,8 @@ def _prepare(folder: Path) -> str | None:
     if why is None:
         up = _unfit(folder.parent, parent=True)
         why = None if up is None else f"lies in {folder.parent}, which {up}"
+    if why is None:
+        why = _unfit_inside(folder)
     if why is None and not os.access(folder, os.W_OK | os.X_OK):
         why = "is not writable"
     return why

@@ -126,7 +126,7 @@ def _run(main_fn, argv, prog, debug) -> int:
 
 
 def _list_agents(argv: list[str]) -> None:
-    ap = argparse.ArgumentParser(prog="monopile-cmg agents", description="the shipped agents")
+    ap = ArgumentParser(prog="monopile-cmg agents", description="the shipped agents")
     ap.parse_args(argv)
     from gyro_env.agents.saved import shipped_agents, shipped_folder
     for name in shipped_agents():
@@ -136,7 +136,7 @@ def _list_agents(argv: list[str]) -> None:
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     debug, argv = _debug(argv)
-    ap = argparse.ArgumentParser(
+    ap = ArgumentParser(
         prog="monopile-cmg", formatter_class=argparse.RawDescriptionHelpFormatter,
         description="MonopileCMG: a CMG-stabilized monopile in the waves -- simulator, "
                     "Gymnasium environment, baselines, agents.",
@@ -207,6 +207,27 @@ def check_out(args: argparse.Namespace, out: str | Path | None = None, *,
     from gyro_env.outputs import check_output_dir
     check_output_dir(args.out if out is None else out,
                      overwrite=getattr(args, "overwrite", False), command=command)
+
+
+class ArgumentParser(argparse.ArgumentParser):
+    """argparse's parser whose refusals are one line, ``prog: error: message (--help for the
+    usage)``, with status 2: the same shape as the commands' other errors."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message} (--help for the usage)\n")
+
+
+MAX_LIST = 64                 #: values of one list argument (--tp, --tps, --scales, ...)
+
+
+class BoundedList(argparse.Action):
+    """``nargs="+"`` with at most :data:`MAX_LIST` values (a pasted sequence of thousands of
+    periods is refused at once, naming the flag)."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        if len(values) > MAX_LIST:
+            parser.error(f"{option_string} takes at most {MAX_LIST} values; got {len(values)}")
+        setattr(namespace, self.dest, values)
 
 
 # ---------------------------------------------------------------- argparse types

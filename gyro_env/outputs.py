@@ -40,6 +40,7 @@ import re
 import secrets
 import shutil
 import signal
+import stat
 import sys
 import time
 from pathlib import Path
@@ -66,11 +67,20 @@ def check_plain_name(text: str) -> str:
     return text
 
 
+def _home() -> Path | None:
+    try:
+        return Path.home().resolve()
+    except (RuntimeError, KeyError, OSError):
+        return None
+
+
 def read_manifest(folder: str | Path) -> dict | None:
-    """The manifest of an output folder, or None where it has none (or not a readable one)."""
+    """The manifest of an output folder, or None where it has none (or not a readable one:
+    a link, another kind of file, too large, not JSON)."""
     f = Path(folder) / MANIFEST
     try:
-        if not f.is_file() or f.stat().st_size > 1 << 20:
+        st = f.lstat()
+        if not stat.S_ISREG(st.st_mode) or st.st_size > 1 << 20:
             return None
         doc = json.loads(f.read_text())
     except (OSError, ValueError):
@@ -143,6 +153,10 @@ def check_output_dir(out: str | Path, *, overwrite: bool = False, flag: str = "-
     if target == cwd or target in cwd.parents:
         raise OutputError(f"{flag} {out}: that is the working directory or a folder that "
                           "contains it; name a folder of its own")
+    home = _home()
+    if home is not None and (target == home or target in home.parents):
+        raise OutputError(f"{flag} {out}: that is the home folder or a folder that contains "
+                          "it; name a folder of its own")
     if target.is_symlink():
         raise OutputError(f"{flag} {out} is a symbolic link; name the folder itself")
     if target.exists() and not target.is_dir():
@@ -186,8 +200,9 @@ def check_writable(folder: str | Path, flag: str, shown=None) -> Path:
     while not p.exists() and p != p.parent:
         p = p.parent
     if not p.is_dir() or not os.access(p, os.W_OK | os.X_OK):
-        raise OutputError(f"{flag} {shown if shown is not None else folder}: {p} cannot be "
-                          "written (checked before any work)")
+        raise OutputError(f"{flag} {shown if shown is not None else folder}: cannot write the "
+                          f"output folder there ({p} is not a writable folder; checked before "
+                          "any work)")
     return p
 
 
@@ -248,10 +263,8 @@ def _dead_run(p: Path, name: str) -> dict | None:
     """The manifest of ``p`` if it proves that this package made ``p`` for the target
     ``name`` in a run of this user that has ended; else None."""
     m = read_manifest(p)
-    if m is None or not _ours(p) or m.get("uid", os.getuid()) != os.getuid():
-        return None
-    target = m.get("target")
-    if target is not None and target != name:
+    if m is None or not _ours(p) or not _ours(p / MANIFEST) or m.get("uid") != os.getuid() \
+            or m.get("target") != name:
         return None
     if _alive(m.get("pid"), m.get("start_ticks")):
         return None
@@ -344,11 +357,20 @@ def _put_in_place(tmp: Path, target: Path, overwrite: bool, command: str) -> Non
         if target.is_symlink() or target.exists():
             check_output_dir(target, overwrite=overwrite, command=command)   # it may have
             # appeared, or been changed, meanwhile
-            if _exchange(tmp, target):
+            try:
+                swapped = _exchange(tmp, target)
+            except OSError as exc:
+                raise OutputError(f"cannot put the output in place as {target}: "
+                                  f"{exc.strerror}") from None
+            if swapped:
                 shutil.rmtree(tmp, ignore_errors=True)         # tmp now holds the old output
                 return
             old = target.with_name(f".{target.name}.old-{os.getpid()}-{secrets.token_hex(4)}")
-            os.rename(target, old)
+            try:
+                os.rename(target, old)
+            except OSError as exc:
+                raise OutputError(f"cannot put the output in place as {target}: "
+                                  f"{exc.strerror}") from None
             os.rename(tmp, target)
             shutil.rmtree(old, ignore_errors=True)
         else:

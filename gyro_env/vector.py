@@ -32,6 +32,10 @@ from .env import (DEFAULT_HS_RANGE, action_space, check_action, engine_config,
                   episode_ranges, observation_space)
 from .params import MAX_NUM_ENVS, check_int, check_seed, max_submergence_m
 
+#: episodes one vector env with a predicting sensor (radar, buoys) steps together: a reset
+#: of all of them solves up to that many predictors (~0.1-0.2 s each)
+MAX_SENSOR_ENVS = 128
+
 __all__ = ["MonopileCMGVectorEnv"]
 
 _MODES = {"next_step": AutoresetMode.NEXT_STEP, "same_step": AutoresetMode.SAME_STEP,
@@ -60,6 +64,10 @@ class MonopileCMGVectorEnv(VectorEnv):
             raise ValueError("the vector env does not render; render a single env "
                              "(render_mode='rgb_array')")
         self._configure(**kwargs)
+        if self.cfg.wave_prediction is not None and n > MAX_SENSOR_ENVS:
+            raise ValueError(f"num_envs must be at most {MAX_SENSOR_ENVS} with a radar or buoys "
+                             f"(each episode's sea state costs its predictor a solve at reset); "
+                             f"got {n}")
         self.num_envs = n
         self.autoreset_mode = _MODES[autoreset_mode]
         self.metadata = dict(self.metadata, autoreset_mode=self.autoreset_mode)

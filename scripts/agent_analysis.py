@@ -54,7 +54,7 @@ def stats_of(eps) -> dict:
 
 
 def main(argv=None) -> dict:
-    ap = argparse.ArgumentParser(prog="monopile-cmg agent-analysis", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = cli.ArgumentParser(prog="monopile-cmg agent-analysis", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("agent", help="a shipped agent's name or an agent folder")
     ap.add_argument("--duration", type=cli.duration_s, default=1800.0)
     ap.add_argument("--spin-momentum-scale", type=cli.positive_float, default=1.0)

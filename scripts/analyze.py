@@ -67,7 +67,7 @@ def lever_gap(submergences=(5.0, 15.0, 30.0)) -> dict:
 
 
 def main(argv=None) -> dict:
-    ap = argparse.ArgumentParser(prog="monopile-cmg analyze", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = cli.ArgumentParser(prog="monopile-cmg analyze", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     cli.add_output_args(ap, "results/analysis")
     ap.add_argument("--submergence", type=cli.positive_float, default=15.0,
                     help="tuning case, m submerged")

@@ -272,7 +272,7 @@ def _print_control(r: dict) -> dict:
 
 
 def main(argv=None) -> dict:
-    ap = argparse.ArgumentParser(prog="monopile-cmg benchmark", description=__doc__,
+    ap = cli.ArgumentParser(prog="monopile-cmg benchmark", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--json", default=None)
     ap.add_argument("--only", choices=["env", "3d", "control"], default=None)
@@ -281,6 +281,7 @@ def main(argv=None) -> dict:
     ap.add_argument("--training", action="store_true",
                     help="also time PPO training with its validation (1 min)")
     args = ap.parse_args(argv)
+    _check_json_path(ap, args.json)
     if args.only in ("3d", "control"):
         res = ({"model3d": _print_3d(bench_3d())} if args.only == "3d"
                else {"control": _print_control(bench_control())})
@@ -338,10 +339,28 @@ def _print_3d(r: dict) -> dict:
     return r
 
 
+def _check_json_path(ap, path) -> None:
+    """``--json``: a new file, or a regular file it replaces (never a link, a folder or a
+    FIFO), in a folder that can be written; checked before the measurements."""
+    import os
+    from pathlib import Path
+    if path is None:
+        return
+    p = Path(path)
+    if p.is_symlink() or (p.exists() and not p.is_file()):
+        ap.error(f"--json {path}: exists and is not a regular file")
+    if not os.access(p.parent if str(p.parent) else ".", os.W_OK | os.X_OK):
+        ap.error(f"--json {path}: its folder cannot be written")
+
+
 def _save(path, res) -> None:
+    """Write the figures atomically (a temporary file beside it, then a rename)."""
     if path:
-        with open(path, "w") as fh:
+        import os
+        tmp = f"{path}.tmp-{os.getpid()}"
+        with open(tmp, "w") as fh:
             json.dump(res, fh, indent=2)
+        os.replace(tmp, path)
 
 
 if __name__ == "__main__":

@@ -20,16 +20,16 @@ from gyro_env import cli
 
 
 def parse(argv=None):
-    ap = argparse.ArgumentParser(prog="monopile-cmg campaign", description=__doc__,
+    ap = cli.ArgumentParser(prog="monopile-cmg campaign", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     src = ap.add_mutually_exclusive_group()
     src.add_argument("--campaign", default="benchmark", type=cli.plain_name,
                      help="a shipped campaign (gyro_env/agents/campaigns/<name>.yml)")
     src.add_argument("--file", default=None, help="a campaign YAML file")
     ap.add_argument("--root", default="results/campaign", help="campaign folder")
-    ap.add_argument("--only", nargs="+", default=None, metavar="CONFIG",
+    ap.add_argument("--only", nargs="+", action=cli.BoundedList, default=None, metavar="CONFIG",
                     help="train only these configurations")
-    ap.add_argument("--seeds", nargs="+", type=cli.nonnegative_int, default=None,
+    ap.add_argument("--seeds", nargs="+", action=cli.BoundedList, type=cli.nonnegative_int, default=None,
                     help="override the campaign's training seeds")
     ap.add_argument("--timesteps", type=cli.timesteps, default=None,
                     help="override every run's budget (smoke tests)")
@@ -56,6 +56,8 @@ def main(argv=None) -> dict:
     if args.curves is not None:
         return _curves(args, camp, root)
     if args.dry_run:
+        from gyro_env.agents.campaign import check_runs
+        check_runs(camp, root)                      # what the run would refuse, now
         for r in camp.runs:
             done = (root / r.folder / "training.json").is_file()
             print(f"{r.folder:28s} {r.algo} {r.timesteps:>10,d} steps  "
@@ -100,8 +102,30 @@ def _curves(args, camp, root) -> dict:
         doc = {"campaign": camp.path, "root": str(root), "references_mpm_wire_deg": refs,
                "runs": {c: {str(k): v for k, v in r.items()} for c, r in curves.items()}}
         (out / "curves.json").write_text(json.dumps(doc, indent=1) + "\n")
-    print(f"wrote {args.curves}/curves.png and curves.json")
+        (out / "status.md").write_text(_status(curves, refs))
+    print(f"wrote {args.curves}/curves.png, curves.json and status.md")
     return doc
+
+
+def _status(curves: dict, refs: dict) -> str:
+    """A markdown table of each run so far: steps, wall time, its best validation MPM and
+    that as a ratio to the PD's and to the same-sensor MPC's."""
+    pd, mpc = refs["thesis PD"], refs["preview MPC, same sensor"]
+    lines = ["| run | state | steps | wall (h) | best validation MPM (deg) | / PD | / MPC |",
+             "|---|---|---|---|---|---|---|"]
+    for cfg, runs in sorted(curves.items()):
+        for seed, rec in sorted(runs.items()):
+            r = rec["records"]
+            if not r:
+                continue
+            best = min(x[2] for x in r)
+            lines.append(f"| {cfg}/seed{seed} | {'finished' if rec['finished'] else 'running'} "
+                         f"| {int(r[-1][0]):,} | {r[-1][3] / 3600:.2f} | {best:.4f} | "
+                         f"{best / pd:.3f} | {best / mpc:.3f} |")
+    lines += ["", f"References on the same validation set: the thesis PD {pd:.4f} deg, the "
+                  f"preview MPC with the same sensor {mpc:.4f} deg ({mpc / pd:.3f} of the PD).",
+              ""]
+    return "\n".join(lines)
 
 
 if __name__ == "__main__":

@@ -26,7 +26,7 @@ FIXED = {"hs": 2.0, "tp": 7.5, "wave_seed": 1, "submergence_m": 15.0}
 
 
 def main(argv=None) -> dict:
-    ap = argparse.ArgumentParser(prog="monopile-cmg env-figures", description=__doc__)
+    ap = cli.ArgumentParser(prog="monopile-cmg env-figures", description=__doc__)
     cli.add_output_args(ap, "results/env_figures")
     args = ap.parse_args(argv)
     cli.check_out(args, command="env-figures")

@@ -202,14 +202,14 @@ def plots(res: dict, summ: dict, out: Path, series_case: int) -> None:
 
 
 def parse(argv=None):
-    ap = argparse.ArgumentParser(prog="monopile-cmg evaluate", description=__doc__,
+    ap = cli.ArgumentParser(prog="monopile-cmg evaluate", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--agent", action="append", default=[], metavar="AGENT",
                     help="a shipped agent's name (monopile-cmg agents) or an agent folder "
                          "(repeatable)")
     ap.add_argument("--baselines", default="locked,passive,PD,PD capped",
                     help="comma-separated subset of: locked, passive, PD, PD capped")
-    ap.add_argument("--tp", type=cli.positive_float, nargs="+", default=list(THESIS_TPS),
+    ap.add_argument("--tp", type=cli.positive_float, nargs="+", action=cli.BoundedList, default=list(THESIS_TPS),
                     help="peak periods, s")
     ap.add_argument("--hs", type=cli.positive_float, default=2.0, help="significant wave height, m")
     ap.add_argument("--submergence", type=cli.nonnegative_float, default=15.0, help="m")

@@ -25,9 +25,9 @@ from gyro_env import cli
 
 
 def parse(argv=None):
-    ap = argparse.ArgumentParser(prog="monopile-cmg export-dataset", description=__doc__,
+    ap = cli.ArgumentParser(prog="monopile-cmg export-dataset", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--controllers", nargs="+", choices=["mpc", "pd_scheduled"],
+    ap.add_argument("--controllers", nargs="+", action=cli.BoundedList, choices=["mpc", "pd_scheduled"],
                     default=["mpc", "pd_scheduled"])
     ap.add_argument("--episodes", type=cli.seeds_count, default=8,
                     help="episodes per controller (reset seeds --seed, --seed + 1, ...)")

@@ -38,14 +38,14 @@ from gyro_env.registration import env_id_for
 
 
 def parse(argv=None):
-    ap = argparse.ArgumentParser(prog="monopile-cmg fair-benchmark", description=__doc__,
+    ap = cli.ArgumentParser(prog="monopile-cmg fair-benchmark", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--campaign-root", nargs="+", default=None, metavar="ROOT",
+    ap.add_argument("--campaign-root", nargs="+", action=cli.BoundedList, default=None, metavar="ROOT",
                     help="training campaigns' folders (monopile-cmg campaign --root); a "
                          "configuration found in several joins their seeds")
     ap.add_argument("--agent", action="append", default=[], metavar="AGENT",
                     help="an agent (shipped name or folder) as a one-seed configuration")
-    ap.add_argument("--tasks", nargs="+", default=None, metavar="TASK",
+    ap.add_argument("--tasks", nargs="+", action=cli.BoundedList, default=None, metavar="TASK",
                     help="thesis depths rough calm lowering cmg3x (default: all)")
     ap.add_argument("--seeds", type=cli.seeds_count, default=2, help="wave seeds per sea state")
     ap.add_argument("--duration", type=cli.duration_s, default=600.0,
@@ -61,7 +61,7 @@ def parse(argv=None):
     ap.add_argument("--cache", default=None, metavar="DIR",
                     help="keep each job's result in DIR and reuse it (resume after a kill; "
                          "add agents to a finished benchmark)")
-    ap.add_argument("--merge", nargs="+", default=None, metavar="RESULTS",
+    ap.add_argument("--merge", nargs="+", action=cli.BoundedList, default=None, metavar="RESULTS",
                     help="instead of running: the report of several runs' results.json "
                          "together (for example the MPC's curves and a campaign's agents "
                          "run later); a controller two runs share must agree case by case "

@@ -96,7 +96,7 @@ def parse(argv=None):
 
 def parser() -> argparse.ArgumentParser:
     """The command's arguments (their types also check an earlier run's settings)."""
-    ap = argparse.ArgumentParser(prog="monopile-cmg operability", description=__doc__,
+    ap = cli.ArgumentParser(prog="monopile-cmg operability", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--site", default="north-sea",
                     help="north-sea, northern-north-sea (Haver & Nyhus 1986), or a scatter "
@@ -121,13 +121,13 @@ def parser() -> argparse.ArgumentParser:
                     help="a shipped agent's name or an agent folder (repeatable); run at the "
                          "CMG size it was trained for")
     ap.add_argument("--bound", action="store_true", help="the clairvoyant bound too (slow)")
-    ap.add_argument("--bound-tps", type=cli.positive_float, nargs="+", default=None,
+    ap.add_argument("--bound-tps", type=cli.positive_float, nargs="+", action=cli.BoundedList, default=None,
                     help="the bound's peak periods (default: --tps)")
     ap.add_argument("--bound-seeds", type=cli.positive_int, default=None,
                     help="the bound's wave seeds: the first N of --seeds (default: all)")
-    ap.add_argument("--bound-scales", type=cli.positive_float, nargs="+", default=[1.0],
+    ap.add_argument("--bound-scales", type=cli.positive_float, nargs="+", action=cli.BoundedList, default=[1.0],
                     help="CMG sizes for the bound (default: the thesis CMG only)")
-    ap.add_argument("--tps", type=cli.positive_float, nargs="+", default=list(DEFAULT_TPS))
+    ap.add_argument("--tps", type=cli.positive_float, nargs="+", action=cli.BoundedList, default=list(DEFAULT_TPS))
     ap.add_argument("--seeds", type=cli.seeds_count, default=6,
                     help="held-out wave seeds per Tp (at least 2 for an interval; default 6)")
     ap.add_argument("--duration", type=cli.duration_s, default=1200.0,
@@ -137,7 +137,7 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--gripper-limit", type=cli.positive_float, default=None,
                     help="MPM gripper-force limit, kN")
     ap.add_argument("--submergence", type=cli.nonnegative_float, default=15.0)
-    ap.add_argument("--scales", type=cli.positive_float, nargs="+", default=[1.0],
+    ap.add_argument("--scales", type=cli.positive_float, nargs="+", action=cli.BoundedList, default=[1.0],
                     help="spin-momentum scales (CMG sizes); sizes other than 1 run "
                          "--size-controllers")
     ap.add_argument("--size-controllers", default="passive,PD",
@@ -273,6 +273,9 @@ class Cache:
 
     TIMING = "__timing__"
     DIGESTS = "__sha256__"          # each entry's digest: an edited entry is not served
+    FORMAT = "__format__"           # the mark of this command's cache: nothing else is taken
+    MARK = "monopile-cmg operability cache 1"
+    SPECIAL = (TIMING, DIGESTS, FORMAT)
 
     def __init__(self, path):
         from gyro_env._files import read_json
@@ -286,12 +289,13 @@ class Cache:
                                  "before any work)")
         if self.path is not None and self.path.exists():
             self.data = read_json(self.path, "--cache")
-            if not isinstance(self.data, dict) or not isinstance(
-                    self.data.get(self.TIMING, {}), dict):
-                raise ValueError(f"--cache {self.path}: not a cache file of this command")
+            if not isinstance(self.data, dict) or self.data.get(self.FORMAT) != self.MARK \
+                    or not isinstance(self.data.get(self.TIMING, {}), dict):
+                raise ValueError(f"--cache {self.path}: not a cache file of this command (it "
+                                 "is left as it is; name a new file)")
             digests = self.data.get(self.DIGESTS)
             digests = digests if isinstance(digests, dict) else {}
-            changed = [k for k in self.data if k not in (self.TIMING, self.DIGESTS)
+            changed = [k for k in self.data if k not in self.SPECIAL
                        and digests.get(k) != _digest(self.data[k])]
             for k in changed:
                 del self.data[k]
@@ -299,8 +303,9 @@ class Cache:
                 print(f"note: --cache {self.path}: {len(changed)} entries changed since they "
                       "were written (or from an older version); computing them again",
                       file=sys.stderr)
+        self.data[self.FORMAT] = self.MARK
         self.data[self.DIGESTS] = {k: _digest(v) for k, v in self.data.items()
-                                   if k not in (self.TIMING, self.DIGESTS)}
+                                   if k not in self.SPECIAL}
         self.hits = self.misses = 0
 
     @property
@@ -464,6 +469,8 @@ def _check_settings(args, path, settings) -> None:
                 for x in values:
                     if isinstance(x, (bool, dict, list)) or x is None:
                         ok = False
+                    elif isinstance(x, str) and a.type not in (None, str):
+                        ok = False                    # a number written as text
                     elif a.type is not None:
                         a.type(str(x))
                     if a.choices is not None and x not in a.choices:
@@ -483,6 +490,8 @@ def _earlier(args, path, doc, settings, controllers) -> list[dict]:
     args.tp_list = list(args.tps)
     out = []
     from gyro_env._files import check_label
+    if not isinstance(controllers, dict) or not controllers:
+        raise ValueError(f"--from-results {path}: no controllers' curves in it")
     for name, c in controllers.items():
         check_label(name, f"--from-results {path}: controllers")
         if "hs_limit_per_seed" not in c:

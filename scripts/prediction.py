@@ -144,7 +144,7 @@ def env_speed(n_steps: int = 3000) -> dict:
 
 
 def main(argv=None) -> dict:
-    ap = argparse.ArgumentParser(prog="monopile-cmg prediction", description=__doc__,
+    ap = cli.ArgumentParser(prog="monopile-cmg prediction", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     cli.add_output_args(ap, "results/prediction")
     ap.add_argument("--seeds", type=cli.seeds_count, default=20,

@@ -74,16 +74,16 @@ def _statistics(name: str, r) -> dict:
 
 
 def main(argv=None) -> dict:
-    ap = argparse.ArgumentParser(prog="monopile-cmg reproduce-thesis", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = cli.ArgumentParser(prog="monopile-cmg reproduce-thesis", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     cli.add_output_args(ap, "results/thesis")
     ap.add_argument("--hs", type=cli.positive_float, default=2.0)
-    ap.add_argument("--tp", type=cli.positive_float, nargs="+",
+    ap.add_argument("--tp", type=cli.positive_float, nargs="+", action=cli.BoundedList,
                     default=list(np.arange(5.0, 8.01, 0.5)))
     ap.add_argument("--seeds", type=cli.seeds_count, default=3,
                     help="number of wave seeds (0, 1, ...)")
     ap.add_argument("--duration", type=cli.duration_s, default=10800.0, help="s per run")
     ap.add_argument("--submergence", type=cli.nonnegative_float, default=15.0)
-    ap.add_argument("--systems", nargs="+", default=list(SYSTEMS), choices=list(SYSTEMS))
+    ap.add_argument("--systems", nargs="+", action=cli.BoundedList, default=list(SYSTEMS), choices=list(SYSTEMS))
     ap.add_argument("--workers", type=cli.positive_int, default=os.cpu_count() or 1,
                     help="threads of the batched engine (numba)")
     ap.add_argument("--resolve-modes", action="store_true",

@@ -56,7 +56,7 @@ WORK_TPS = (5.0, 6.0, 7.0, 8.0, 9.0)
 
 
 def parse(argv=None):
-    ap = argparse.ArgumentParser(prog="monopile-cmg study3d", description=__doc__,
+    ap = cli.ArgumentParser(prog="monopile-cmg study3d", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--seeds", type=cli.seeds_count, default=10,
                     help="held-out wave seeds per case (at least 2 for an interval)")

@@ -54,7 +54,7 @@ from gyro_env.agents.training import ENV_ID, TRAINABLE, TrainSettings, json_safe
 
 
 def parse(argv=None):
-    ap = argparse.ArgumentParser(prog="monopile-cmg train", description=__doc__,
+    ap = cli.ArgumentParser(prog="monopile-cmg train", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--algo", choices=list(TRAINABLE), required=True)
     ap.add_argument("--conf-file", default=None,

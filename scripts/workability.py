@@ -36,24 +36,24 @@ from gyro_env.agents.workability import (DEFAULT_TPS, WorkabilityTask, check_ray
 
 
 def parse(argv=None):
-    ap = argparse.ArgumentParser(prog="monopile-cmg workability", description=__doc__,
+    ap = cli.ArgumentParser(prog="monopile-cmg workability", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--controllers", default="locked,passive,PD",
                     help="comma-separated baselines: locked, passive, PD, PD capped")
     ap.add_argument("--agent", action="append", default=[], metavar="AGENT",
                     help="a shipped agent's name or an agent folder (repeatable)")
-    ap.add_argument("--tp", type=cli.positive_float, nargs="+", default=list(DEFAULT_TPS))
+    ap.add_argument("--tp", type=cli.positive_float, nargs="+", action=cli.BoundedList, default=list(DEFAULT_TPS))
     ap.add_argument("--limit", type=cli.positive_float, default=2.0,
                     help="MPM wire-angle limit, deg")
     ap.add_argument("--gripper-limit", type=cli.positive_float, default=None,
                     help="MPM gripper-force limit, kN")
     ap.add_argument("--seeds", type=cli.seeds_count, default=3)
     ap.add_argument("--duration", type=cli.duration_s, default=1200.0)
-    ap.add_argument("--submergence", type=cli.nonnegative_float, nargs="+", default=[15.0])
+    ap.add_argument("--submergence", type=cli.nonnegative_float, nargs="+", action=cli.BoundedList, default=[15.0])
     ap.add_argument("--sizing", action="store_true", help="add the CMG design axis (PD, passive)")
-    ap.add_argument("--scales", type=cli.positive_float, nargs="+",
+    ap.add_argument("--scales", type=cli.positive_float, nargs="+", action=cli.BoundedList,
                     default=[0.25, 0.5, 1.0, 2.0, 3.0, 5.0])
-    ap.add_argument("--rate-limits", type=cli.positive_float, nargs="+", default=[0.3])
+    ap.add_argument("--rate-limits", type=cli.positive_float, nargs="+", action=cli.BoundedList, default=[0.3])
     ap.add_argument("--target-gain", type=cli.positive_float, default=1.0,
                     help="sizing: workable-Hs gain over locked to size the CMG for")
     ap.add_argument("--backend", choices=["local", "ray"], default="local")

@@ -71,7 +71,7 @@ def test_shipped_campaign_and_bad_files(tmp_path):
     bad = tmp_path / "bad.yml"
     for text, msg in (("configs: {}", "non-empty"),
                       ("configs: {a: {algo: dqn}}", "algo must be"),
-                      ("configs: {a: {algo: ppo, lr: 1}}", "unknown keys"),
+                      ("configs: {a: {algo: ppo, lr: 1}}", "unknown key .lr."),
                       ("seeds: [0, 0]\nconfigs: {a: {algo: ppo}}", "repeated seeds"),
                       ("configs: {'a/b': {algo: ppo}}", "plain name"),
                       ("colors: 1\nconfigs: {a: {algo: ppo}}", "unknown top-level"),

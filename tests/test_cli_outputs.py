@@ -151,22 +151,26 @@ def test_only_whole_outputs_and_empty_folders_are_replaced_whatever_the_flag(tmp
     assert sorted(p.name for p in tmp_path.iterdir()) == ["empty", "out", "victim"]
 
 
-@pytest.mark.parametrize("kind", ["home", "repository"])
+@pytest.mark.parametrize("kind", ["home", "empty_home", "repository"])
 def test_overwrite_never_empties_a_home_folder_or_a_repository(kind, tmp_path, monkeypatch,
                                                               capsys):
     home = tmp_path / "home"
-    (home / ".git" if kind == "repository" else home / ".config").mkdir(parents=True)
-    (home / "thesis.tex").write_text("years of work")
-    monkeypatch.setenv("HOME", str(home))
+    home.mkdir()
+    if kind != "empty_home":                       # an empty home is still never replaced
+        (home / ".git" if kind == "repository" else home / ".config").mkdir()
+        (home / "thesis.tex").write_text("years of work")
+    if kind != "repository":
+        monkeypatch.setenv("HOME", str(home))
     work = tmp_path / "work"
     work.mkdir()
     monkeypatch.chdir(work)
     before = tree(tmp_path)
-    out = "~" if kind == "home" else str(home)
+    out = "~" if kind != "repository" else str(home)
     assert status_of(["evaluate", "--baselines", "PD", "--tp", "6", "--seeds", "1",
                       "--duration", "100", "--overwrite", "--out", out]) == 2
     err = capsys.readouterr().err
-    assert "not an output of monopile-cmg" in err and len(err.strip().splitlines()) == 1, err
+    want = "not an output of monopile-cmg" if kind == "repository" else "the home folder"
+    assert want in err and len(err.strip().splitlines()) == 1, err
     assert tree(tmp_path) == before
 
 
@@ -246,10 +250,12 @@ def test_stale_partials_of_killed_runs_are_removed_and_others_kept(tmp_path, cap
     out = tmp_path / "out"
     dead = tmp_path / ".out.partial-999999999-dead"
     dead.mkdir()
-    write_manifest(dead, "evaluate", pid=999_999_999, complete=False)
+    write_manifest(dead, "evaluate", pid=999_999_999, complete=False, target="out",
+                   uid=os.getuid())
     other = tmp_path / ".out.partial-999999998-othr"
     other.mkdir()
-    write_manifest(other, "train", pid=999_999_998, complete=False)
+    write_manifest(other, "train", pid=999_999_998, complete=False, target="out",
+                   uid=os.getuid())
     live = tmp_path / ".out.partial-live"
     live.mkdir()
     from gyro_env.outputs import _start_ticks
@@ -282,11 +288,19 @@ def test_cleanup_removes_only_what_a_manifest_proves_and_matches_names_literally
     writable = planted(".r*.partial-999-open", mode=0o777, target="r*")
     claims_other = planted(".r*.partial-999-else", target="elsewhere")
     other_user = planted(".r*.old-999-user", target="r*", uid=os.getuid() + 1)
+    no_target = planted(".r*.partial-999-notarget", uid=os.getuid())
+    linked = planted(".r*.partial-999-linked")
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    write_manifest(elsewhere, "evaluate", pid=999_999_999, complete=False, target="r*",
+                   uid=os.getuid())
+    (linked / MANIFEST).symlink_to(elsewhere / MANIFEST)           # a manifest not its own
     dead = planted(".r*.partial-999-dead", target="r*", uid=os.getuid())
     with output_dir(tmp_path / "r*", "evaluate") as d:
         (d / "x").write_text("x")
     left = {p.name for p in tmp_path.iterdir()}
-    for kept in (no_manifest, other_target, writable, claims_other, other_user):
+    for kept in (no_manifest, other_target, writable, claims_other, other_user, no_target,
+                 linked):
         assert kept.name in left and (kept / "data.txt").read_text() == "user data", kept
     assert dead.name not in left
 

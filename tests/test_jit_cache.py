@@ -97,12 +97,13 @@ class _Planted:
         return (exec, (f"open({str(self.marker)!r}, 'w').write('ran')",))
 
 
-@pytest.mark.parametrize("how", ["shared", "parent_shared", "foreign"])
+@pytest.mark.parametrize("how", ["shared", "parent_shared", "foreign", "inner_shared",
+                                 "inner_link"])
 def test_code_planted_in_the_cache_never_runs(how, tmp_path):
     """The bug: numba unpickling an index file that someone else could write (a shared or
     foreign cache folder), running their code at import."""
     import pickle
-    if how == "foreign" and os.geteuid() != 0:
+    if how in ("foreign", "inner_shared", "inner_link") and os.geteuid() != 0:
         pytest.skip("giving a folder to another user needs root")
     cache = tmp_path / "cache"
     used, _ = _run(tmp_path, cache)
@@ -118,6 +119,17 @@ def test_code_planted_in_the_cache_never_runs(how, tmp_path):
         key_dir.chmod(0o777)
     elif how == "parent_shared":
         cache.chmod(0o777)
+    elif how == "inner_shared":                 # the key folder private, numba's inside not
+        for p in key_dir.iterdir():
+            for q in [p, *p.rglob("*")]:
+                os.chown(q, 65534, 65534)
+            p.chmod(0o777)
+    elif how == "inner_link":                   # numba's folder a link to a shared one
+        for p in list(key_dir.iterdir()):
+            shared = tmp_path / f"shared-{p.name}"
+            shutil.move(str(p), str(shared))
+            shared.chmod(0o777)
+            p.symlink_to(shared)
     else:
         for p in [key_dir, *key_dir.rglob("*")]:
             os.chown(p, 65534, 65534)
@@ -126,7 +138,8 @@ def test_code_planted_in_the_cache_never_runs(how, tmp_path):
     assert not used.is_relative_to(cache)                           # compiled elsewhere
     assert "is not used" in err and str(key_dir) in err, err
     want = {"shared": "can be written by other users",
-            "parent_shared": "can be written by other users", "foreign": "another user"}[how]
+            "parent_shared": "can be written by other users", "foreign": "another user",
+            "inner_shared": "another user", "inner_link": "symbolic link"}[how]
     assert want in err, err
 
 
