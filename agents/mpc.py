@@ -111,7 +111,8 @@ class MomentController(Controller):
             st = strips(plant.scenario, cfg.hydro)
             damping = None
             if st.s_m.size:
-                sig = velocity_std(sea[0], sea[1], st.depth_m, cfg.params.water_depth_m)
+                sig = velocity_std(sea[0], sea[1], st.depth_m, cfg.params.water_depth_m,
+                                   cfg.wave_spectrum)
                 damping = drag_damping(equivalent_drag(st.drag_coef, sig),
                                        st.s_m - plant.scenario.cg_from_top_m)
             ad, bm, bq, c = pile_model(plant, self.model_dt, damping)
@@ -274,11 +275,13 @@ class PreviewMPC(MomentController):
             from gyro_env.forecast import LoadForecast
             model = None
             if self.predictor is not None:
-                model = self.predictor.solve(sea[0], sea[1]).preview_model(j)
+                model = self.predictor.solve(sea[0], sea[1], spectrum=self.cfg.wave_spectrum
+                                             ).preview_model(j)
             f = LoadForecast.build(m.plant, hs=sea[0], tp=sea[1],
                                    times_s=(np.arange(self.N) + 0.5) * self.model_dt,
                                    preview_s=self.preview_s, wave_sensor=self.wave_sensor,
-                                   hydro=self.cfg.hydro, preview_model=model)
+                                   hydro=self.cfg.hydro, preview_model=model,
+                                   spectrum=self.cfg.wave_spectrum)
             self._forecasts[key] = f
         return f
 

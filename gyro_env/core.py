@@ -47,6 +47,7 @@ from .params import (SystemParams, check_bool, check_choice, check_fields, check
                      max_submergence_m, optional, wire_length_for)
 from .seeds import HELD_OUT_SEED_BASE, TRAINING_SEEDS
 from .synthesis import ANCHOR_EVERY, anchor, elevation_rate, fill_rows, ramp_factor, rotate, sample
+from .spectra import Spectrum, spectrum as get_spectrum
 from .waves import irregular_waves, spreading_directions, tp_range
 from .wave_prediction import BuoyConfig, RadarConfig, SensorBank, WavePredictor
 
@@ -178,7 +179,7 @@ def episode_train(cfg: "EngineConfig", spec: EpisodeSpec):
     (and, in 3-D, the same components as in 2-D for the same seed)."""
     return irregular_waves(spec.hs, spec.tp, np.random.default_rng(spec.wave_seed),
                            n_components=cfg.n_components, depth=cfg.params.water_depth_m,
-                           ramp_s=cfg.ramp_s)
+                           ramp_s=cfg.ramp_s, spectrum=cfg.wave_spectrum)
 
 
 def episode_directions(n_components: int, spec: EpisodeSpec) -> np.ndarray:
@@ -230,6 +231,9 @@ class EngineConfig:
     #: the physics model: None, the 2-D pile (:mod:`gyro_env.dynamics`); a Model3DConfig,
     #: the 3-D pile (:mod:`gyro_env.model3d`, stepped by :mod:`gyro_env.core3d`)
     model3d: Model3DConfig | None = None
+    #: the sea's spectrum (:mod:`gyro_env.spectra`): the synthesis, the sensors' prior and
+    #: the controllers' forecasts all take it from here
+    wave_spectrum: Spectrum = field(default_factory=lambda: get_spectrum(None))
 
     def __post_init__(self) -> None:
         check_fields(self, ENGINE_CHECKS)
@@ -342,6 +346,7 @@ ENGINE_CHECKS = {
                                            finite=True, what=" (kp, kd)")),
     "wave_prediction": optional(_check_sensor_config),
     "model3d": optional(functools.partial(check_instance, cls=Model3DConfig)),
+    "wave_spectrum": functools.partial(check_instance, cls=Spectrum),
 }
 
 

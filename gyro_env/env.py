@@ -20,6 +20,7 @@ from .dynamics import CMG_MODELS, CMG_MODES, CMGConfig, DEFAULT_END_STOP_DEG
 from .hydro import HydroConfig
 from .params import (SystemParams, check_choice, check_instance, check_int, check_number,
                      check_seed, depth_note, max_submergence_m, scale_spin)
+from .spectra import spectrum as get_spectrum
 from .wave_prediction import sensor_config, sensor_kind
 
 __all__ = ["MonopileCMGEnv", "engine_config", "action_space", "check_action"]
@@ -46,7 +47,7 @@ def engine_config(*, params: SystemParams | None = None, gravity_lever: str | No
                   hydro: HydroConfig | None = None, lowering_speed_m_s: float = 0.0,
                   lowering_to_m: float | None = None, lowering_accel_m_s2: float = 0.1,
                   lowering_delay_s: float = 0.0, max_episode_steps: int | None = None,
-                  reward_baseline: str | None = None) -> EngineConfig:
+                  reward_baseline: str | None = None, wave_spectrum=None) -> EngineConfig:
     """Validate the environment's keyword arguments and build its :class:`EngineConfig`
     (shared by the single and the vector form); a bad value raises ``ValueError`` (out of
     range) or ``TypeError`` (wrong kind) naming the argument and its valid range. The
@@ -54,7 +55,9 @@ def engine_config(*, params: SystemParams | None = None, gravity_lever: str | No
     are checked there; ``lowering_to_m`` (default 30 m) only where it is given or there is a
     lowering. ``wave_sensor``: ``False``, ``True``/``"perfect"``, ``"radar"`` or ``"buoy"``
     (:func:`gyro_env.wave_prediction.sensor_kind`); ``wave_sensor_config`` the radar's or
-    buoys' configuration (a RadarConfig / BuoyConfig or a dict of its fields)."""
+    buoys' configuration (a RadarConfig / BuoyConfig or a dict of its fields);
+    ``wave_spectrum`` a name in :data:`gyro_env.spectra.SPECTRA` or a Spectrum (None:
+    JONSWAP with the DNV gamma)."""
     kind = sensor_kind(wave_sensor)
     prediction = sensor_config(kind, wave_sensor_config)
     if prediction is not None and len(tuple(wave_preview_s or ())) == 0:
@@ -104,7 +107,8 @@ def engine_config(*, params: SystemParams | None = None, gravity_lever: str | No
         n_components=ENGINE_CHECKS["n_components"]("n_wave_components", n_wave_components),
         ramp_s=ramp_s, lowering_speed_m_s=lowering_speed_m_s, lowering_to_m=lowering_to_m,
         lowering_accel_m_s2=lowering_accel_m_s2, lowering_delay_s=lowering_delay_s,
-        reward_baseline=reward_baseline, pd_gains=gains)
+        reward_baseline=reward_baseline, pd_gains=gains,
+        wave_spectrum=get_spectrum(wave_spectrum))
 
 
 DEFAULT_HS_RANGE = (1.0, 3.0)
@@ -311,7 +315,9 @@ class MonopileCMGEnv(gym.Env):
     fields; None: the defaults), ``wave_preview_s`` (tuple of horizons, s),
     ``n_wave_components`` (100), ``ramp_s``, ``hydro`` (HydroConfig), ``lowering_speed_m_s``,
     ``lowering_to_m``, ``lowering_accel_m_s2``, ``lowering_delay_s``, ``max_episode_steps``,
-    ``reward_baseline`` (None, "pd"), ``render_mode`` (None, "rgb_array", "human").
+    ``reward_baseline`` (None, "pd"), ``wave_spectrum`` ("jonswap", the default with the DNV
+    gamma; "pierson-moskowitz", "torsethaugen", a registered name or a
+    ``gyro_env.spectra.Spectrum``), ``render_mode`` (None, "rgb_array", "human").
 
     ## Version History
     * ``MonopileCMG-v1`` (package 0.2.0): the pile's weight acts at the steel's centre of

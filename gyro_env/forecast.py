@@ -31,7 +31,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .hydro import HydroConfig, equivalent_drag, strips
-from .waves import WaveTrain, dnv_gamma, jonswap, wave_number
+from .spectra import Spectrum, spectrum as get_spectrum
+from .waves import WaveTrain, wave_number
 
 __all__ = ["LoadForecast", "load_transfer", "velocity_std"]
 
@@ -39,9 +40,10 @@ BAND = (0.3, 6.0)                 # multiples of the peak frequency held by the 
 N_FREQ = 3000
 
 
-def _grid(tp: float) -> np.ndarray:
+def _grid(hs: float, tp: float, spec: Spectrum) -> np.ndarray:
     wp = 2.0 * math.pi / tp
-    return np.linspace(BAND[0] * wp, BAND[1] * wp, N_FREQ)
+    lo, hi = spec.covering(hs, tp, BAND)
+    return np.linspace(lo * wp, hi * wp, N_FREQ)
 
 
 def _depth_factors(omega: np.ndarray, z: np.ndarray, depth: float) -> np.ndarray:
@@ -51,10 +53,13 @@ def _depth_factors(omega: np.ndarray, z: np.ndarray, depth: float) -> np.ndarray
     return unit.depth_factors(z).T
 
 
-def velocity_std(hs: float, tp: float, z: np.ndarray, depth: float) -> np.ndarray:
-    """Standard deviation of the horizontal fluid velocity at depths ``z`` (m/s)."""
-    w = _grid(tp)
-    s = jonswap(w, hs, tp)
+def velocity_std(hs: float, tp: float, z: np.ndarray, depth: float,
+                 spectrum: Spectrum | str | None = None) -> np.ndarray:
+    """Standard deviation of the horizontal fluid velocity at depths ``z`` (m/s) in the sea
+    of ``spectrum`` (:func:`gyro_env.spectra.spectrum`; None: JONSWAP, the DNV gamma)."""
+    spec = get_spectrum(spectrum)
+    w = _grid(hs, tp, spec)
+    s = spec.density(w, hs, tp)
     f = _depth_factors(w, np.asarray(z, float), depth)
     dw = w[1] - w[0]
     return np.sqrt(((s * w * w)[:, None] * f * f).sum(axis=0) * dw)
@@ -94,9 +99,11 @@ class LoadForecast:
     def build(cls, plant, *, hs: float, tp: float, times_s: np.ndarray,
               preview_s: tuple = (), wave_sensor: bool = True,
               hydro: HydroConfig = HydroConfig(), nugget: float = 1e-9,
-              preview_model=None) -> "LoadForecast":
-        """The forecast for a sea state (JONSWAP ``hs``, ``tp``, the DNV peak enhancement)
-        at the plant's submergence; without ``wave_sensor`` the gain is zero (the mean).
+              preview_model=None, spectrum: Spectrum | str | None = None
+              ) -> "LoadForecast":
+        """The forecast for a sea state (``hs``, ``tp`` of ``spectrum``; None: JONSWAP with
+        the DNV peak enhancement) at the plant's submergence; without ``wave_sensor`` the
+        gain is zero (the mean).
 
         ``preview_model`` (None: the exact preview): the preview readings are a sensor's
         predictions (:meth:`gyro_env.wave_prediction.Prediction.preview_model`): a function
@@ -107,11 +114,12 @@ class LoadForecast:
         given the exact elevation and rate now and those noisy predictions."""
         times_s = np.asarray(times_s, float)
         preview_s = tuple(float(t) for t in preview_s)
-        w = _grid(tp)
+        spec = get_spectrum(spectrum)
+        w = _grid(hs, tp, spec)
         dw = w[1] - w[0]
-        s = jonswap(w, hs, tp, dnv_gamma(hs, tp)) * dw
+        s = spec.density(w, hs, tp) * dw
         st = strips(plant.scenario, hydro)
-        sig = velocity_std(hs, tp, st.depth_m, plant.params.water_depth_m) \
+        sig = velocity_std(hs, tp, st.depth_m, plant.params.water_depth_m, spec) \
             if st.s_m.size else np.zeros(0)
         hq = load_transfer(plant, hydro, w, equivalent_drag(st.drag_coef, sig))
         # observations: (transfer, time offset)

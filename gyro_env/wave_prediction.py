@@ -130,7 +130,8 @@ from .params import (InputTypeError, check_fields, check_int, check_number, chec
 from ._cache import bytes_lru
 from ._jit import njit
 from .synthesis import ramp_factor
-from .waves import GRAVITY, _shape, cos2s_spreading, dnv_gamma, irregular_waves, wave_number
+from .spectra import JONSWAP, Spectrum, _shape, spectrum as get_spectrum
+from .waves import GRAVITY, cos2s_spreading, irregular_waves, wave_number
 
 __all__ = ["RadarConfig", "BuoyConfig", "SENSOR_KINDS", "sensor_kind", "sensor_config",
            "WavePredictor", "Prediction", "Instrument", "SensorBank", "predictable_zone",
@@ -344,19 +345,32 @@ def group_velocity(omega, depth: float, g: float = GRAVITY) -> np.ndarray:
         return 0.5 * w / k * (1.0 + 2.0 * kh / np.sinh(2.0 * kh))
 
 
-def _prior(hs: float, tp: float, gamma: float) -> tuple[np.ndarray, np.ndarray]:
-    """The prior's grid: frequencies (rad/s, :data:`N_FREQ` uniform over :data:`BAND`)
-    and the JONSWAP variance per grid point (m^2), normalized on the grid to ``Hs^2 / 16``
-    (the band holds all but ~0.1 % of the spectrum)."""
+def _spec(gamma: float | None, spectrum) -> Spectrum:
+    """The sea state's spectrum: ``spectrum`` (a name or object), else JONSWAP(``gamma``)."""
+    if spectrum is None:
+        return JONSWAP(gamma)
+    if gamma is not None:
+        raise ValueError("gamma is the default JONSWAP's: give a spectrum or a gamma, not both")
+    return get_spectrum(spectrum)
+
+
+def _prior(hs: float, tp: float, spec: Spectrum) -> tuple[np.ndarray, np.ndarray]:
+    """The prior's grid: frequencies (rad/s, :data:`N_FREQ` uniform over :data:`BAND`, or
+    wider where the spectrum's own band is) and the spectrum's variance per grid point
+    (m^2), normalized on the grid to ``Hs^2 / 16`` (the band holds all but ~0.1 %)."""
     wp = 2.0 * math.pi / tp
-    w = np.linspace(BAND[0] * wp, BAND[1] * wp, N_FREQ)
-    shape = _shape(w, wp, gamma)
+    lo, hi = spec.covering(hs, tp, BAND)
+    w = np.linspace(lo * wp, hi * wp, N_FREQ)
+    if isinstance(spec, JONSWAP):      # its unnormalized shape (the committed numbers' sums)
+        shape = _shape(w, wp, spec.peak_enhancement(hs, tp))
+    else:
+        shape = spec.density(w, hs, tp)
     return w, shape * (hs * hs / 16.0 / shape.sum())
 
 
-def _band(hs: float, tp: float, gamma: float, share: float) -> tuple[float, float]:
+def _band(hs: float, tp: float, spec: Spectrum, share: float) -> tuple[float, float]:
     """The frequencies holding the central ``share`` of the spectrum's variance."""
-    w, s = _prior(hs, tp, gamma)
+    w, s = _prior(hs, tp, spec)
     c = np.cumsum(s)
     c /= c[-1]
     lo = float(np.interp((1.0 - share) / 2.0, c, w))
@@ -365,7 +379,8 @@ def _band(hs: float, tp: float, gamma: float, share: float) -> tuple[float, floa
 
 
 def predictable_zone(config, *, hs: float, tp: float, depth_m: float,
-                     gamma: float | None = None, share: float = _ZONE_SHARE) -> dict:
+                     gamma: float | None = None, share: float = _ZONE_SHARE,
+                     spectrum: Spectrum | str | None = None) -> dict:
     """The lead times (s) that a sensor can predict at the pile, from the group velocities
     ``c_g`` of the sea's significant band (the frequencies holding ``share`` of its
     variance; Naaijen, Trulsen & Blondel-Couprie 2014): with samples over ranges ``r`` and a
@@ -374,8 +389,7 @@ def predictable_zone(config, *, hs: float, tp: float, depth_m: float,
     (``r_min / c_min - T_h`` to ``r_max / c_max`` for an image), ``any``: at least one is
     (``r_min / c_max - T_h`` to ``r_max / c_min``); for buoys the union over them. Also the
     band (rad/s), its group velocities (m/s) and ``T_h``."""
-    gamma = dnv_gamma(hs, tp) if gamma is None else gamma
-    lo, hi = _band(hs, tp, gamma, share)
+    lo, hi = _band(hs, tp, _spec(gamma, spectrum), share)
     c_max, c_min = (float(c) for c in group_velocity(np.array([lo, hi]), depth_m))
     r = config.points_m()
     t_h = (config.n_frames - 1) * config.period_s
@@ -592,16 +606,19 @@ class WavePredictor:
     def _key(self):
         return (self.config, self.depth_m, self.preview_s, self.step_s, self.spreading_s)
 
-    def solve(self, hs: float, tp: float, gamma: float | None = None) -> Prediction:
-        """The :class:`Prediction` for the sea state (JONSWAP ``hs``, ``tp``, ``gamma``
-        default DNV); cached per predictor and sea state."""
+    def solve(self, hs: float, tp: float, gamma: float | None = None, *,
+              spectrum: Spectrum | str | None = None) -> Prediction:
+        """The :class:`Prediction` for the sea state ``hs``, ``tp`` of ``spectrum`` (None:
+        JONSWAP with ``gamma``, default the DNV rule); cached per predictor, spectrum and
+        sea state."""
         hs = check_number("hs", hs, finite=True)
         tp = check_number("tp", tp, finite=True)
-        gamma = dnv_gamma(hs, tp) if gamma is None else check_number("gamma", gamma,
-                                                                      finite=True)
-        return _solve(self._key(), hs, tp, float(gamma))
+        spec = _spec(gamma, spectrum)
+        if isinstance(spec, JONSWAP):     # one key per gamma, given or by the rule
+            spec = JONSWAP(spec.peak_enhancement(hs, tp))
+        return _solve(self._key(), hs, tp, spec)
 
-    def used_mask(self, hs: float, tp: float, gamma: float) -> np.ndarray:
+    def used_mask(self, hs: float, tp: float, spec: Spectrum) -> np.ndarray:
         """The samples used (n_frames, n_points): those whose waves, at their group
         velocity over the 99 % band, reach the pile within the span the previews need
         (one peak period's margin); of an image's older scans only the cells within a
@@ -609,7 +626,7 @@ class WavePredictor:
         near range was seen nearest to the pile by the scan in which it crossed ``r_min``,
         and every other view of it is older and farther (newer scans see again what older
         ones saw in view; only the white noise would average)."""
-        lo, hi = _band(hs, tp, gamma, _TRIM_SHARE)
+        lo, hi = _band(hs, tp, spec, _TRIM_SHARE)
         c_hi, c_lo = (float(c) for c in group_velocity(np.array([lo, hi]), self.depth_m))
         lam = 2.0 * math.pi / float(wave_number(np.array([2.0 * math.pi / tp]),
                                                 self.depth_m)[0])
@@ -630,14 +647,14 @@ class WavePredictor:
 
 @bytes_lru(MAX_PREDICTOR_CACHE_BYTES,
            lambda p: p.weights.nbytes + p.std.nbytes + p.mask.nbytes)
-def _solve(key, hs: float, tp: float, gamma: float) -> Prediction:
+def _solve(key, hs: float, tp: float, spec: Spectrum) -> Prediction:
     config, depth_m, preview_s, step_s, spreading_s = key
     p = WavePredictor(config, depth_m=depth_m, preview_s=preview_s, step_s=step_s,
                       spreading_s=spreading_s)
     cfg = p.config
-    w, s = _prior(hs, tp, gamma)
+    w, s = _prior(hs, tp, spec)
     k = wave_number(w, p.depth_m)
-    mask = p.used_mask(hs, tp, gamma)
+    mask = p.used_mask(hs, tp, spec)
     m_idx, p_idx = np.nonzero(mask)
     r = p.points
     prior_var = float(s.sum())
@@ -699,7 +716,8 @@ class Instrument:
         eps = config.coherent_std
         if eps > 0.0:
             err = irregular_waves(train.hs, train.tp, rng, n_components=train.omega.size,
-                                  depth=train.depth, gamma=train.gamma, ramp_s=0.0)
+                                  depth=train.depth, ramp_s=0.0,
+                                  spectrum=train.sea_spectrum())
             # the error field borrows the components' directions (its own frequencies and
             # phases): a sea of the same directional spectrum
             mats.append(eps * err.amplitude[None, :] * np.exp(1j * np.outer(r, err.k * cosb)))
@@ -795,7 +813,7 @@ class SensorBank:
         for m in range(p.n_frames - 1, -1, -1):            # oldest first
             self.window[i, m] = inst.frame(t0 - m * p.period_s)
         self.instruments[i] = inst
-        sol = p.solve(train.hs, train.tp, train.gamma)
+        sol = p.solve(train.hs, train.tp, spectrum=train.sea_spectrum())
         self.solutions[i] = sol
         self.pred_std[i] = sol.std
         self.pred[i] = sol.predict(self.window[i])

@@ -1,8 +1,8 @@
-"""Sea states: JONSWAP spectra, irregular linear wave trains and their kinematics (``docs/model.md``, Equations).
+"""Sea states: irregular linear wave trains and their kinematics (``docs/model.md``, Equations).
 
-* :func:`jonswap` -- JONSWAP spectral density ``S(omega)`` in m^2 s/rad (sigma 0.07 / 0.09),
-  peak enhancement by the DNV rule (:func:`dnv_gamma`, thesis 2.73) unless given, normalized
-  numerically so that its zeroth moment is exactly ``Hs^2/16``.
+* The spectra (JONSWAP, the default; Pierson-Moskowitz; Torsethaugen) are objects of
+  :mod:`gyro_env.spectra`; :func:`jonswap`, :func:`dnv_gamma`, :func:`tp_over_tz` and
+  :func:`tp_from_tz` are re-exported here from there.
 * :func:`wave_number` -- finite-depth dispersion ``omega^2 = g k tanh(k h)`` by Newton's method
   from Guo's explicit approximation, vectorized, to machine precision.
 * :class:`WaveTrain` -- a sum of linear (Airy) components with random phases. The band
@@ -26,18 +26,17 @@ components (``tests/test_waves.py::test_component_convergence``); the default is
 
 from __future__ import annotations
 
-import functools
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from .defaults import RUN_COMPONENTS, RUN_RAMP_S
-from scipy import integrate
-
 from .params import check_number
+from .spectra import (SYNTHESIS_BAND, JONSWAP, Spectrum, _shape, dnv_gamma, jonswap,  # noqa: F401
+                      spectrum as _spectrum, tp_from_tz, tp_over_tz, tp_range)
 
-__all__ = ["dnv_gamma", "tp_range", "jonswap", "spectral_moment", "wave_number", "WaveTrain",
+__all__ = ["dnv_gamma", "tp_range", "jonswap", "Spectrum", "spectral_moment", "wave_number", "WaveTrain",
            "irregular_waves", "regular_wave", "cos2s_spreading", "spreading_directions",
            "directional_tables", "tp_over_tz", "tp_from_tz", "GRAVITY",
            "DEFAULT_COMPONENTS"]
@@ -51,63 +50,6 @@ DEFAULT_COMPONENTS = RUN_COMPONENTS     #: whole runs' (gyro_env.defaults)
 
 def _positive(name: str, v: float) -> float:
     return check_number(name, v, finite=True)
-
-
-def dnv_gamma(hs: float, tp: float) -> float:
-    """Peak enhancement factor by the DNV rule (thesis 2.73 / 4.2)."""
-    r = _positive("tp", tp) / math.sqrt(_positive("hs", hs))
-    if r <= 3.6:
-        return 5.0
-    if r < 5.0:
-        return math.exp(5.75 - 1.15 * r)
-    return 1.0
-
-
-def tp_range(hs: float) -> tuple[float, float]:
-    """Range of peak periods in s for which JONSWAP applies: ``sqrt(13 Hs) < Tp < sqrt(30 Hs)``."""
-    hs = _positive("hs", hs)
-    return math.sqrt(13.0 * hs), math.sqrt(30.0 * hs)
-
-
-def _shape(omega, wp, gamma):
-    omega = np.asarray(omega, float)
-    out = np.zeros_like(omega)
-    pos = omega > 0
-    w = omega[pos]
-    sigma = np.where(w <= wp, 0.07, 0.09)
-    r = np.exp(-((w - wp) ** 2) / (2.0 * sigma ** 2 * wp ** 2))
-    out[pos] = w ** -5.0 * np.exp(-1.25 * (wp / w) ** 4) * gamma ** r
-    return out
-
-
-def _norm(wp: float, gamma: float) -> float:
-    """``int S_shape d omega``: ``wp^-4`` times the integral in ``x = omega / wp`` (which
-    depends on gamma alone, and is cached per gamma)."""
-    return wp ** -4.0 * _unit_norm(float(gamma))
-
-
-@functools.lru_cache(maxsize=1024)
-def _unit_norm(gamma: float) -> float:
-    f = lambda x: float(_shape(np.array([x]), 1.0, gamma)[0])   # noqa: E731
-    pts = [0.93, 1.0, 1.09]
-    m0 = sum(integrate.quad(f, a, b, limit=200, epsabs=0, epsrel=1e-12)[0]
-             for a, b in zip([0.2] + pts, pts + [20.0]))
-    return m0 + integrate.quad(f, 20.0, np.inf, epsabs=0, epsrel=1e-12)[0]
-
-
-def jonswap(omega, hs: float, tp: float, gamma: float | None = None) -> np.ndarray:
-    """JONSWAP spectral density in m^2 s/rad at angular frequencies ``omega`` (rad/s).
-
-    Normalized so that ``int_0^inf S d omega = Hs^2 / 16``. ``gamma`` defaults to the DNV rule.
-    """
-    hs, tp = _positive("hs", hs), _positive("tp", tp)
-    if gamma is None:
-        gamma = dnv_gamma(hs, tp)
-    gamma = _positive("gamma", gamma)
-    if gamma < 1.0:
-        raise ValueError(f"gamma must be >= 1; got {gamma!r}")
-    wp = 2.0 * math.pi / tp
-    return hs ** 2 / 16.0 * _shape(omega, wp, gamma) / _norm(wp, gamma)
 
 
 def spectral_moment(omega: np.ndarray, s: np.ndarray, n: int) -> float:
@@ -158,6 +100,14 @@ class WaveTrain:
     hs: float = math.nan
     tp: float = math.nan
     gamma: float = math.nan
+    #: the spectrum the components were drawn from (:mod:`gyro_env.spectra`); None: JONSWAP
+    #: with ``gamma`` (a train built by hand)
+    spectrum: Spectrum | None = None
+
+    def sea_spectrum(self) -> Spectrum:
+        """The spectrum of the sea the train samples (JONSWAP with ``gamma`` for a train
+        without one; a NaN gamma is refused there)."""
+        return self.spectrum if self.spectrum is not None else JONSWAP(self.gamma)
 
     def ramp(self, t: np.ndarray) -> np.ndarray:
         t = np.asarray(t, float)
@@ -255,30 +205,20 @@ class WaveTrain:
         return np.cos(ph) @ self.amplitude * self.ramp(t)
 
 
-@functools.lru_cache(maxsize=8)
-def _unit_grid(lo: float, hi: float, n: int = 20_001):
-    """Uniform grid in ``x = omega / wp`` over the band with the gamma-free parts of the
-    JONSWAP shape and the peak-enhancement exponent ``r(x)`` (read-only, cached)."""
-    x = np.linspace(lo, hi, n)
-    sigma = np.where(x <= 1.0, 0.07, 0.09)
-    base = x ** -5.0 * np.exp(-1.25 * x ** -4.0)
-    r = np.exp(-((x - 1.0) ** 2) / (2.0 * sigma ** 2))
-    for a in (x, base, r):
-        a.flags.writeable = False
-    return x, base, r
-
-
 def irregular_waves(hs: float, tp: float, rng: np.random.Generator, *,
                     gamma: float | None = None, n_components: int = DEFAULT_COMPONENTS,
-                    depth: float = 40.0, band: tuple[float, float] = (0.5, 6.0),
+                    depth: float = 40.0, band: tuple[float, float] | None = None,
                     ramp_s: float = RUN_RAMP_S, g: float = GRAVITY,
                     resonance_hz: float | tuple | None = None,
-                    resonance_damping: float = RESONANCE_DAMPING) -> WaveTrain:
-    """An irregular JONSWAP wave train with random phases and random-within-band frequencies.
+                    resonance_damping: float = RESONANCE_DAMPING,
+                    spectrum: Spectrum | str | None = None) -> WaveTrain:
+    """An irregular wave train with random phases and random-within-band frequencies.
 
-    ``band`` is the frequency range as multiples of the peak frequency (it holds all but about
-    0.2 % of the spectrum's variance, given to the components). The same ``rng`` state
-    gives the same train bit for bit.
+    ``spectrum``: a :class:`gyro_env.spectra.Spectrum` or its name (None: JONSWAP with
+    ``gamma``, by default the DNV rule); ``gamma`` is for the default JONSWAP only.
+    ``band`` is the frequency range as multiples of the peak frequency (None: the
+    spectrum's own, for JONSWAP 0.5-6, which holds all but about 0.2 % of the variance,
+    given to the components). The same ``rng`` state gives the same train bit for bit.
 
     The bins: by default of equal energy (each component carries ``1/n`` of the variance).
     With ``resonance_hz`` (the structure's modes, e.g. the locked pile's 0.115, 0.333 and
@@ -297,19 +237,22 @@ def irregular_waves(hs: float, tp: float, rng: np.random.Generator, *,
         raise ValueError("rng must be a numpy.random.Generator (np.random.default_rng(seed))")
     if int(n_components) != n_components or n_components < 1:
         raise ValueError(f"n_components must be a positive integer; got {n_components!r}")
-    if gamma is None:
-        gamma = dnv_gamma(hs, tp)
-    gamma = _positive("gamma", gamma)
-    if gamma < 1.0:
-        raise ValueError(f"gamma (the JONSWAP peak enhancement) must be >= 1; got {gamma!r}")
+    if spectrum is None:
+        spec = JONSWAP(gamma)
+    elif gamma is not None:
+        raise ValueError("gamma is the default JONSWAP's: give it in the spectrum "
+                         "(gyro_env.spectra.JONSWAP(gamma)) or leave it out")
+    else:
+        spec = _spectrum(spectrum)
+    if band is None:
+        band = spec.band(hs, tp)
     wp = 2.0 * math.pi / tp
     n = int(n_components)
     # equal-energy bins of the spectrum over the band; one component at a random frequency
     # inside each bin (no common period), each carrying its bin's energy. The CDF is built
-    # in x = omega / wp, where the spectrum's shape is x^-5 exp(-1.25 x^-4) gamma^r(x): the
-    # gamma-free factors are computed once per band, and the normalization cancels.
-    x, base, r = _unit_grid(float(band[0]), float(band[1]))
-    dens = base * np.exp(r * math.log(gamma)) if gamma != 1.0 else base
+    # in x = omega / wp (for JONSWAP the gamma-free factors of its shape are computed once
+    # per band); the normalization cancels.
+    x, dens = spec.synthesis_density(hs, tp, band)
     cdf = np.concatenate([[0.0], np.cumsum(0.5 * (dens[1:] + dens[:-1]))])
     cdf /= cdf[-1]
     if resonance_hz is None:
@@ -331,7 +274,7 @@ def irregular_waves(hs: float, tp: float, rng: np.random.Generator, *,
         edges = np.interp(np.arange(n + 1) / n, cdf_q, cdf)    # the bins' wave variance
         amp = np.sqrt(2.0 * hs ** 2 / 16.0 * np.diff(edges))
     return WaveTrain(amp, omega, wave_number(omega, depth, g), phase, depth, ramp_s, hs, tp,
-                     gamma)
+                     spec.peak_enhancement(hs, tp), spec)
 
 
 def regular_wave(height_m: float, period_s: float, *, depth: float = 40.0, phase: float = 0.0,
@@ -394,43 +337,3 @@ def directional_tables(train: WaveTrain, directions: np.ndarray, t0: float, dt: 
             t0, dt, n, z, diffraction_radius=diffraction_radius)
         out[i], out[2 + i] = u, a
     return eta, out
-
-
-# ---------------------------------------------------------------- periods of a spectrum
-
-@functools.lru_cache(maxsize=1024)
-def tp_over_tz(gamma: float) -> float:
-    """``Tp / Tz`` of the JONSWAP spectrum with peak enhancement ``gamma`` (the shape is
-    scale-free, so the ratio depends on gamma alone): ``Tz = 2 pi sqrt(m0 / m2)`` from the
-    spectral moments, integrated in ``x = omega / omega_p`` to 1e-12. 1.408 for
-    Pierson-Moskowitz (gamma 1), 1.286 at gamma 3.3."""
-    gamma = _positive("gamma", gamma)
-    f0 = lambda x: float(_shape(np.array([x]), 1.0, gamma)[0])          # noqa: E731
-    f2 = lambda x: x * x * f0(x)                                           # noqa: E731
-    pts = [0.2, 0.93, 1.0, 1.09, 20.0]
-
-    def integral(f):
-        inner = sum(integrate.quad(f, a, b, limit=200, epsabs=0, epsrel=1e-12)[0]
-                    for a, b in zip(pts[:-1], pts[1:]))
-        return inner + integrate.quad(f, 20.0, np.inf, epsabs=0, epsrel=1e-12)[0]
-
-    # omega_p = 1: Tp = 2 pi, Tz = 2 pi sqrt(m0 / m2)
-    return math.sqrt(integral(f2) / integral(f0))
-
-
-def tp_from_tz(hs: float, tz: float) -> float:
-    """The peak period of the JONSWAP sea with significant height ``hs`` and zero-crossing
-    period ``tz`` under the DNV peak-enhancement rule (:func:`dnv_gamma`, which depends on
-    ``Tp / sqrt(Hs)``): the root of ``Tp = tp_over_tz(dnv_gamma(hs, Tp)) Tz`` (unique: the
-    ratio falls from 1.408 to 1.25 as gamma rises), by bisection to 1e-12 s."""
-    hs, tz = _positive("hs", hs), _positive("tz", tz)
-    lo, hi = 1.0 * tz, 1.5 * tz                 # the ratio lies within [1.2, 1.41]
-    for _ in range(200):
-        mid = 0.5 * (lo + hi)
-        if mid - tp_over_tz(dnv_gamma(hs, mid)) * tz < 0.0:
-            lo = mid
-        else:
-            hi = mid
-        if hi - lo < 1e-12:
-            break
-    return 0.5 * (lo + hi)
