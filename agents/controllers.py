@@ -33,9 +33,17 @@ __all__ = ["Controller", "PDController", "ScheduledPD", "ZeroTorque", "PDPerCMG"
 
 
 class Controller:
-    """Base of the baselines: ``predict`` maps observations to actions."""
+    """Base of the controllers: ``predict`` maps observations to actions (SB3's shape) from
+    :meth:`action`, which a subclass implements (``(n, n_obs) -> (n,)``, or ``(n, n_cmg)``
+    in 3-D); :meth:`start_episodes` is told each reset's ``info`` (the sea state, as an
+    operator's wave forecast has it) before the first action. Registered by name for the
+    evaluation and the fair benchmark in :mod:`gyro_env.agents.registry`."""
 
     name = "controller"
+
+    def start_episodes(self, info: dict) -> None:
+        """Called after every reset with its ``info`` (vector envs: each entry an array over
+        the episodes); the base ignores it."""
 
     def action(self, obs: np.ndarray) -> np.ndarray:  # (n, n_obs) -> (n,)
         raise NotImplementedError

@@ -33,18 +33,20 @@ __all__ = ["ControllerSpec", "CONTROLLER_KINDS", "BASELINES", "Case", "sea_state
            "BOUND_LABEL", "controller_specs", "Task", "run_jobs"]
 
 THESIS_TPS = (5.0, 5.5, 6.0, 6.5, 7.0, 7.5, 8.0)
-THESIS_CAP_NM = 1158e3
 METRICS = ("mpm_wire_deg", "mpm_gripper_kN", "mpm_pile_deg", "rms_rate_rad_s",
            "max_rate_rad_s", "time_at_rate_limit", "time_at_end_stop", "rms_moment_kNm")
 
 
+#: the built-in kinds (:mod:`gyro_env.agents.registry` holds them and the users' own)
 CONTROLLER_KINDS = ("locked", "passive", "pd", "pd_capped", "pd_scheduled", "lqr", "mpc",
                     "agent")
 
 
 @dataclass(frozen=True)
 class ControllerSpec:
-    """A controller by name: ``kind`` one of :data:`CONTROLLER_KINDS` -- the baselines
+    """A controller by name: ``kind`` a registered controller
+    (:mod:`gyro_env.agents.registry`: the built-ins of :data:`CONTROLLER_KINDS` and any a user
+    registered; ``module`` where it was, filled in from the registry) -- the baselines
     ``locked``, ``passive``, ``pd`` (the thesis PD, tuned at 15 m), ``pd_capped``,
     ``pd_scheduled`` (re-tuned at the submergence), ``lqr`` (state feedback), ``mpc`` (the
     preview MPC: ``preview_s`` ``None`` without a wave sensor, else the preview horizons it
@@ -62,10 +64,14 @@ class ControllerSpec:
     preview_s: tuple | None = None
     options: tuple = ()
     sensor: str = "perfect"
+    module: str | None = None
 
     def __post_init__(self) -> None:
-        if self.kind not in CONTROLLER_KINDS:
-            raise ValueError(f"unknown controller kind {self.kind!r}")
+        if self.kind != "agent":
+            from .registry import registered
+            entry = registered(self.kind, self.module)     # ValueError naming the choices
+            if self.module is None and entry.module not in ("gyro_env.agents.registry",):
+                object.__setattr__(self, "module", entry.module)
         if (self.kind == "agent") != (self.path is not None):
             raise ValueError("an agent needs a path, and only an agent has one")
         if self.preview_s is not None and self.kind != "mpc":
@@ -82,17 +88,23 @@ BASELINES = (ControllerSpec("locked", "locked"), ControllerSpec("passive", "pass
 
 
 def controller_specs(baselines: str, agents=()) -> list[ControllerSpec]:
-    """Specs from a comma-separated list of baseline labels (``"locked,passive,PD"``) and
+    """Specs from a comma-separated list of baseline labels (``"locked,passive,PD"``) or
+    registered controllers' kinds (``"lqr"``, a user's: :mod:`gyro_env.agents.registry`) and
     agents (shipped names or folders); a ``ValueError`` naming a bad one, or if there is
     nothing to run. Each agent is loaded here once, so that a missing or corrupt agent fails
     before any simulation."""
     from .saved import agent_folder, load_agent
+    from .registry import CONTROLLERS
     by_label = {b.label: b for b in BASELINES}
     specs = []
     for name in [s.strip() for s in str(baselines).split(",") if s.strip()]:
-        if name not in by_label:
-            raise ValueError(f"unknown baseline {name!r}; choose from {list(by_label)}")
-        specs.append(by_label[name])
+        if name in by_label:
+            specs.append(by_label[name])
+        elif name in CONTROLLERS:                 # any registered controller, by its kind
+            specs.append(ControllerSpec(name, name))
+        else:
+            raise ValueError(f"unknown baseline {name[:40]!r}; choose from {list(by_label)} or "
+                             f"a registered controller {sorted(CONTROLLERS)}")
     for path in agents:
         folder = agent_folder(path)
         agent = load_agent(folder)              # fails fast on a bad agent folder
@@ -151,30 +163,18 @@ def _episode_metrics(ep, skip_s: float) -> dict:
 
 
 def _build(spec: ControllerSpec, env_kwargs: dict):
-    """(controller, env kwargs for it) for a spec under the common CMG settings."""
-    from gyro_env.agents.controllers import PDController, ZeroTorque
+    """(controller, env kwargs for it, the agent's training kwargs or None) for a spec under
+    the common CMG settings: a registered controller from its factory, an agent from its
+    folder."""
     kw = dict(env_kwargs)
-    if spec.kind == "locked":
-        kw["cmg_mode"] = "locked"
-        return ZeroTorque(), kw, None
-    if spec.kind == "passive":
-        return ZeroTorque(), kw, None
-    if spec.kind in ("pd", "pd_capped"):
-        if spec.kind == "pd_capped":
-            kw["moment_cap_Nm"] = THESIS_CAP_NM
-        from gyro_env.env import engine_config
-        return PDController.thesis(engine_config(**_engine_kwargs(kw))), kw, None
-    if spec.kind in ("pd_scheduled", "lqr", "mpc"):
+    if spec.kind != "agent":
         from gyro_env.env import engine_config
 
-        from .controllers import ScheduledPD
-        from .mpc import PreviewMPC, StateFeedback
-        if spec.kind == "mpc":
-            kw["wave_sensor"] = False if spec.preview_s is None else (
-                True if spec.sensor == "perfect" else spec.sensor)
-            kw["wave_preview_s"] = list(spec.preview_s or ())
-        cls = {"pd_scheduled": ScheduledPD, "lqr": StateFeedback, "mpc": PreviewMPC}[spec.kind]
-        return cls(engine_config(**_engine_kwargs(kw)), **dict(spec.options)), kw, None
+        from .registry import registered
+        entry = registered(spec.kind, spec.module)
+        if entry.env_kwargs is not None:
+            kw = entry.env_kwargs(kw, spec)
+        return entry.make(engine_config(**_engine_kwargs(kw)), **dict(spec.options)), kw, None
     import torch
     from gyro_env.agents.saved import OBS_KWARGS, load_agent
     torch.set_num_threads(1)                   # one core per worker process

@@ -348,6 +348,24 @@ def json_object(text: str | None, flag: str) -> dict:
     return kw
 
 
+def import_plugins(modules) -> None:
+    """Import the user's modules named by ``--plugin`` (each registers its controllers or
+    spectra at import): dotted Python names only, a module that cannot be imported is a
+    one-line ``ValueError``. This runs the user's own code, by the user's explicit choice."""
+    import importlib
+    import re
+    for name in modules or ():
+        if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*", name) \
+                or len(name) > 200:
+            raise ValueError(f"--plugin takes a module's dotted name (my_package.controllers); "
+                             f"got {name[:60]!r}")
+        try:
+            importlib.import_module(name)
+        except ImportError as exc:
+            raise ValueError(f"--plugin {name}: cannot import it ({type(exc).__name__}: "
+                             f"{str(exc)[:120]})") from None
+
+
 def plain_name(text: str) -> str:
     """A name for a folder: letters, digits, ``_ . -``; no path separators or ``..``."""
     from .outputs import check_plain_name

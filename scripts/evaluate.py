@@ -208,7 +208,10 @@ def parse(argv=None):
                     help="a shipped agent's name (monopile-cmg agents) or an agent folder "
                          "(repeatable)")
     ap.add_argument("--baselines", default="locked,passive,PD,PD capped",
-                    help="comma-separated subset of: locked, passive, PD, PD capped")
+                    help="comma-separated subset of: locked, passive, PD, PD capped, or any "
+                         "registered controller's kind (pd_scheduled, lqr, mpc, a plugin's)")
+    ap.add_argument("--plugin", action="append", default=[], metavar="MODULE",
+                    help="import this module first (it registers controllers or spectra)")
     ap.add_argument("--tp", type=cli.positive_float, nargs="+", action=cli.BoundedList, default=list(THESIS_TPS),
                     help="peak periods, s")
     ap.add_argument("--hs", type=cli.positive_float, default=2.0, help="significant wave height, m")
@@ -276,6 +279,7 @@ def lowering_time_s(args) -> float:
 def prepare(args):
     """Everything checked before any simulation: controllers (agents loaded), sea states
     (each case accepted by the environment), CMG settings, the bound's solver."""
+    cli.import_plugins(args.plugin)
     specs = controller_specs(args.baselines, args.agent)
     lever = args.gravity_lever
     if args.env is not None:

@@ -45,6 +45,11 @@ def parse(argv=None):
                          "configuration found in several joins their seeds")
     ap.add_argument("--agent", action="append", default=[], metavar="AGENT",
                     help="an agent (shipped name or folder) as a one-seed configuration")
+    ap.add_argument("--controller", action="append", default=[], metavar="KIND",
+                    help="a registered controller (gyro_env.agents.registry; with --plugin, "
+                         "a user's) as another classical row in every task")
+    ap.add_argument("--plugin", action="append", default=[], metavar="MODULE",
+                    help="import this module first (it registers controllers or spectra)")
     ap.add_argument("--tasks", nargs="+", action=cli.BoundedList, default=None, metavar="TASK",
                     help="thesis depths rough calm lowering cmg3x (default: all)")
     ap.add_argument("--seeds", type=cli.seeds_count, default=2, help="wave seeds per sea state")
@@ -567,6 +572,7 @@ def merge(args, argv) -> dict:
 
 def main(argv=None) -> dict:
     args = parse(argv)
+    cli.import_plugins(args.plugin)
     if args.tune:
         return {"tuning": tune(args)}
     if args.merge:
@@ -578,11 +584,14 @@ def main(argv=None) -> dict:
     tasks = benchmark_tasks(n_seeds=args.seeds, duration_s=args.duration, only=args.tasks)
     for t in tasks.values():
         check_cases(list(t.cases), t.env_kwargs)
+    classical = classical_controllers(mpc=not args.no_mpc) + \
+        controller_specs(",".join(args.controller)) if args.controller else \
+        classical_controllers(mpc=not args.no_mpc)
     agents = campaign_agents(*(args.campaign_root or []))
     for a in controller_specs("", args.agent) if args.agent else []:
         agents.setdefault(a.label, []).append(a)
     t0 = time.perf_counter()
-    raw = run_benchmark(tasks, classical_controllers(mpc=not args.no_mpc), agents,
+    raw = run_benchmark(tasks, classical, agents,
                         preview_curve=not (args.no_preview_curve or args.no_mpc),
                         workers=args.workers,
                         backend=args.backend, ray_address=args.ray_address, cache=args.cache)
