@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from gyro_env import make_plant
+from gyro_env import cli, make_plant
 from gyro_env import dynamics as dyn
 
 THREE_HOURS = 216_000
@@ -364,5 +364,4 @@ def _save(path, res) -> None:
 
 
 if __name__ == "__main__":
-    from gyro_env import cli
     cli.script_main(main)

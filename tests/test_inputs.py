@@ -231,3 +231,17 @@ def test_bounded_inputs_are_refused_fast_under_a_memory_cap(tmp_path):
     for row in rows:
         assert row[1] == "refused", row
         assert float(row[2]) < 2.0, row
+
+
+@pytest.mark.parametrize("command", sorted(__import__("gyro_env.cli", fromlist=["COMMANDS"]).COMMANDS))
+def test_every_command_answers_help(command, capsys):
+    # a command whose module fails at parse time (a name it never imported) answers
+    # --help with a traceback: the whole command is unusable
+    from gyro_env import cli
+    try:
+        rc = cli.main([command, "--help"])
+    except SystemExit as exc:
+        rc = exc.code
+    out = capsys.readouterr()
+    assert rc in (0, None), out.err[-500:]
+    assert "usage" in out.out.lower() and "Traceback" not in out.err
