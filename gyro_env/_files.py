@@ -68,6 +68,19 @@ def md_text(text: str, max_len: int = 300) -> str:
     return _MD_SPECIAL.sub(r"\\\1", one)
 
 
+def md_code(text, max_len: int = 600) -> str:
+    """Text from an input (a command line, a file name) as one markdown code span: one line,
+    cut to ``max_len`` characters, fenced by more backticks than it holds in a row, so that
+    nothing in it ends the span or renders as markdown or HTML."""
+    one = " ".join(str(text).split())
+    if len(one) > max_len:
+        one = one[:max_len - 3] + "..."
+    run = max((len(m) for m in re.findall(r"`+", one)), default=0)
+    fence = "`" * (run + 1)
+    pad = " " if run or not one else ""
+    return f"{fence}{pad}{one}{pad}{fence}"
+
+
 def show(value) -> str:
     """A short, cut ``repr`` of ``value`` for a message (at most about 60 characters)."""
     return _repr.repr(value)

@@ -335,14 +335,14 @@ def torch_device(text: str) -> str:
 def json_object(text: str | None, flag: str) -> dict:
     """A command line's JSON dict (``--env-kwargs``): ``{}`` for none, else a ``ValueError``
     naming ``flag`` for text that is not a JSON object."""
-    import json
+    from ._files import InputFileError, read_json
     if not text:
         return {}
-    try:
-        kw = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"{flag} is not valid JSON ({exc.msg} at character "
-                         f"{exc.pos})") from None
+    try:                       # bounded as every JSON input: size, depth, finite numbers
+        kw = read_json(flag, data=text.encode("utf-8", "surrogatepass"),
+                       max_bytes=1 << 20)
+    except InputFileError as exc:
+        raise ValueError(str(exc)) from None
     if not isinstance(kw, dict):
         raise ValueError(f"{flag} must be a JSON object (a dict of arguments)")
     return kw

@@ -114,6 +114,8 @@ def _unlisted(folder: Path, files: list) -> list[str] | None:
     """The entries of ``folder`` that its manifest's ``files`` do not account for (their
     parent folders count as listed); ``None`` where the folder is too large to tell."""
     listed = {MANIFEST}
+    if not isinstance(files, list):              # a string would be read letter by letter
+        return None
     for f in files:
         if not isinstance(f, str):
             return None

@@ -212,8 +212,9 @@ class RadarConfig:
                              f"{self.r_max_m - self.r_min_m:g} m; got {self.cell_m!r}")
         n = self.n_points                       # counted before any array is built
         if n > 2000:
-            raise ValueError(f"the radar image holds {n} range cells (at most 2000): a "
-                             "larger cell_m or a shorter range")
+            many = f"{n}" if n < 10 ** 9 else "over a billion"
+            raise ValueError(f"the radar image would hold {many} range cells (at most 2000; "
+                             f"cell_m={self.cell_m:.3g} m): a larger cell_m or a shorter range")
         if n * self.n_frames > MAX_SENSOR_SAMPLES:
             raise ValueError(f"the radar's record holds {n} cells x {self.n_frames} scans = "
                              f"{n * self.n_frames} samples (at most {MAX_SENSOR_SAMPLES}): "
@@ -223,8 +224,10 @@ class RadarConfig:
 
     @property
     def n_points(self) -> int:
-        """The number of range cells."""
-        return int(math.floor((self.r_max_m - self.r_min_m) / self.cell_m + 1e-9)) + 1
+        """The number of range cells (a count too large for an integer, from a cell size
+        next to zero, is capped at 2^62: the checks refuse it, naming the size)."""
+        q = (self.r_max_m - self.r_min_m) / self.cell_m + 1e-9
+        return int(math.floor(min(q, 2.0 ** 62))) + 1
 
     def points_m(self) -> np.ndarray:
         """The range cells' distances up-wave (m)."""

@@ -108,6 +108,7 @@ def _ci(v, ci, nd=3):
 
 
 def report(raw: dict, summ: dict, elapsed_s: float, sources: list | None = None) -> str:
+    from gyro_env._files import md_code
     from gyro_env.agents.benchmark import AGENT_PREVIEW_S, REFERENCE, mpc_label
     lines = ["# The fair benchmark", "",
              "Every controller on the same held-out wave trains (seeds never drawn in training "
@@ -216,7 +217,7 @@ def report(raw: dict, summ: dict, elapsed_s: float, sources: list | None = None)
             cmd = src.get("command")
             cmd = " ".join(cmd) if isinstance(cmd, list) else (cmd or "?")
             t = src.get("elapsed_s")
-            lines.append(f"- `{src['file']}`: `monopile-cmg fair-benchmark {cmd}`"
+            lines.append(f"- {md_code(src['file'])}: {md_code('monopile-cmg fair-benchmark ' + cmd)}"
                          + ("" if t is None else f" ({t / 60:.0f} min)"))
         lines.append("")
     lines += ["![performance profiles](profile.png)", "", "![tasks](tasks.png)", "",

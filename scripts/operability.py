@@ -167,7 +167,18 @@ def parser() -> argparse.ArgumentParser:
     return ap
 
 
+#: piles x campaign starts x years of series: the campaign simulation's work (each pile steps
+#: every start; each start walks the series), bounded so that a command at its caps answers
+#: in under half a minute rather than hours (10 000 piles x 1000 starts: 22 s)
+MAX_CAMPAIGN_WORK = 1e7
+
+
 def _checked(ap: argparse.ArgumentParser, args: argparse.Namespace) -> argparse.Namespace:
+    work = float(args.piles) * float(args.starts) * max(1.0, float(args.years) / 200.0)
+    if work > MAX_CAMPAIGN_WORK:
+        ap.error(f"--piles {args.piles} x --starts {args.starts} (x --years {args.years:g} / "
+                 f"200) = {work:.3g} pile-starts, more than {MAX_CAMPAIGN_WORK:.0e}: fewer "
+                 "starts (400 give the campaign's mean to about 1 %) or piles")
     if args.from_results is not None:
         # --controllers and --agent add rows: their root searches run at the file's settings
         added = {k: getattr(args, k) != ap.get_default(k) for k in _ADDABLE}
@@ -482,6 +493,101 @@ def _check_settings(args, path, settings) -> None:
                                  f"valid --{k.replace('_', '-')}")
 
 
+def _check_controller(path, name: str, c) -> None:
+    """The fields of one controller of an earlier results.json that this run reuses, each
+    checked for its kind and range (``InputFileError`` naming the file and the field): a
+    value of the wrong type would otherwise fail deep in the report."""
+    import math as _m
+
+    from gyro_env._files import InputFileError, show
+    where = f"--from-results {path}: controllers[{name!r}]"
+
+    def bad(field, why):
+        raise InputFileError(f"{where}.{field} = {show(c.get(field))} {why}")
+
+    def number(x, lo=0.0, hi=1e6):
+        return isinstance(x, (int, float)) and not isinstance(x, bool) \
+            and _m.isfinite(x) and lo <= x <= hi
+
+    if not isinstance(c, dict):
+        raise InputFileError(f"{where} must be an object")
+    if not isinstance(c.get("kind"), str) or not c["kind"].replace("_", "").isalnum() \
+            or len(c["kind"]) > 40:
+        bad("kind", "must be a controller's kind (a plain name)")
+    if not isinstance(c.get("n_seeds"), int) or isinstance(c["n_seeds"], bool) \
+            or not 1 <= c["n_seeds"] <= 1000:
+        bad("n_seeds", "must be an integer in [1, 1000]")
+    if not number(c.get("spin_momentum_scale"), 1e-3, 25.0) \
+            or c.get("spin_momentum_scale") <= 0:
+        bad("spin_momentum_scale", "must be a number in (0, 25]")
+    tps = c.get("tp_s", list(c.get("workable_hs_m") or {}))
+    if not isinstance(tps, list) or not tps or len(tps) > 200 \
+            or not all(number(float(t) if isinstance(t, str) and _is_num(t) else t, 0.5, 60.0)
+                       for t in tps):
+        bad("tp_s", "must be a list of peak periods in [0.5, 60] s")
+    for f in ("workable_hs_m", "workable_hs_std_m"):
+        v = c.get(f)
+        if not isinstance(v, dict) or len(v) != len(tps) \
+                or not all(number(x, 0.0, 100.0) for x in v.values()):
+            bad(f, f"must map each of the {len(tps)} peak periods to a height in [0, 100] m")
+    for f in ("censored_low", "censored_high"):
+        v = c.get(f)
+        if not isinstance(v, list) or len(v) != len(tps) or not all(isinstance(x, bool)
+                                                                   for x in v):
+            bad(f, f"must be a list of {len(tps)} true/false marks")
+    ev = c.get("evaluations", 0)
+    if not isinstance(ev, int) or isinstance(ev, bool) or not 0 <= ev <= 10 ** 9:
+        bad("evaluations", "must be a count")
+    p = c.get("power")
+    if p is not None:
+        rows = p.get("per_sea_state") if isinstance(p, dict) else None
+        if not isinstance(rows, list) or len(rows) > 1000 or not all(
+                isinstance(r, dict) and all(number(x, -1e9, 1e9) or isinstance(x, bool)
+                                            for x in r.values()) for r in rows):
+            bad("power", "must be the drive power's record (per_sea_state: rows of numbers)")
+
+
+def _is_num(text: str) -> bool:
+    try:
+        float(text)
+        return True
+    except ValueError:
+        return False
+
+
+def _check_provenance(path, doc) -> None:
+    """The earlier run's command lines and chain of re-weightings: text and lists of the
+    kinds the report shows (``InputFileError`` naming the field)."""
+    from gyro_env._files import InputFileError, show
+    where = f"--from-results {path}"
+    if not isinstance(doc.get("command", ""), str):
+        raise InputFileError(f"{where}: command = {show(doc.get('command'))} must be text")
+    fr = doc.get("from_results")
+    if fr is None:
+        return
+    if not isinstance(fr, dict):
+        raise InputFileError(f"{where}: from_results = {show(fr)} must be an object or null")
+    for f in ("command", "file", "version"):
+        if fr.get(f) is not None and not isinstance(fr[f], str):
+            raise InputFileError(f"{where}: from_results.{f} = {show(fr[f])} must be text")
+    added = fr.get("added", [])
+    if not isinstance(added, list) or len(added) > 1000 or not all(
+            isinstance(a, dict) and isinstance(a.get("command", ""), str)
+            and isinstance(a.get("labels", []), list)
+            and all(isinstance(x, str) and len(x) <= 80 for x in a.get("labels", []))
+            for a in added):
+        raise InputFileError(f"{where}: from_results.added = {show(added)} must be a list "
+                             "of {labels: [names], command: text}")
+    def seconds(x):
+        return isinstance(x, (int, float)) and not isinstance(x, bool) and 0 <= x < 1e12
+
+    cs = fr.get("compute_s")
+    if cs is not None and not (seconds(cs) or isinstance(cs, dict) and len(cs) <= 100 and all(
+            isinstance(k, str) and len(k) <= 80 and seconds(v) for k, v in cs.items())):
+        raise InputFileError(f"{where}: from_results.compute_s = {show(cs)} must be seconds "
+                             "(or seconds per stage)")
+
+
 def _earlier(args, path, doc, settings, controllers) -> list[dict]:
     import numpy as np
     for k in ROOT_SEARCH_ARGS:
@@ -494,6 +600,7 @@ def _earlier(args, path, doc, settings, controllers) -> list[dict]:
         raise ValueError(f"--from-results {path}: no controllers' curves in it")
     for name, c in controllers.items():
         check_label(name, f"--from-results {path}: controllers")
+        _check_controller(path, name, c)
         if "hs_limit_per_seed" not in c:
             raise ValueError(f"--from-results {path}: {name!r} has no per-seed workable Hs "
                              "(hs_limit_per_seed)")
@@ -523,6 +630,7 @@ def _earlier(args, path, doc, settings, controllers) -> list[dict]:
         out.append(r)
     # the simulation's command, also through a chain of re-weightings, and the runs that
     # added rows on the way
+    _check_provenance(path, doc)
     base = doc.get("from_results") or {}
     args.earlier_command = base.get("command") or doc.get("command")
     args.earlier_added = list(base.get("added", []))
@@ -791,11 +899,12 @@ def _days(c, key="campaign_days") -> str:
 
 
 def _report(doc, args, plots) -> str:
+    from gyro_env._files import md_code
     st = doc["site"]
     al = doc["alpha"]
     cs = doc["controllers"]
     L = ["# Operability at a site", "",
-         f"Command: `{doc['command']}`", ""]
+         f"Command: {md_code(doc['command'])}", ""]
     if doc.get("from_results"):
         fr = doc["from_results"]
         added = fr.get("added", [])
@@ -804,8 +913,8 @@ def _report(doc, args, plots) -> str:
         L += [("No simulation in this run" if not mine else
                f"Root searches in this run only for {', '.join(mine)} (at the file's "
                "settings)") + f": the {other}workable Hs curves (per seed) and drive power "
-              f"are those of `{fr['file']}` (made by `{fr['command']}`"
-              + "".join(f"; {', '.join(a['labels'])} added by `{a['command']}`"
+              f"are those of {md_code(fr['file'])} (made by {md_code(fr['command'])}"
+              + "".join(f"; {', '.join(a['labels'])} added by {md_code(a['command'])}"
                         + (f" (version {a['version']})" if a.get("version") else "")
                         for a in (added[:-1] if mine else added))
               + "), weighed here for this site, duration, forecast factor, persistence and "

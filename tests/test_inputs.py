@@ -245,3 +245,98 @@ def test_every_command_answers_help(command, capsys):
     out = capsys.readouterr()
     assert rc in (0, None), out.err[-500:]
     assert "usage" in out.out.lower() and "Traceback" not in out.err
+
+
+# ------------------------------------------------- the second adversarial review's cases
+
+def test_a_radar_cell_next_to_zero_is_refused_not_overflowed():
+    # 580 m / 5e-324 is inf: int() of it raised OverflowError before the cap was checked
+    from gyro_env.wave_prediction import RadarConfig
+    for cell in (5e-324, 1e-300):
+        with pytest.raises(ValueError, match="over a billion range cells"):
+            RadarConfig(cell_m=cell)
+
+
+def test_command_line_json_is_bounded_like_every_json_input():
+    for text, msg in (("[" * 100_000, "nested deeper"), ('{"a": 1e400}', "beyond the range"),
+                      ('{"a": NaN}', "not a JSON number"), ("[1]", "must be a JSON object")):
+        with pytest.raises(ValueError, match=msg):
+            cli.json_object(text, "--env-kwargs")
+
+
+OPERABILITY = Path(__file__).resolve().parents[1] / "docs" / "results" / "operability" / \
+    "results.json"
+
+
+def _edited(tmp_path, edit) -> Path:
+    doc = json.loads(OPERABILITY.read_text())
+    edit(doc)
+    f = tmp_path / "edited.json"
+    f.write_text(json.dumps(doc))
+    return f
+
+
+def _set_all(field, value):
+    def edit(doc):
+        for c in doc["controllers"].values():
+            c[field] = value
+    return edit
+
+
+@pytest.mark.parametrize("edit, msg", [
+    (_set_all("power", "x"), r"controllers\['locked'\]\.power = 'x' must be"),
+    (_set_all("censored_low", 5), r"\.censored_low = 5 must be a list of 12"),
+    (_set_all("spin_momentum_scale", -1), r"\.spin_momentum_scale = -1 must be a number"),
+    (lambda d: d.__setitem__("from_results", {"command": "ok", "added": ["x"]}),
+     r"from_results\.added = \['x'\] must be a list"),
+    (lambda d: d.__setitem__("command", ["not", "text"]), r"command = \['not', 'text'\]"),
+])
+def test_an_edited_results_file_is_refused_naming_the_field(tmp_path, edit, msg, capsys):
+    # these values passed the file's first checks and failed deep in the report with
+    # "string indices must be integers" or a parameter's internal name
+    f = _edited(tmp_path, edit)
+    rc = cli.main(["operability", "--from-results", str(f), "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err
+    assert rc == 2 and str(f) in err and len(err.strip().splitlines()) == 1, err
+    import re
+    assert re.search(msg, err), err
+    assert not (tmp_path / "o").exists()
+
+
+def test_a_command_line_from_a_file_cannot_break_out_of_its_code_span(tmp_path, capsys):
+    evil = "x` <img src=x onerror=alert(1)> **bold** `y"
+
+    def edit(doc):
+        doc["command"], doc["from_results"] = evil, None
+    f = _edited(tmp_path, edit)
+    assert cli.main(["operability", "--from-results", str(f), "--out", str(tmp_path / "o")]) == 0
+    report = (tmp_path / "o" / "report.md").read_text()
+    line = next(x for x in report.splitlines() if "onerror" in x)
+    # fenced by more backticks than it holds: the span holds the whole text
+    assert f"`` {evil} ``" in line
+    from gyro_env._files import md_code
+    assert md_code("a ``` b") == "```` a ``` b ````" and md_code("plain") == "`plain`"
+
+
+def test_the_campaign_simulation_is_bounded_in_work(tmp_path, capsys):
+    t0 = time.perf_counter()
+    try:
+        rc = cli.main(["operability", "--from-results", str(OPERABILITY), "--piles", "10000",
+                       "--starts", "100000", "--out", str(tmp_path / "o")])
+    except SystemExit as exc:                 # argparse's error: status 2, one line
+        rc = exc.code
+    assert rc == 2 and "pile-starts, more than" in capsys.readouterr().err
+    assert time.perf_counter() - t0 < 5.0
+
+
+def test_a_manifest_listing_a_string_proves_nothing(tmp_path):
+    from gyro_env.outputs import MANIFEST, OutputError, check_output_dir
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "a").write_text("user's")
+    (out / "b").write_text("user's")
+    (out / MANIFEST).write_text(json.dumps({"command": "evaluate", "complete": True,
+                                            "files": "ab"}))
+    with pytest.raises(OutputError, match="cannot tell|did not write"):
+        check_output_dir(out, command="evaluate", overwrite=True)
+    assert (out / "a").read_text() == "user's"
