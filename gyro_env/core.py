@@ -28,25 +28,22 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
-from numba import prange
 
-from ._jit import njit
 from .defaults import CONTROL_DT_S, DT_S, ENV_COMPONENTS, ENV_RAMP_S, MAX_TORQUE_NM
-from .dynamics import (CMGConfig, HALF_PI, N_P, P_L0, P_L0DOT, P_LCG, advance,
-                       equilibrium_state, make_plant, moment_tracking_torque, outputs,
-                       pd_torque)
+from .dynamics import CMGConfig
 from .hydro import HydroConfig, strips
 from .lowering import winch_payout, winch_profile
-from .model3d import N_P3, P3_L0, P3_L0DOT, P3_LCG, WORK_SIZE, Model3DConfig, equilibrium_state3d
+from .model3d import Model3DConfig
 from .observation import (GRIPPER_SCALE_N, OBS_BASE, PILE_ONLY, WIRE_SCALE_RAD, ObsLayout,
-                          obs_layout, obs_layout_3d, obs_names, observe)
-from . import core3d
+                          obs_layout, obs_names)
+from . import core3d  # noqa: F401  (the 3-D kernels: gyro_env.models uses them)
+from .models import REWARD_TERMS, Model, episode_directions, model_for  # noqa: F401
 from .params import (SystemParams, check_bool, check_choice, check_fields, check_instance,
                      check_int, check_nonnegative, check_number, check_numbers,
                      check_positive, check_seed, check_sequence, depth_note,
                      max_submergence_m, optional, wire_length_for)
 from .seeds import HELD_OUT_SEED_BASE, TRAINING_SEEDS
-from .synthesis import ANCHOR_EVERY, anchor, elevation_rate, fill_rows, ramp_factor, rotate, sample
+from .synthesis import ANCHOR_EVERY, anchor
 from .spectra import Spectrum, spectrum as get_spectrum
 from .waves import irregular_waves, spreading_directions, tp_range
 from .wave_prediction import BuoyConfig, RadarConfig, SensorBank, WavePredictor
@@ -182,15 +179,6 @@ def episode_train(cfg: "EngineConfig", spec: EpisodeSpec):
                            ramp_s=cfg.ramp_s, spectrum=cfg.wave_spectrum)
 
 
-def episode_directions(n_components: int, spec: EpisodeSpec) -> np.ndarray:
-    """One direction (rad) per wave component of a 3-D episode: the cos-2s spreading about
-    the heading, drawn from its own stream of the wave seed (``[seed, 3]``), so that the
-    components' amplitudes and phases are the 2-D train's and the long-crested limit is the
-    2-D sea."""
-    return spreading_directions(n_components, spec.heading_deg, spec.spreading_s,
-                                np.random.default_rng([spec.wave_seed, 3]))
-
-
 DEFAULT_LOWERING_TO_M = 30.0
 #: the largest reward weight: a weight of 1e308 made the reward -inf; with 1e6 a term
 #: overflows only where its scaled output passes 1e151, which no finite episode reaches
@@ -234,16 +222,13 @@ class EngineConfig:
     #: the sea's spectrum (:mod:`gyro_env.spectra`): the synthesis, the sensors' prior and
     #: the controllers' forecasts all take it from here
     wave_spectrum: Spectrum = field(default_factory=lambda: get_spectrum(None))
+    #: a model class of the user's (a subclass of :class:`gyro_env.models.PlanarPile` or
+    #: :class:`gyro_env.models.SpatialPile`); None: the physics ``model3d`` selects
+    model_class: type | None = None
 
     def __post_init__(self) -> None:
         check_fields(self, ENGINE_CHECKS)
-        if self.model3d is not None:
-            self.model3d.plant(self.params, self.cmg, 0.0)        # the CMG the model takes
-            for name, given in (("reward_baseline", self.reward_baseline is not None),
-                                ("gimbal_only_obs", self.gimbal_only_obs)):
-                if given:
-                    raise ValueError(f"{name}: not in the 3-D model yet (the 2-D model "
-                                     "has it); leave it at its default")
+        self.physics.check()                 # what the model cannot do, refused by name
         if self.lowering_speed_m_s > 0.0:
             check_lowering_to(self.lowering_to_m, self.params)
         if self.reward_baseline == "pd" and self.pd_gains is None:
@@ -255,6 +240,16 @@ class EngineConfig:
                           preview_s=self.preview_s, step_s=self.control_dt)   # checks
 
     @property
+    def physics(self) -> Model:
+        """The model object (:mod:`gyro_env.models`): what the engine asks instead of
+        branching on the physics."""
+        m = self.__dict__.get("_physics")
+        if m is None:
+            m = model_for(self)
+            object.__setattr__(self, "_physics", m)
+        return m
+
+    @property
     def model(self) -> str:
         """``"2d"`` or ``"3d"``."""
         return "2d" if self.model3d is None else "3d"
@@ -262,7 +257,7 @@ class EngineConfig:
     @property
     def n_actions(self) -> int:
         """One gimbal torque per ring."""
-        return 1 if self.model3d is None else self.model3d.n_cmg
+        return self.physics.n_actions
 
     @property
     def sensor_kind(self) -> str | None:
@@ -298,11 +293,7 @@ class EngineConfig:
     @property
     def obs_layout(self) -> ObsLayout:
         """The observation's entries, their scales and units (:class:`ObsLayout`)."""
-        if self.model3d is not None:
-            return obs_layout_3d(self.model3d.n_cmg, self.wave_sensor, self.end_stop_rad,
-                                 self.rate_scale, tuple(self.preview_s))
-        return obs_layout(end_stop_rad=self.end_stop_rad, rate_scale=self.rate_scale,
-                          wave_sensor=self.wave_sensor, preview_s=tuple(self.preview_s))
+        return self.physics.obs_layout()
 
 
 def check_lowering_to(value, params: SystemParams) -> float:
@@ -318,6 +309,13 @@ def _check_sensor_config(name: str, value):
     return value
 
 
+def _check_model_class(name: str, value):
+    if not (isinstance(value, type) and issubclass(value, Model)):
+        raise TypeError(f"{name} must be a subclass of gyro_env.models.Model (PlanarPile or "
+                        f"SpatialPile); got {type(value).__name__}")
+    return value
+
+
 ENGINE_CHECKS = {
     "params": functools.partial(check_instance, cls=SystemParams),
     "cmg": functools.partial(check_instance, cls=CMGConfig),
@@ -325,7 +323,7 @@ ENGINE_CHECKS = {
     "dt": check_positive, "n_sub": functools.partial(check_int, low=1),
     "max_torque_Nm": check_positive, "max_steps": functools.partial(check_int, low=1),
     "wire_limit_rad": functools.partial(check_number, what=" (math.inf: no limit)"),
-    "reward_weights": functools.partial(check_numbers, length=4, strict=False,
+    "reward_weights": functools.partial(check_numbers, length=len(REWARD_TERMS), strict=False,
                                         high=REWARD_WEIGHT_MAX,
                                         what=" (wire, gripper, rate, torque)"),
     "gimbal_only_obs": check_bool, "wave_sensor": check_bool,
@@ -347,231 +345,12 @@ ENGINE_CHECKS = {
     "wave_prediction": optional(_check_sensor_config),
     "model3d": optional(functools.partial(check_instance, cls=Model3DConfig)),
     "wave_spectrum": functools.partial(check_instance, cls=Spectrum),
+    "model_class": optional(lambda name, v: _check_model_class(name, v)),
 }
 
 
-# ---------------------------------------------------------------------------------------
-# compiled kernels
-
-
-# The kernels take the engine's arrays grouped into four records (tuples of arrays, one row
-# per episode; built by Engine._records):
-#   body  = (state, pvec, work, prev, s_m, ci, cd, k, sub)   the pile, its plant vector,
-#            RK4 scratch, the state before the step, the Morison strips, step count, depth
-#   sea   = (pre, pim, rre, rim, amp, omega, phase, wk, cu, raw, ku, ka, pvr, pvi)   the
-#            wave phasors, their per-step rotation, the kinematics coefficients and rows,
-#            the preview phasors (gyro_env.synthesis)
-#   setup = (preview, weights, scal, iscal)   preview horizons, reward weights, the scalars
-#            (dt, max torque, ramp, wire limit, rate scale, end-stop scale) and integers
-#            (n_sub, gimbal-only, wave sensor)
-#   out   = (obs, rew, terms, term, outs, eta)   what a step leaves for the environment
-
-
-@njit(cache=True)
-def _finish(i, a, finite, raw_eta, body, sea, setup, out):
-    """Outputs, observation, reward terms and termination of episode ``i`` at its step."""
-    state, pvec, _, _, _, _, _, k, sub = body
-    pre, pim, _, _, amp, omega, _, _, _, _, _, _, pvr, pvi = sea
-    preview, weights, scal, iscal = setup
-    obs, rew, terms, term, outs, eta_out = out
-    s = state[i]
-    p = pvec[i]
-    t = k[i] * iscal[0] * scal[0]
-    ramp, dramp = ramp_factor(t, scal[2])
-    wire, fg, ten, mc = outputs(s, p)
-    outs[i, 0] = wire
-    outs[i, 1] = fg
-    outs[i, 2] = ten
-    outs[i, 3] = mc
-    eta = raw_eta * ramp
-    etad = elevation_rate(pre[i], pim[i], amp[i], omega[i], ramp, dramp)
-    eta_out[i, 0] = eta
-    eta_out[i, 1] = etad
-    observe(s, p, wire, fg, sub[i], eta, etad, pre[i], pim[i], pvr[i], pvi[i], t, preview,
-            scal[2], iscal[1] != 0, iscal[2] != 0, scal[4], obs[i])
-    # the reward: -(w_wire (wire/2 deg)^2 + w_gripper (F_g/5000 kN)^2
-    #               + w_rate (phidot/rate scale)^2 + w_torque a^2)
-    w = wire / WIRE_SCALE_RAD
-    f = fg / GRIPPER_SCALE_N
-    g = s[7] / scal[4]
-    terms[i, 0] = weights[0] * w * w
-    terms[i, 1] = weights[1] * f * f
-    terms[i, 2] = weights[2] * g * g
-    terms[i, 3] = weights[3] * a * a
-    rew[i] = -(terms[i, 0] + terms[i, 1] + terms[i, 2] + terms[i, 3])
-    term[i] = (not finite) or abs(wire) > scal[3]
-
-
-@njit(cache=True)
-def _step_one(i, act, body, sea, setup, out):
-    """One control step of episode ``i``: the physics of a step, in one place."""
-    state, pvec, work, prev, s_m, ci, cd, k, _ = body
-    pre, pim, rre, rim, amp, omega, phase, wk, cu, raw, ku, ka, _, _ = sea
-    scal, iscal = setup[2], setup[3]
-    dt = scal[0]
-    n_sub = iscal[0]
-    h = n_sub * dt
-    a = act[i]                                   # the action, clipped like an actuator
-    if a > 1.0:
-        a = 1.0
-    elif a < -1.0:
-        a = -1.0
-    s = state[i]
-    p = pvec[i]
-    # wave kinematics at the end of the step, then at the RK4 stage times in between
-    k1 = k[i] + 1
-    if k1 % ANCHOR_EVERY == 0:
-        anchor(pre[i], pim[i], omega[i], phase[i], k1 * n_sub * dt)
-    else:
-        rotate(pre[i], pim[i], rre[i], rim[i])
-    raw_eta = sample(pre[i], pim[i], amp[i], wk[i], cu[i], raw[i, 1])
-    fill_rows(raw[i, 0], raw[i, 1], h, k[i] * n_sub * dt, scal[2], ku[i], ka[i])
-    # the integration: n_sub RK4 steps with the gimbal torque held, limits inside
-    for q in range(8):
-        prev[i, q] = s[q]
-    advance(s, p, a * scal[1], dt, n_sub, ku[i], ka[i], 0, s_m[i], ci[i], cd[i], work[i])
-    k[i] = k1
-    for q in range(3):
-        for j in range(raw.shape[3]):
-            raw[i, 0, q, j] = raw[i, 1, q, j]
-    # a non-finite state is rolled back and ends the episode
-    finite = True
-    for q in range(8):
-        if not math.isfinite(s[q]):
-            finite = False
-    if not finite:
-        for q in range(8):
-            s[q] = prev[i, q]
-    _finish(i, a, finite, raw_eta, body, sea, setup, out)
-
-
-# The entry points take the records' arrays flat (Engine._flat): numba types a tuple of
-# arrays passed from Python several microseconds slower than the arrays themselves, which
-# is a third of the single env's step; inside, they are grouped again.
-
-@njit(cache=True)
-def _step_serial(active, act, state, pvec, work, prev, s_m, ci, cd, k, sub, pre, pim, rre,
-                 rim, amp, omega, phase, wk, cu, raw, ku, ka, pvr, pvi, preview, weights,
-                 scal, iscal, obs, rew, terms, term, outs, eta):
-    body = (state, pvec, work, prev, s_m, ci, cd, k, sub)
-    sea = (pre, pim, rre, rim, amp, omega, phase, wk, cu, raw, ku, ka, pvr, pvi)
-    setup = (preview, weights, scal, iscal)
-    out = (obs, rew, terms, term, outs, eta)
-    for i in range(state.shape[0]):
-        if active[i]:
-            _step_one(i, act, body, sea, setup, out)
-
-
-@njit(cache=True, parallel=True)
-def _step_parallel(active, act, state, pvec, work, prev, s_m, ci, cd, k, sub, pre, pim, rre,
-                   rim, amp, omega, phase, wk, cu, raw, ku, ka, pvr, pvi, preview, weights,
-                   scal, iscal, obs, rew, terms, term, outs, eta):
-    body = (state, pvec, work, prev, s_m, ci, cd, k, sub)
-    sea = (pre, pim, rre, rim, amp, omega, phase, wk, cu, raw, ku, ka, pvr, pvi)
-    setup = (preview, weights, scal, iscal)
-    out = (obs, rew, terms, term, outs, eta)
-    for i in prange(state.shape[0]):
-        if active[i]:
-            _step_one(i, act, body, sea, setup, out)
-
-
-@njit(cache=True)
-def _observe_one(i, body, sea, setup, out):
-    """Sample the kinematics and observe episode ``i`` at its current time without stepping
-    (after a reset or a change of submergence); the reward terms are those of the state."""
-    pre, pim, _, _, amp, _, _, wk, cu, raw, _, _, _, _ = sea
-    raw_eta = sample(pre[i], pim[i], amp[i], wk[i], cu[i], raw[i, 0])
-    _finish(i, 0.0, True, raw_eta, body, sea, setup, out)
-
-
-CTRL_ZERO, CTRL_PD, CTRL_MOMENT = 0, 1, 2   # the whole-run kernels' controllers
-RUN_SERIES = ("pile_angle_deg", "wire_angle_deg", "gripper_force_kN", "cmg_moment_kNm",
-              "gimbal_angle_deg", "gimbal_rate_rad_s", "surface_elevation_m", "torque_Nm",
-              "wire_tension_kN")
-
-
-@njit(cache=True)
-def _run_one(i, n_steps, rec_every, kind, kp, kd, m_ref, ref_every, act, rec, body, sea,
-             setup, out):
-    """A whole episode ``i`` of ``n_steps`` control steps with its controller inside the
-    compiled loop (``CTRL_PD``: :func:`gyro_env.dynamics.pd_torque` on the state;
-    ``CTRL_MOMENT``: :func:`gyro_env.dynamics.moment_tracking_torque` of the moment history
-    ``m_ref[i]``, one value per ``ref_every`` steps; else no torque), recording
-    :data:`RUN_SERIES` every ``rec_every`` steps; returns the steps done (fewer if the
-    state became non-finite)."""
-    state, pvec = body[0], body[1]
-    scal = setup[2]
-    outs, eta = out[4], out[5]
-    dt = scal[0] * setup[3][0]
-    j = 0
-    for k in range(n_steps + 1):
-        s = state[i]
-        if kind[i] == CTRL_PD:
-            m = pd_torque(s[3], s[7], kp[i], kd[i])
-        elif kind[i] == CTRL_MOMENT:
-            m = moment_tracking_torque(s, pvec[i], m_ref[i, min(k // ref_every,
-                                                                m_ref.shape[1] - 1)], dt)
-        else:
-            m = 0.0
-        if k % rec_every == 0:
-            rec[i, j, 0] = math.degrees(s[2])
-            rec[i, j, 1] = math.degrees(outs[i, 0])
-            rec[i, j, 2] = outs[i, 1] * 1e-3
-            rec[i, j, 3] = outs[i, 3] * 1e-3
-            rec[i, j, 4] = math.degrees(s[3] - HALF_PI)
-            rec[i, j, 5] = s[7]
-            rec[i, j, 6] = eta[i, 0]
-            rec[i, j, 7] = m
-            rec[i, j, 8] = outs[i, 2] * 1e-3
-            j += 1
-        if k == n_steps:
-            break
-        act[i] = m / scal[1]
-        _step_one(i, act, body, sea, setup, out)
-        if out[3][i]:           # whole runs have no wire limit: only a non-finite state ends
-            return k
-    return n_steps
-
-
-@njit(cache=True, parallel=True)
-def _run_parallel(n_steps, rec_every, kind, kp, kd, m_ref, ref_every, act, rec, done, state,
-                  pvec, work, prev,
-                  s_m, ci, cd, k, sub, pre, pim, rre, rim, amp, omega, phase, wk, cu, raw, ku,
-                  ka, pvr, pvi, preview, weights, scal, iscal, obs, rew, terms, term, outs,
-                  eta):
-    body = (state, pvec, work, prev, s_m, ci, cd, k, sub)
-    sea = (pre, pim, rre, rim, amp, omega, phase, wk, cu, raw, ku, ka, pvr, pvi)
-    setup = (preview, weights, scal, iscal)
-    out = (obs, rew, terms, term, outs, eta)
-    for i in prange(state.shape[0]):
-        done[i] = _run_one(i, n_steps, rec_every, kind, kp, kd, m_ref, ref_every, act, rec,
-                           body, sea, setup, out)
-
-
-@njit(cache=True)
-def _run_serial(n_steps, rec_every, kind, kp, kd, m_ref, ref_every, act, rec, done, state,
-                pvec, work, prev,
-                  s_m, ci, cd, k, sub, pre, pim, rre, rim, amp, omega, phase, wk, cu, raw, ku,
-                  ka, pvr, pvi, preview, weights, scal, iscal, obs, rew, terms, term, outs,
-                  eta):
-    body = (state, pvec, work, prev, s_m, ci, cd, k, sub)
-    sea = (pre, pim, rre, rim, amp, omega, phase, wk, cu, raw, ku, ka, pvr, pvi)
-    setup = (preview, weights, scal, iscal)
-    out = (obs, rew, terms, term, outs, eta)
-    for i in range(state.shape[0]):
-        done[i] = _run_one(i, n_steps, rec_every, kind, kp, kd, m_ref, ref_every, act, rec,
-                           body, sea, setup, out)
-
-
-# ---------------------------------------------------------------------------------------
-
-
-def pd_action(state: np.ndarray, gains: tuple, max_torque_Nm: float) -> np.ndarray:
-    """The gimbal PD ``M_phi = K_p (pi/2 - phi) - K_d phidot`` on states ``(n, 8)``, as env
-    actions (torque / ``max_torque_Nm``): the reward baseline's shadow controller."""
-    kp, kd = gains
-    return pd_torque(np.ascontiguousarray(state[:, 3]), np.ascontiguousarray(state[:, 7]),
-                     kp, kd) / max_torque_Nm
+# the 2-D model's compiled kernels live in gyro_env.core2d (the 3-D model's in core3d)
+from .core2d import CTRL_MOMENT, CTRL_PD, CTRL_ZERO, RUN_SERIES, pd_action  # noqa: E402
 
 
 class Engine:
@@ -612,20 +391,10 @@ class Engine:
         nh = len(cfg.preview_s)
         rows = 2 * cfg.n_sub + 1
         f8 = np.float64
-        self._3d = cfg.model3d is not None
-        if self._3d:                    # the 3-D model's state, plant vector and scratch
-            nx = 2 * (6 + cfg.model3d.n_cmg)
-            self.state = np.zeros((n, nx))
-            self.pvec = np.zeros((n, N_P3))
-            self.work = np.zeros((n, WORK_SIZE))
-            self.prev = np.zeros((n, nx))
-            self.torque = np.zeros((n, 2))
-            self.directions = np.zeros((n, nc))
-        else:
-            self.state = np.zeros((n, 8))
-            self.pvec = np.zeros((n, N_P))
-            self.work = np.zeros((n, 5, 8))
-            self.prev = np.zeros((n, 8))
+        self.model = model = cfg.physics
+        self.parallel_from = PARALLEL_FROM
+        # the model's state, plant vector, scratch, kinematics rows and outputs
+        model.allocate(self, n, nc, ns, rows)
         # strips: zero coefficients stand for "no strip" (a shallower submergence than
         # n_strips needs none, and in air there are none)
         self.s_m = np.zeros((n, ns))
@@ -642,17 +411,6 @@ class Engine:
         self.pvr = np.zeros((n, nc, nh))
         self.pvi = np.zeros((n, nc, nh))
         self.cu = np.zeros((n, nc, ns))
-        if self._3d:
-            # cos and sin of each component's direction; the raw samples [start, end of
-            # step] x [x, y] x [u, du/dt, d2u/dt2]; the rows u_x, u_y, du_x/dt, du_y/dt at
-            # the RK4 stage times
-            self.dirs = np.zeros((n, 2, nc))
-            self.raw = np.zeros((n, 2, 2, 3, ns))
-            self.tab = np.zeros((n, 4, rows, ns))
-        else:
-            self.raw = np.zeros((n, 2, 3, ns))  # [start, end of step] x [u, du/dt, d2u/dt2]
-            self.ku = np.zeros((n, rows, ns))
-            self.ka = np.zeros((n, rows, ns))
         self.k = np.zeros(n, np.int64)
         self.sub = np.zeros(n)
         self.sub0 = np.zeros(n)
@@ -667,7 +425,6 @@ class Engine:
         self.reward = np.zeros(n)
         self.terms = np.zeros((n, 4))
         self.terminated = np.zeros(n, np.bool_)
-        self.outs = np.zeros((n, core3d.N_OUT if self._3d else 4))
         self.eta = np.zeros((n, 2))
         self.sea = np.zeros((n, 2))              # hs, tp per episode
         self.heading = np.zeros(n)               # the sea's heading (deg) and spreading
@@ -725,10 +482,7 @@ class Engine:
         self.plants[i] = h["plant"]
 
     def _observe_row(self, i: int) -> None:
-        if self._3d:
-            core3d.observe_one3d(i, *self._flat)
-        else:
-            _observe_one(i, *self._records())
+        self.model.observe_row(self, i)
 
     def set_state(self, i: int, state: np.ndarray) -> None:
         """Put episode ``i`` in ``state`` (its model's layout) at its current time and
@@ -737,11 +491,8 @@ class Engine:
         self._observe_row(i)
 
     def plant_at(self, submergence_m: float):
-        """The configuration's plant at a submergence (2-D or 3-D)."""
-        cfg = self.cfg
-        if self._3d:
-            return cfg.model3d.plant(cfg.params, cfg.cmg, submergence_m)
-        return make_plant(cfg.params, submergence_m=submergence_m, cmg=cfg.cmg)
+        """The configuration's plant at a submergence (the model's)."""
+        return self.model.plant(submergence_m)
 
     def prepare(self, spec: EpisodeSpec, *, plant=None, train=None) -> dict:
         """Everything an episode on ``spec`` needs, computed without touching the engine
@@ -755,17 +506,9 @@ class Engine:
                              f"holds {cfg.n_components}")
         if plant is None:
             plant = self.plant_at(spec.submergence_m)
-        if self._3d:
-            if 2 * plant.nq != self.state.shape[1]:
-                raise ValueError(f"a plant with {plant.n_cmg} rings on an engine for "
-                                 f"{cfg.model3d.n_cmg}")
-            state = equilibrium_state3d(plant)
-        else:
-            state = equilibrium_state(plant)
         prep = {"spec": spec, "train": train, "hydro": self._hydro_rows(plant, train),
-                "state": state}
-        if self._3d:
-            prep["directions"] = episode_directions(cfg.n_components, spec)
+                "state": self.model.initial_state(self, plant)}
+        self.model.prepare(spec, prep)
         target = cfg.lowering_to_m
         if cfg.lowering_speed_m_s > 0.0 and target < spec.submergence_m:
             raise ValueError(f"lowering_to_m={target:g} is shallower than this reset's "
@@ -795,9 +538,7 @@ class Engine:
         cfg = self.cfg
         spec, train = prep["spec"], prep["train"]
         self.trains[i] = train
-        if self._3d:                 # each component's kinematics along its direction
-            self.directions[i] = prep["directions"]
-            self.dirs[i] = np.cos(prep["directions"]), np.sin(prep["directions"])
+        self.model.load(self, i, prep)
         self.amp[i] = train.amplitude
         self.omega[i] = train.omega
         self.phase[i] = train.phase
@@ -829,40 +570,7 @@ class Engine:
         keeping the pile where it is (the state re-expressed about the new reference point)
         and the wire's unstretched length and pay-out rate as integrated."""
         plant = self.plant_at(sub)
-        h = self._hydro_rows(plant, self.trains[i])
-        s = self._state[i]
-        if self._3d:
-            self._resubmerge3d(i, plant, h, sub)
-            return
-        d = plant.scenario.cg_from_top_m - self.pvec[i, P_LCG]
-        st, ct = math.sin(s[2]), math.cos(s[2])
-        s[0] += d * st
-        s[1] -= d * ct
-        s[4] += d * ct * s[6]
-        s[5] += d * st * s[6]
-        l0, l0dot = self.pvec[i, P_L0], self.pvec[i, P_L0DOT]
-        self._commit_hydro(i, h, sub)
-        self.pvec[i, P_L0] = l0
-        self.pvec[i, P_L0DOT] = l0dot
-
-    def _resubmerge3d(self, i: int, plant, h: dict, sub: float) -> None:
-        """:meth:`_resubmerge` in 3-D: the reference point moves along the pile's axis
-        ``a = (-sin theta cos chi, -sin chi, cos theta cos chi)`` by the change of its
-        distance from the top, ``r' = r - d a``, ``r'dot = rdot - d adot``."""
-        s = self._state[i]
-        n = s.size // 2
-        d = plant.scenario.cg_from_top_m - self.pvec[i, P3_LCG]
-        th, ch, thd, chd = s[3], s[4], s[n + 3], s[n + 4]
-        st, ct, sc, cc = math.sin(th), math.cos(th), math.sin(ch), math.cos(ch)
-        a = (-st * cc, -sc, ct * cc)
-        ad = (-ct * cc * thd + st * sc * chd, -cc * chd, -st * cc * thd - ct * sc * chd)
-        for k in range(3):
-            s[k] -= d * a[k]
-            s[n + k] -= d * ad[k]
-        l0, l0dot = self.pvec[i, P3_L0], self.pvec[i, P3_L0DOT]
-        self._commit_hydro(i, h, sub)
-        self.pvec[i, P3_L0] = l0
-        self.pvec[i, P3_L0DOT] = l0dot
+        self.model.resubmerge(self, i, plant, self._hydro_rows(plant, self.trains[i]), sub)
 
     @property
     def _flat(self) -> tuple:
@@ -874,23 +582,9 @@ class Engine:
         return flat
 
     def _records(self) -> tuple:
-        """The arrays as the kernels take them: (body, sea, setup, out), all rows (the 3-D
-        model's: :mod:`gyro_env.core3d`)."""
-        if self._3d:
-            return ((self._state, self.pvec, self.work, self.prev, self.s_m, self.ci, self.cd,
-                     self._k, self._sub, self.torque),
-                    (self.pre, self.pim, self.rre, self.rim, self.amp, self.omega, self.phase,
-                     self.wk, self.cu, self.dirs, self.raw, self.tab, self.pvr, self.pvi),
-                    (self.preview, self.weights, self.scal, self.iscal),
-                    (self._obs, self._reward, self._terms, self._terminated, self._outs,
-                     self._eta))
-        return ((self._state, self.pvec, self.work, self.prev, self.s_m, self.ci, self.cd,
-                 self._k, self._sub),
-                (self.pre, self.pim, self.rre, self.rim, self.amp, self.omega, self.phase,
-                 self.wk, self.cu, self.raw, self.ku, self.ka, self.pvr, self.pvi),
-                (self.preview, self.weights, self.scal, self.iscal),
-                (self._obs, self._reward, self._terms, self._terminated, self._outs,
-                 self._eta))
+        """The arrays as the model's kernels take them: (body, sea, setup, out), all rows
+        (:meth:`gyro_env.models.Model.records`)."""
+        return self.model.records(self)
 
     # -- stepping -----------------------------------------------------------------------
     def step(self, actions: np.ndarray, active: np.ndarray | None = None) -> None:
@@ -900,18 +594,7 @@ class Engine:
         n = self.n
         act_mask = self._all if active is None else np.asarray(active, np.bool_)
         lowering = self.cfg.lowering_speed_m_s > 0.0
-        if self._3d:
-            act = np.ascontiguousarray(actions, dtype=np.float64).reshape(
-                n, self.cfg.model3d.n_cmg)
-            kernel = core3d.step_parallel3d if n >= PARALLEL_FROM else core3d.step_serial3d
-        else:
-            act = np.ascontiguousarray(actions, dtype=np.float64).reshape(n)
-            if self.m > n:                   # the shadows: the PD on their own state
-                s = self._state[n:]
-                act = np.concatenate([act, pd_action(s, self._pd, self.cfg.max_torque_Nm)])
-                if active is not None:
-                    act_mask = np.concatenate([act_mask, act_mask])
-            kernel = _step_parallel if self.m >= PARALLEL_FROM else _step_serial
+        act, act_mask, kernel = self.model.step_kernel(self, actions, act_mask, active)
         if lowering:
             self._winch(act_mask)
         kernel(act_mask, act, *self._flat)
@@ -939,43 +622,11 @@ class Engine:
             raise ValueError("whole runs take no reward baseline, no lowering and no wire "
                              "limit (wire_limit_rad=inf)")
         n_rec = n_steps // record_every + 1
-        if self._3d:
-            return self._run3d(n_steps, n_rec, kind, kp, kd, record_every, states)
-        rec = np.full((self.n, n_rec, len(RUN_SERIES)), np.nan)
-        done = np.zeros(self.n, np.int64)
-        act = np.zeros(self.n)
-        zeros = np.zeros(self.n)
-        kp = zeros if kp is None else np.asarray(kp, np.float64)
-        kd = zeros if kd is None else np.asarray(kd, np.float64)
-        m_ref = np.zeros((self.n, 1)) if moment_Nm is None else \
-            np.ascontiguousarray(moment_Nm, np.float64).reshape(self.n, -1)
-        # one run needs no threads (and must not start them: a forked worker that inherits
-        # an initialized OpenMP runtime can hang in a parallel region)
-        kernel = _run_parallel if self.n > 1 else _run_serial
-        kernel(int(n_steps), int(record_every), np.asarray(kind, np.int64), kp, kd, m_ref,
-               int(moment_every), act, rec, done, *self._flat)
-        return (rec, done, None) if states else (rec, done)
-
-    def _run3d(self, n_steps, n_rec, kind, kp, kd, record_every, states) -> tuple:
-        kind = np.asarray(kind, np.int64).reshape(self.n)
-        if np.any((kind != CTRL_ZERO) & (kind != CTRL_PD)):
-            raise ValueError("3-D whole runs take CTRL_ZERO or CTRL_PD (a PD per ring)")
-        nc = self.cfg.model3d.n_cmg
-        gains = []
-        for g in (kp, kd):
-            g = np.zeros(self.n) if g is None else np.asarray(g, np.float64)
-            g = np.broadcast_to(g.reshape(self.n, -1), (self.n, nc))
-            full = np.zeros((self.n, 2))
-            full[:, :nc] = g
-            gains.append(full)
-        rec = np.full((self.n, n_rec, len(core3d.SERIES_3D)), np.nan)
-        srec = np.full((self.n, n_rec, self.state.shape[1]), np.nan)
-        done = np.zeros(self.n, np.int64)
-        act = np.zeros((self.n, nc))
-        kernel = core3d.run_parallel3d if self.n > 1 else core3d.run_serial3d
-        kernel(int(n_steps), int(record_every), kind == CTRL_PD, gains[0], gains[1], act,
-               rec, srec, done, *self._flat)
-        return (rec, done, srec) if states else (rec, done)
+        if moment_Nm is not None and "moment_runs" not in self.model.capabilities:
+            raise ValueError(f"the {self.model.name} model's whole runs take no moment "
+                             "history (CTRL_MOMENT)")
+        return self.model.run(self, n_steps, n_rec, kind, kp, kd, moment_Nm, moment_every,
+                              record_every, states)
 
     @classmethod
     def for_runs(cls, plants: list, trains: list, *, dt: float, n_sub: int,
@@ -1027,7 +678,7 @@ class Engine:
         t = self._k * h - self.cfg.lowering_delay_s
         d, v, ta = self.low[:, 1], self.low[:, 2], self.low[:, 3]
         rate = (winch_payout(t + h, d, v, ta) - winch_payout(t, d, v, ta)) / h
-        self.pvec[:, P3_L0DOT if self._3d else P_L0DOT] = np.where(mask, rate, 0.0)
+        self.pvec[:, self.model.p_l0dot] = np.where(mask, rate, 0.0)
 
     def _follow(self, mask: np.ndarray) -> None:
         """Plants follow the nominal submergence in steps of ``lowering_update_m``."""
@@ -1059,29 +710,9 @@ class Engine:
         return float(self.k[i]) * self.cfg.control_dt
 
     def info(self, i: int) -> dict:
-        """The single environment's ``info`` for episode ``i`` (plain Python numbers)."""
-        if self._3d:
-            return self._info3d_one(i)
-        s = self.state[i]
-        wire, fg, ten, mc = self.outs[i]
-        hs, tp = self.sea[i]
-        seed = int(self.seed[i])
-        cfg = self.cfg
-        t = self.terms[i]
-        return {"time_s": self.time_s(i), "wire_angle_deg": math.degrees(wire),
-                "gripper_force_kN": fg * 1e-3, "pile_angle_deg": math.degrees(s[2]),
-                "gimbal_angle_deg": math.degrees(s[3] - HALF_PI),
-                "gimbal_rate_rad_s": float(s[7]), "cmg_moment_kNm": mc * 1e-3,
-                "wire_tension_kN": ten * 1e-3, "surface_elevation_m": float(self.eta[i, 0]),
-                "hs_m": float(hs), "tp_s": float(tp), "wave_seed": seed,
-                "submergence_m": float(self.sub[i]),
-                "baseline_reward": float(self.baseline_reward[i]),
-                "reward_terms": {"wire": float(t[0]), "gripper": float(t[1]),
-                                 "rate": float(t[2]), "torque": float(t[3])},
-                "at_rate_limit": bool(abs(s[7]) >= cfg.rate_limit * (1 - 1e-9)),
-                "at_end_stop": bool(self._has_stops
-                                    and abs(s[3] - HALF_PI) >= cfg.end_stop_rad * (1 - 1e-9)),
-                **self._preview_info(i)}
+        """The single environment's ``info`` for episode ``i`` (plain Python numbers; the
+        model's table, :meth:`gyro_env.models.Model.info_one`)."""
+        return self.model.info_one(self, i)
 
     def termination_reason(self, i: int) -> str | None:
         """Why episode ``i`` terminated: ``"wire_angle_limit"`` (the wire passed the env's
@@ -1090,7 +721,7 @@ class Engine:
         is kept); ``None`` while it runs."""
         if not self.terminated[i]:
             return None
-        wire = self.outs[i, 8 if self._3d else 0]     # where each model's kernel has it
+        wire = self.outs[i, self.model.wire_out]      # where the model's kernel has it
         return "wire_angle_limit" if abs(wire) > self.cfg.wire_limit_rad else "diverged"
 
     def _preview_info(self, i: int) -> dict:
@@ -1117,99 +748,7 @@ class Engine:
             return self.sensor.std
         return np.zeros((self.n, len(self.cfg.preview_s)))
 
-    def _info3d(self, rows: slice) -> dict:
-        """The 3-D model's ``info`` quantities for the episodes ``rows``, as arrays: the 2-D
-        names where the quantity is the same (the wire's angle is from vertical, the gripper
-        force its magnitude, the pile angle the in-plane tilt; the gimbals' entries one
-        column per ring)."""
-        s, o, cfg = self.state[rows], self.outs[rows], self.cfg
-        nq = s.shape[1] // 2
-        g, gd = s[:, 6:nq], s[:, nq + 6:]
-        t = self.terms[rows]
-        return {"time_s": self.k[rows] * cfg.control_dt,
-                "wire_angle_deg": np.degrees(o[:, 8]),
-                "wire_inplane_deg": np.degrees(o[:, 0]),
-                "wire_crossplane_deg": np.degrees(o[:, 1]),
-                "gripper_force_kN": np.sqrt(o[:, 2] * o[:, 2] + o[:, 3] * o[:, 3]) * 1e-3,
-                "gripper_x_kN": o[:, 2] * 1e-3, "gripper_y_kN": o[:, 3] * 1e-3,
-                "wire_tension_kN": o[:, 4] * 1e-3,
-                "pile_angle_deg": np.degrees(s[:, 3]),
-                "pile_crossplane_deg": np.degrees(s[:, 4]),
-                "yaw_deg": np.degrees(s[:, 5]),
-                "gimbal_angle_deg": np.degrees(g - HALF_PI), "gimbal_rate_rad_s": gd.copy(),
-                "surface_elevation_m": self.eta[rows, 0].copy(),
-                "hs_m": self.sea[rows, 0].copy(), "tp_s": self.sea[rows, 1].copy(),
-                "heading_deg": self.heading[rows].copy(),
-                "spreading_s": self.spreading[rows].copy(),
-                "wave_seed": self.seed[rows].copy(), "submergence_m": self.sub[rows].copy(),
-                "baseline_reward": self.baseline_reward[rows].copy(),
-                "reward_terms": {"wire": t[:, 0].copy(), "gripper": t[:, 1].copy(),
-                                 "rate": t[:, 2].copy(), "torque": t[:, 3].copy()},
-                "at_rate_limit": np.abs(gd) >= cfg.rate_limit * (1 - 1e-9),
-                "at_end_stop": self._has_stops
-                & (np.abs(g - HALF_PI) >= cfg.end_stop_rad * (1 - 1e-9)),
-                "preview_elevation_m": self.preview_elevation()[rows].copy(),
-                "preview_std_m": self.preview_std()[rows].copy()}
-
-    def _info3d_one(self, i: int) -> dict:
-        """:meth:`_info3d` for one episode in plain Python numbers (the single env's hot
-        path; the same quantities, a test holds them equal)."""
-        cfg = self.cfg
-        st = self.state[i]
-        s = st.tolist()
-        o = self.outs[i].tolist()
-        nq = len(s) // 2
-        g = st[6:nq] - HALF_PI
-        gd = st[nq + 6:]
-        t = self.terms[i].tolist()
-        hs, tp = self.sea[i].tolist()
-        spread = float(self.spreading[i])
-        deg = math.degrees
-        return {"time_s": float(self.k[i]) * cfg.control_dt,
-                "wire_angle_deg": deg(o[8]), "wire_inplane_deg": deg(o[0]),
-                "wire_crossplane_deg": deg(o[1]),
-                "gripper_force_kN": math.sqrt(o[2] * o[2] + o[3] * o[3]) * 1e-3,
-                "gripper_x_kN": o[2] * 1e-3, "gripper_y_kN": o[3] * 1e-3,
-                "wire_tension_kN": o[4] * 1e-3,
-                "pile_angle_deg": deg(s[3]), "pile_crossplane_deg": deg(s[4]),
-                "yaw_deg": deg(s[5]),
-                "gimbal_angle_deg": np.degrees(g), "gimbal_rate_rad_s": gd.copy(),
-                "surface_elevation_m": float(self.eta[i, 0]), "hs_m": hs, "tp_s": tp,
-                "heading_deg": float(self.heading[i]),
-                "spreading_s": None if math.isnan(spread) else spread,
-                "wave_seed": int(self.seed[i]), "submergence_m": float(self.sub[i]),
-                "baseline_reward": float(self.baseline_reward[i]),
-                "reward_terms": {"wire": t[0], "gripper": t[1], "rate": t[2], "torque": t[3]},
-                "at_rate_limit": np.abs(gd) >= cfg.rate_limit * (1 - 1e-9),
-                "at_end_stop": (np.abs(g) >= cfg.end_stop_rad * (1 - 1e-9)) & self._has_stops,
-                **self._preview_info(i)}
-
     def info_arrays(self) -> dict:
-        """Per-episode arrays of the main ``info`` quantities (the vector env's ``info``)."""
-        if self._3d:
-            return self._info3d(slice(0, self.n))
-        s = self.state
-        cfg = self.cfg
-        return {"time_s": self.k * cfg.control_dt,
-                "wire_angle_deg": np.degrees(self.outs[:, 0]),
-                "gripper_force_kN": self.outs[:, 1] * 1e-3,
-                "pile_angle_deg": np.degrees(s[:, 2]),
-                "gimbal_angle_deg": np.degrees(s[:, 3] - HALF_PI),
-                "gimbal_rate_rad_s": s[:, 7].copy(),
-                "cmg_moment_kNm": self.outs[:, 3] * 1e-3,
-                "wire_tension_kN": self.outs[:, 2] * 1e-3,
-                "surface_elevation_m": self.eta[:, 0].copy(),
-                "hs_m": self.sea[:, 0].copy(), "tp_s": self.sea[:, 1].copy(),
-                "wave_seed": self.seed.copy(),
-                "submergence_m": self.sub.copy(),
-                "baseline_reward": self.baseline_reward.copy(),
-                "reward_terms": {"wire": self.terms[:, 0].copy(),
-                                 "gripper": self.terms[:, 1].copy(),
-                                 "rate": self.terms[:, 2].copy(),
-                                 "torque": self.terms[:, 3].copy()},
-                "at_rate_limit": np.abs(s[:, 7]) >= cfg.rate_limit * (1 - 1e-9),
-                "at_end_stop": self._has_stops
-                & (np.abs(s[:, 3] - HALF_PI) >= cfg.end_stop_rad * (1 - 1e-9)),
-                "preview_elevation_m": self.preview_elevation().copy(),
-                "preview_std_m": self.preview_std().copy()}
-
+        """Per-episode arrays of the main ``info`` quantities (the vector env's ``info``;
+        the model's table, :meth:`gyro_env.models.Model.info_arrays`)."""
+        return self.model.info_arrays(self)

@@ -2,7 +2,7 @@
 ``EngineConfig.model3d``): the pile of :mod:`gyro_env.model3d` in a short-crested sea,
 stepped, observed and run whole in compiled code -- the only 3-D step loop.
 
-A step does what the 2-D step does (:func:`gyro_env.core._step_one`), with the model's own
+A step does what the 2-D step does (:func:`gyro_env.core2d._step_one`), with the model's own
 state, plant vector, outputs and observation: the wave phasors are advanced to the end of
 the step (:mod:`gyro_env.synthesis`, the same phasors and coefficients as 2-D); at the
 undisplaced pile axis a component's phase does not depend on its direction, so the

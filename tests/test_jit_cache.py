@@ -43,14 +43,14 @@ def _probe_cache():
 
 
 def test_an_edited_callee_in_another_module_is_recompiled(tmp_path):
-    """The case numba's own cache gets wrong: a cached caller in core.py, its callee
-    dynamics.pd_torque edited (core.py untouched); the second run must see the edit."""
+    """The case numba's own cache gets wrong: a cached caller in core2d.py, its callee
+    dynamics.pd_torque edited (core2d.py untouched); the second run must see the edit."""
     root = tmp_path / "src"
     shutil.copytree(PACKAGE, root / "gyro_env", ignore=shutil.ignore_patterns("__pycache__"))
-    core = root / "gyro_env" / "core.py"
-    core.write_text(core.read_text() + _PROBE)          # core imports pd_torque
+    core = root / "gyro_env" / "core2d.py"
+    core.write_text(core.read_text() + _PROBE)          # core2d imports pd_torque
     env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache"), "PYTHONPATH": str(root)}
-    code = "from gyro_env.core import _probe_cache; print(_probe_cache())"
+    code = "from gyro_env.core2d import _probe_cache; print(_probe_cache())"
 
     def run() -> float:
         r = subprocess.run([sys.executable, "-c", code], env=env, cwd=tmp_path,

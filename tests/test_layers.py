@@ -25,7 +25,7 @@ LAYERS = {
     # physics: the models of the waves, the loads, the pile, the CMG and the sensors
     **dict.fromkeys(["spectra", "waves", "hydro", "dynamics", "_eom3d", "derive3d", "model3d", "synthesis",
                      "observation", "forecast", "wave_prediction", "climate"], PHYSICS),
-    **dict.fromkeys(["core", "core3d"], ENGINE),
+    **dict.fromkeys(["core", "core2d", "core3d", "models"], ENGINE),
     **dict.fromkeys(["env", "vector", "simulation", "env3d", "simulation3d", "rendering"], ENVS),
     # control design on the linear models (PD tuning, ring gains, the moment programme):
     # below the engine, which never imports it (gains reach it as numbers), and the envs,
@@ -145,7 +145,7 @@ def test_no_new_import_circle():
     assert not gone, f"fixed: remove from KNOWN_CIRCLES: {gone}"
 
 
-@pytest.mark.parametrize("module", ["gyro_env.core", "gyro_env.core3d", "gyro_env.dynamics",
+@pytest.mark.parametrize("module", ["gyro_env.core", "gyro_env.core2d", "gyro_env.core3d", "gyro_env.dynamics",
                                     "gyro_env.model3d",
                                     "gyro_env.synthesis", "gyro_env.observation",
                                     "gyro_env.hydro"])

@@ -357,7 +357,7 @@ def test_the_largest_spin_momentum_scale_runs_a_whole_episode():
     (["workability", "--limit", "-1"], "must be > 0"),
     (["workability", "--backend", "ray", "--ray-address", "127.0.0.1:1"], "no Ray head answers"),
     (["train", "--algo", "ppo", "--timesteps", "-1"], "whole number of steps"),
-    (["train", "--algo", "ppo", "--env-kwargs", "not json"], "--env-kwargs is not valid JSON"),
+    (["train", "--algo", "ppo", "--env-kwargs", "not json"], "--env-kwargs: not valid JSON"),
     (["train", "--algo", "ppo", "--env-kwargs", '{"wave_sensor": "no"}'], "wave_sensor must be True or False"),
     (["train", "--algo", "ppo", "--name", "../../x"], "plain name"),
     (["evaluate", "--env", "MonopileCMG-v7"], "env_id must be one of"),
