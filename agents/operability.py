@@ -204,7 +204,8 @@ def operability(scatter: Scatter, curve: WorkableCurve, t_pop_h: float, *,
 
 def campaign(series: SyntheticSeries, limit_by_tp, duration: float, piles: int, *,
              starts: int = 400, seed: int = 0,
-             day_rate_usd: float = THESIS_DAY_RATE_USD) -> dict:
+             day_rate_usd: float = THESIS_DAY_RATE_USD, start_states=None,
+             per_start: bool = False) -> dict:
     """Weather windows on a synthetic 3-hourly sequence: ``piles`` operations of ``duration``
     hours, one after the other. An operation starts at a sea-state boundary when the next
     ``k = ceil(duration / 3)`` states are all workable (``Hs <= limit_by_tp[Tp column]``:
@@ -218,7 +219,9 @@ def campaign(series: SyntheticSeries, limit_by_tp, duration: float, piles: int, 
     last operation) and cost at ``day_rate_usd``, their 5-95 % range over start times, the
     share of states that are workable and that open a window, and ``unfinished``: how many
     campaigns did not finish within the sequence -- then their days are lower bounds, and
-    ``campaign_days`` is ``None`` when all of them did not."""
+    ``campaign_days`` is ``None`` when all of them did not. ``start_states`` (state indices)
+    replaces the random starts (a record: every start time); ``per_start`` adds each
+    start's campaign days (NaN where it did not finish) as ``days_per_start``."""
     check_number("duration_h", duration, finite=True)
     check_int("piles", piles, low=1)
     check_int("starts", starts, low=1)
@@ -233,8 +236,12 @@ def campaign(series: SyntheticSeries, limit_by_tp, duration: float, piles: int, 
         win[:n - k + 1] = (c[k:] - c[:-k]) == k            # states i..i+k-1 all workable
     idx = np.where(win, np.arange(n), n)
     nxt = np.r_[np.minimum.accumulate(idx[::-1])[::-1], n]  # first window at or after i
-    rng = np.random.default_rng(seed)
-    t0 = rng.integers(0, max(1, n // 2), size=starts)
+    if start_states is None:
+        rng = np.random.default_rng(seed)
+        t0 = rng.integers(0, max(1, n // 2), size=starts)
+    else:
+        t0 = np.asarray(start_states, np.int64)
+        starts = t0.size
     t = t0.copy()
     waited = np.zeros(starts)
     end = t0.astype(float) * STATE_H
@@ -248,6 +255,8 @@ def campaign(series: SyntheticSeries, limit_by_tp, duration: float, piles: int, 
     days = (end - t0 * STATE_H) / 24.0
     out = {"operation_states": k, "starts": int(starts), "unfinished": int((~done).sum()),
            "window_share": float(win.mean()), "workable_share": float(ok.mean())}
+    if per_start:
+        out["days_per_start"] = np.where(done, days, np.nan)
     if done.any():
         d = days[done]
         out.update(campaign_days=float(d.mean()),
@@ -351,10 +360,12 @@ def summarize_controller(scatter: Scatter, curve: WorkableCurve, t_pop_h: float,
                          series: dict, piles: int, *, beyond: str = "unworkable",
                          day_rate_usd: float = THESIS_DAY_RATE_USD, starts: int = 400,
                          persistence_h: float | None = None, level: float = 0.95,
-                         table: AlphaTable = ALPHA_BASE_CASE) -> dict:
+                         table: AlphaTable = ALPHA_BASE_CASE, record=None) -> dict:
     """Operability, its interval from the workable Hs's over seeds, and the campaign (at the
     mean curve and at the interval's ends) on ``series`` (``{persistence_h: SyntheticSeries}``;
-    ``persistence_h`` names the main one, the others give the sensitivity)."""
+    ``persistence_h`` names the main one, the others give the sensitivity); with ``record``
+    (a :class:`gyro_env.records.SeaRecord`) also the campaign on the record, every start
+    time, by month (:func:`record_campaign`)."""
     main = operability(scatter, curve, t_pop_h, beyond=beyond, table=table)
     lo_h, hi_h = curve.ci(level)
     lo = operability(scatter, curve, t_pop_h, beyond=beyond, hs=lo_h, table=table)
@@ -388,4 +399,40 @@ def summarize_controller(scatter: Scatter, curve: WorkableCurve, t_pop_h: float,
                            ["campaign_days"] for p, s in series.items()}}
     if camp["campaign_days"] is None:
         out["campaign_days_at_least"] = camp["campaign_days_at_least"]
+    if record is not None:
+        out["record"] = record_campaign(record, scatter, main["limit_hs_m"], t_pop_h, piles,
+                                        day_rate_usd=day_rate_usd)
+    return out
+
+
+def record_campaign(record, scatter: Scatter, limit_by_tp, duration: float, piles: int, *,
+                    day_rate_usd: float = THESIS_DAY_RATE_USD) -> dict:
+    """Weather windows and campaigns on a sea-state record (:mod:`gyro_env.records`) rather
+    than a synthetic series: the campaign (:func:`campaign`) started at *every* state of the
+    record's first half, so that the distribution over start dates is the record's own; with
+    per calendar month the share of workable states and of window openings, and per start
+    month the mean campaign days (the seasons). ``limit_by_tp`` as for :func:`campaign`."""
+    from gyro_env.records import record_series
+    series = record_series(record, scatter)
+    n = series.hs_m.size
+    starts = np.arange(max(1, n // 2))
+    out = campaign(series, limit_by_tp, duration, piles, start_states=starts,
+                   day_rate_usd=day_rate_usd, per_start=True)
+    lim = np.asarray(limit_by_tp, float)
+    ok = series.hs_m <= lim[series.tp_bin]
+    k = out["operation_states"]
+    c = np.r_[0, np.cumsum(ok)]
+    win = np.zeros(n, bool)
+    if n >= k:
+        win[:n - k + 1] = (c[k:] - c[:-k]) == k
+    month = record.month
+    days = out.pop("days_per_start")
+    smonth = month[starts]
+    out["by_month"] = {
+        "workable_share": [float(ok[month == m].mean()) for m in range(1, 13)],
+        "window_share": [float(win[month == m].mean()) for m in range(1, 13)],
+        "campaign_days_by_start_month": [
+            float(np.nanmean(days[smonth == m])) if np.any(np.isfinite(days[smonth == m]))
+            else None for m in range(1, 13)]}
+    out["record"] = record.describe()
     return out

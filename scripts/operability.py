@@ -149,6 +149,11 @@ def parser() -> argparse.ArgumentParser:
                     help="e-folding time of the synthetic sea-state series, hours")
     ap.add_argument("--persistence-sensitivity", type=cli.persistence_h, nargs="*",
                     default=[24.0, 96.0], help="other persistence times reported beside it")
+    ap.add_argument("--record", default=None, metavar="NAME|FILE",
+                    help="a sea-state record (nora10: the shipped NORA10 1958-1979 extract; "
+                         "or a CSV time,hs_m,tp_s[,dir_deg] / NORA10 text file): weather "
+                         "windows and campaigns on it from every start time, by month, beside "
+                         "the synthetic series (whose persistence is also run at the record's)")
     ap.add_argument("--years", type=cli.years, default=200.0,
                     help="length of the synthetic series, years")
     ap.add_argument("--starts", type=cli.starts, default=400,
@@ -173,7 +178,22 @@ def parser() -> argparse.ArgumentParser:
 MAX_CAMPAIGN_WORK = 1e7
 
 
+def _load_record(value):
+    """The ``--record``: a shipped record by name or a file (read and checked now, before any
+    work; ``ValueError`` naming the file and row)."""
+    if value is None:
+        return None
+    from gyro_env.records import RECORDS, read_record
+    if value in RECORDS:
+        return RECORDS[value]()
+    if not Path(value).exists():
+        raise ValueError(f"--record {value[:80]}: neither a shipped record "
+                         f"({', '.join(sorted(RECORDS))}) nor a file")
+    return read_record(value)
+
+
 def _checked(ap: argparse.ArgumentParser, args: argparse.Namespace) -> argparse.Namespace:
+    args.sea_record = _load_record(args.record)
     work = float(args.piles) * float(args.starts) * max(1.0, float(args.years) / 200.0)
     if work > MAX_CAMPAIGN_WORK:
         ap.error(f"--piles {args.piles} x --starts {args.starts} (x --years {args.years:g} / "
@@ -689,6 +709,13 @@ def _run(args, scatter, tasks, out: Path, given: list | None = None) -> dict:
     n_states = int(round(args.years * 365.25 * 24 / STATE_H))
     pers = [args.persistence_h] + [p for p in args.persistence_sensitivity
                                    if p != args.persistence_h]
+    record = getattr(args, "sea_record", None)
+    fitted = None
+    if record is not None:                  # the synthetic series also at the record's
+        from gyro_env.records import fitted_persistence_h
+        fitted = round(fitted_persistence_h(record), 1)
+        if fitted not in pers and math.isfinite(fitted):
+            pers.append(fitted)
     series = {p: synthetic_series(scatter, n_states, persistence_h=p, seed=0) for p in pers}
     # per controller and size
     controllers = {}
@@ -699,7 +726,8 @@ def _run(args, scatter, tasks, out: Path, given: list | None = None) -> dict:
         curve = WorkableCurve.from_workability(r, name)
         s = summarize_controller(scatter, curve, args.t_pop_h, series, args.piles,
                                  beyond=args.beyond, day_rate_usd=args.day_rate,
-                                 starts=args.starts, persistence_h=args.persistence_h)
+                                 starts=args.starts, persistence_h=args.persistence_h,
+                                 record=record)
         s.update(kind=r.get("kind", tk["controller"]["kind"]), spin_momentum_scale=scale,
                  censored_low=r["censored_low"], censored_high=r["censored_high"],
                  hs_limit_per_seed=r["hs_limit_per_seed"], evaluations=r["evaluations"])
@@ -760,8 +788,11 @@ def _run(args, scatter, tasks, out: Path, given: list | None = None) -> dict:
                        "within_bin": "uniform in Hs; edges half-way between centres"},
            "beyond": args.beyond, "piles": args.piles, "day_rate_usd": args.day_rate,
            "duration_h": args.t_pop_h, "persistence_h": args.persistence_h,
+           "record": None if record is None else {
+               "name": record.name, "summary": record.describe(), "source": record.source,
+               "fitted_persistence_h": fitted, "assumed_persistence_h": args.persistence_h},
            "controllers": controllers, "sizes": sizes, "locked_reference": locked,
-           "settings": {k: v for k, v in vars(args).items() if k != "tp_list"},
+           "settings": {k: v for k, v in vars(args).items() if k not in ("tp_list", "sea_record")},
            "command": _command_line(), "timing_s": timing,
            "from_results": None if given is None else {
                "file": str(args.from_results), "command": args.earlier_command,
@@ -885,6 +916,30 @@ def _plots(doc, scatter, out: Path) -> list[str]:
         fig.savefig(out / "sizing.png", dpi=110)
         plt.close(fig)
         made.append("sizing.png")
+    rec = {n: c["record"] for n, c in doc["controllers"].items() if c.get("record")}
+    if rec:
+        months = np.arange(1, 13)
+        fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
+        colours = plt.cm.tab20(np.linspace(0, 1, 20))
+        for j, (name, r) in enumerate(rec.items()):
+            col = colours[j % 20]
+            a1.plot(months, r["by_month"]["workable_share"], marker="o", ms=3, label=name,
+                    color=col)
+            days = [np.nan if d is None else d
+                    for d in r["by_month"]["campaign_days_by_start_month"]]
+            a2.plot(months, days, marker="o", ms=3, label=name, color=col)
+        a1.set_ylabel("share of workable sea states")
+        a2.set_ylabel(f"campaign days ({doc['piles']} piles), by start month")
+        for a in (a1, a2):
+            a.set_xticks(months)
+            a.set_xticklabels("JFMAMJJASOND")
+            a.grid(alpha=0.3)
+        a1.legend(fontsize=7)
+        fig.suptitle(f"Seasons on the record {doc['record']['name']}")
+        fig.tight_layout()
+        fig.savefig(out / "seasons.png", dpi=110)
+        plt.close(fig)
+        made.append("seasons.png")
     return made
 
 
@@ -1048,6 +1103,7 @@ def _report(doc, args, plots) -> str:
     if "sizing.png" in plots:
         L += ["## Operability and campaign days against the CMG size", "",
               "![sizing](sizing.png)", ""]
+    L += _record_section(doc, plots)
     notes = [f"{n}: run with gravity lever '{c['gravity_lever']}' (the physics it was trained in)"
              for n, c in cs.items() if c.get("gravity_lever") not in (None, "steel_cg")]
     if notes:
@@ -1064,6 +1120,50 @@ def _report(doc, args, plots) -> str:
                     + ", ".join(f"{k} {v:.0f} s" for k, v in cp.items()) + ")" if cp else ""))
     L += [line + ".", ""]
     return "\n".join(L)
+
+
+def _record_section(doc, plots) -> list[str]:
+    """The campaigns on the sea-state record beside the synthetic series'."""
+    rd = doc.get("record")
+    if not rd:
+        return []
+    from gyro_env._files import md_text
+    fit = rd["fitted_persistence_h"]
+    L = ["## On the record", "",
+         f"Record: {md_text(rd['summary'])} ({md_text(rd['source'])}). Campaigns of "
+         f"{doc['piles']} piles start at every 3-hourly state of its first half (not at "
+         "random times on a synthetic series); the windows, waiting and campaign days are "
+         f"the record's own. Its normal-score Hs decorrelates (1/e) in {fit:g} h; the synthetic "
+         f"series assumes {rd['assumed_persistence_h']:g} h, and is also run at {fit:g} h "
+         "(the columns at the right).", "",
+         "| controller | campaign days (record) | 5-95 % over starts | waiting per pile (d) | "
+         "best start month | worst start month | synthetic, assumed | synthetic, fitted |",
+         "|---|---|---|---|---|---|---|---|"]
+    names = ("Jan", "Feb", "Mar", "Apr", "May", "Jun", "Jul", "Aug", "Sep", "Oct", "Nov", "Dec")
+    assumed_key, fitted_key = f"{rd['assumed_persistence_h']:g}", f"{fit:g}"
+    for name, c in doc["controllers"].items():
+        r = c.get("record")
+        if not r:
+            continue
+        by = r["by_month"]["campaign_days_by_start_month"]
+        known = [(d, k) for k, d in enumerate(by) if d is not None]
+        best = min(known)[1] if known else None
+        worst = max(known)[1] if known else None
+        p = r["campaign_days_p05_p95"] or [math.nan, math.nan]
+        syn = c.get("persistence", {})
+
+        def fmt(v):
+            return "-" if v is None else f"{v:.0f}"
+        L.append(f"| {name} | {fmt(r['campaign_days'])} | {p[0]:.0f}-{p[1]:.0f} | "
+                 f"{(r['waiting_days'] or math.nan):.2f} | "
+                 f"{names[best] if best is not None else '-'} ({fmt(by[best]) if best is not None else '-'}) | "
+                 f"{names[worst] if worst is not None else '-'} ({fmt(by[worst]) if worst is not None else '-'}) | "
+                 f"{fmt(syn.get(assumed_key))} | {fmt(syn.get(fitted_key))} |")
+    L.append("")
+    if "seasons.png" in plots:
+        L += ["![seasons: workable share per month, campaign days by start month](seasons.png)",
+              ""]
+    return L
 
 
 def _caveats(doc, args) -> list[str]:

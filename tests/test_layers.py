@@ -23,7 +23,7 @@ LAYERS = {
                      "stats",
                      "registration", "lowering"], UTILITY),
     # physics: the models of the waves, the loads, the pile, the CMG and the sensors
-    **dict.fromkeys(["spectra", "waves", "hydro", "dynamics", "_eom3d", "derive3d", "model3d", "synthesis",
+    **dict.fromkeys(["spectra", "records", "waves", "hydro", "dynamics", "_eom3d", "derive3d", "model3d", "synthesis",
                      "observation", "forecast", "wave_prediction", "climate"], PHYSICS),
     **dict.fromkeys(["core", "core2d", "core3d", "models"], ENGINE),
     **dict.fromkeys(["env", "vector", "simulation", "env3d", "simulation3d", "rendering"], ENVS),
