@@ -136,3 +136,21 @@ def test_the_readme_lists_every_command():
     text = (ROOT / "README.md").read_text()
     missing = [c for c in COMMANDS if f"| `monopile-cmg {c}` |" not in text]
     assert not missing, f"README's table of commands lacks {missing}"
+
+
+def test_headline_numbers_come_from_one_file_and_agree_everywhere():
+    """The README and the front page state the same headline numbers, each as the results
+    it comes from give it (README 0.99 deg and the front page 0.96 deg for the same twist
+    once): a page that drifts, or a results file regenerated without its headline, fails."""
+    import json
+    root = Path(__file__).resolve().parents[1]
+    doc = json.loads((root / "docs" / "results" / "headlines.json").read_text())
+    assert len(doc["headlines"]) >= 8
+    for h in doc["headlines"]:
+        if "source" in h:
+            v = json.loads((root / h["source"]).read_text())
+            for k in h["path"]:
+                v = v[k]
+            assert f"{v:.{h['digits']}f}" == h["text"], (h["what"], v)
+        for page in h["pages"]:
+            assert h["text"] in (root / page).read_text(), (h["text"], page)
