@@ -83,6 +83,7 @@ nav:
       - Baselines, agents, training: controllers.md
       - Baselines versus agents: evaluation.md
       - The clairvoyant bound: bound.md
+      - "Learning: what works": learning.md
   - The fair benchmark: benchmark.md
   - Studies:
       - Thesis reproduction: studies/thesis.md

@@ -116,16 +116,22 @@ def write_report(res: dict, summ: dict, out: Path, elapsed_s: float | None = Non
         res_ = [per_tp["bound"][f"{t:g}"]["mpm_wire_deg"] for t in tps]
         lines += ["", "Bound, linear prediction vs re-simulated MPM wire angle (deg): "
                   + ", ".join(f"Tp {t:g}: {a:.2f} / {b:.2f}" for t, a, b in zip(tps, lin, res_)) + "."]
-    lines += ["", "## Reductions of the MPM wire angle against locked", "",
-              "| controller | best | average | thesis (linear CMG, no limits): best / average |",
-              "|---|---|---|---|"]
-    for lab in labels:
+    has_locked = any(np.isfinite(per_tp[lab][f"{t:g}"].get("mpm_wire_deg_vs_locked", np.nan))
+                     for lab in labels for t in tps)
+    if has_locked:
+        lines += ["", "## Reductions of the MPM wire angle against locked", "",
+                  "| controller | best | average | thesis (linear CMG, no limits): best / "
+                  "average |", "|---|---|---|---|"]
+    for lab in labels if has_locked else ():
         r = [1 - per_tp[lab][f"{t:g}"].get("mpm_wire_deg_vs_locked", np.nan) for t in tps]
         th = THESIS_REDUCTIONS.get(lab)
         ths = "–" if th is None else " / ".join("–" if v is None else f"{v} %" for v in th)
         lines.append(f"| {lab} | {100 * max(r):.0f} % | {100 * np.mean(r):.0f} % | {ths} |")
-    lines += ["", "The thesis' percentages are for its linear CMG without rate limit, end stops or "
-              "sin(phi): an upper bound, not a machine (docs/model.md, The CMG). Ours are under the limits above.", ""]
+    if has_locked:
+        lines += ["", "The thesis' percentages are for its linear CMG without rate limit, end "
+                  "stops or sin(phi): an upper bound, not a machine (docs/model.md, The CMG). "
+                  "Ours are under the limits above."]
+    lines.append("")
     for name, cap in (("mpm_vs_tp.png", "MPM wire angle against Tp"),
                       ("timeseries.png", "time-series excerpt (first case shown)"),
                       ("spectra.png", "response spectra of the wire angle")):
