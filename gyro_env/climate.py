@@ -350,6 +350,50 @@ class HaverModel(_Conditional):
         return np.sqrt(b1 + b2 * np.exp(-b3 * np.asarray(hs, float) ** b4))
 
 
+@functools.lru_cache(maxsize=1)
+def _tp_over_tz_table():
+    """``Tp / Tz`` against the JONSWAP gamma on [1, 5] (the DNV rule's range), for
+    interpolation: the ratio is smooth in gamma, and 81 points give it to ~1e-7."""
+    from .spectra import tp_over_tz
+    g = np.linspace(1.0, 5.0, 81)
+    return g, np.array([tp_over_tz(float(x)) for x in g])
+
+
+def _tz_of_tp(hs, tp):
+    """The zero-crossing period of the DNV JONSWAP sea with ``hs`` and peak period ``tp``
+    (arrays, broadcast): ``Tz = Tp / ratio(gamma(Hs, Tp))``."""
+    hs, tp = np.broadcast_arrays(np.asarray(hs, float), np.asarray(tp, float))
+    r = tp / np.sqrt(np.maximum(hs, 1e-12))
+    gamma = np.where(r <= 3.6, 5.0, np.where(r < 5.0, np.exp(5.75 - 1.15 * r), 1.0))
+    g, ratio = _tp_over_tz_table()
+    return tp / np.interp(gamma, g, ratio)
+
+
+@dataclass(frozen=True)
+class TzJointModel(JointModel):
+    """DNV-RP-C205's joint model of ship-type operations in (Hs, Tz) (Appendix C, Tables C-4
+    and C-5): ``Hs ~ Weibull(shape, location, scale)`` and ``ln Tz | Hs ~ N(a0 + a1 Hs^a2,
+    sd = b0 + b1 exp(b2 Hs))`` (here ``var`` holds the *standard deviation*'s parameters, as
+    the tables give them). Tp from Tz by the JONSWAP moments with the DNV gamma (monotone, so
+    ``P(Tp <= t | Hs) = P(Tz <= Tz(t) | Hs)``)."""
+
+    def ln_tp_std(self, hs):                # the conditional's sd is of ln Tz
+        b0, b1, b2 = self.var
+        return b0 + b1 * np.exp(b2 * np.asarray(hs, float))
+
+    def tp_cdf(self, tp, hs):
+        from scipy import stats
+        tz = _tz_of_tp(hs, tp)
+        return stats.norm.cdf((np.log(tz) - self.ln_tp_mean(hs)) / self.ln_tp_std(hs))
+
+
+NORTH_ATLANTIC_JOINT = TzJointModel(
+    hs_shape=1.484, hs_location=0.661, hs_scale=3.041,
+    mu=(0.70, 1.27, 0.131), var=(0.1334, 0.0264, -0.1906),
+    source="DNV-RP-C205 Appendix C, Table C-4: the North Atlantic joint model in (Hs, Tz) "
+           "for ship-type operations (3-parameter Weibull Hs, lognormal Tz | Hs), read from "
+           "a rendering of the table; Tz -> Tp by the JONSWAP moments with the DNV gamma")
+
 NORTH_SEA = JointModel(
     hs_shape=1.2550, hs_location=0.5026, hs_scale=1.9536,
     mu=(1.557, 0.403, 0.408), var=(0.005, 0.137, -0.454),
@@ -427,7 +471,8 @@ def north_atlantic() -> "Scatter":
                                   "DNV gamma; " + " ".join(notes[:3]))
 
 
-SITES = {"north-sea": NORTH_SEA, "northern-north-sea": NORTHERN_NORTH_SEA}
+SITES = {"north-sea": NORTH_SEA, "northern-north-sea": NORTHERN_NORTH_SEA,
+         "north-atlantic-joint": NORTH_ATLANTIC_JOINT}
 #: sites read from tables in the package, by name
 TABLE_SITES = {"north-atlantic": north_atlantic}
 

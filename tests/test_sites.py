@@ -65,3 +65,37 @@ def test_the_north_atlantic_keeps_the_tables_probabilities():
 def test_a_table_of_the_wrong_shape_is_refused():
     with pytest.raises(ValueError, match="cells must be"):
         scatter_from_tz("x", [1.0, 2.0], [5.0, 6.0, 7.0], [[0.5, 0.5], [0.0, 0.0]])
+
+
+def test_the_dnv_joint_model_agrees_with_the_table_it_was_fitted_to():
+    # DNV-RP-C205's North Atlantic joint model (Hs Weibull, ln Tz | Hs normal) binned like
+    # the IACS table: the same climate. A variance read as a standard deviation (or the
+    # reverse), or Tz taken for Tp, moves the mean Tp by 10-30 %, and a wrong Weibull
+    # location the low rows by more than the tolerance here.
+    from gyro_env.climate import NORTH_ATLANTIC_JOINT
+    table, joint = site("north-atlantic"), site("north-atlantic-joint")
+    assert joint.name == "north-atlantic-joint" and "Table C-4" in joint.source
+    assert joint.mean_hs() == pytest.approx(table.mean_hs(), rel=0.005)
+    mean_tp = lambda s: float(np.array(s.p).sum(axis=0) @ np.array(s.tp_s))   # noqa: E731
+    assert mean_tp(joint) == pytest.approx(mean_tp(table), rel=0.005)
+    hb, pb = np.array(joint.hs_m), np.array(joint.p).sum(axis=1)
+    rows = np.array([pb[(hb > h - 0.5) & (hb <= h + 0.5)].sum() for h in table.hs_m])
+    np.testing.assert_allclose(rows[:11], np.array(table.p).sum(axis=1)[:11], atol=0.01)
+    # the conditional is of ln Tz: its median at Hs 3 m, converted, is the model's
+    tz_med = math.exp(0.70 + 1.27 * 3.0 ** 0.131)
+    assert NORTH_ATLANTIC_JOINT.tp_cdf(tp_from_tz(3.0, tz_med), 3.0) == pytest.approx(0.5, abs=1e-4)
+
+
+def test_tp_over_tz_is_fast_and_exact():
+    import time
+    t0 = time.perf_counter()
+    for g in np.linspace(1.0, 5.0, 200):
+        tp_over_tz(float(g) + 1e-9)
+    assert time.perf_counter() - t0 < 1.0                  # the site tables convert cells
+    # against adaptive quadrature of the same shape
+    from scipy import integrate
+    from gyro_env.spectra import _shape
+    f = lambda x, n: x ** n * _shape(np.array([x]), 1.0, 2.5)[0]     # noqa: E731
+    m0 = integrate.quad(f, 0.0, np.inf, args=(0,), limit=400, points=None, epsrel=1e-13)[0]
+    m2 = integrate.quad(f, 0.0, np.inf, args=(2,), limit=400, epsrel=1e-13)[0]
+    assert tp_over_tz(2.5) == pytest.approx(math.sqrt(m2 / m0), rel=1e-9)
