@@ -49,7 +49,8 @@ from gyro_env.params import check_choice, check_int, check_number, check_numbers
 
 __all__ = ["AlphaTable", "ALPHA_BASE_CASE", "alpha", "alpha_row", "limit_hs", "WorkableCurve",
            "operability", "campaign", "BEYOND", "THESIS_DAY_RATE_USD", "duration_h",
-           "bound_root", "solve_bound_task", "summarize_controller", "BOUND_LABEL"]
+           "bound_root", "solve_bound_task", "summarize_controller", "BOUND_LABEL",
+           "record_campaign", "check_earlier_controller", "check_earlier_provenance"]
 
 THESIS_DAY_RATE_USD = 250_000.0      #: thesis, chapter 1: vessel days at up to $250,000
 BEYOND = ("error", "unworkable", "nearest")
@@ -436,3 +437,100 @@ def record_campaign(record, scatter: Scatter, limit_by_tp, duration: float, pile
             else None for m in range(1, 13)]}
     out["record"] = record.describe()
     return out
+
+
+# ------------------------------------------- an earlier run's results (--from-results)
+
+def check_earlier_controller(path, name: str, c) -> None:
+    """The fields of one controller of an earlier results.json that this run reuses, each
+    checked for its kind and range (``InputFileError`` naming the file and the field): a
+    value of the wrong type would otherwise fail deep in the report."""
+    import math as _m
+
+    from gyro_env._files import InputFileError, show
+    where = f"--from-results {path}: controllers[{name!r}]"
+
+    def bad(field, why):
+        raise InputFileError(f"{where}.{field} = {show(c.get(field))} {why}")
+
+    def number(x, lo=0.0, hi=1e6):
+        return isinstance(x, (int, float)) and not isinstance(x, bool) \
+            and _m.isfinite(x) and lo <= x <= hi
+
+    if not isinstance(c, dict):
+        raise InputFileError(f"{where} must be an object")
+    if not isinstance(c.get("kind"), str) or not c["kind"].replace("_", "").isalnum() \
+            or len(c["kind"]) > 40:
+        bad("kind", "must be a controller's kind (a plain name)")
+    if not isinstance(c.get("n_seeds"), int) or isinstance(c["n_seeds"], bool) \
+            or not 1 <= c["n_seeds"] <= 1000:
+        bad("n_seeds", "must be an integer in [1, 1000]")
+    if not number(c.get("spin_momentum_scale"), 1e-3, 25.0) \
+            or c.get("spin_momentum_scale") <= 0:
+        bad("spin_momentum_scale", "must be a number in (0, 25]")
+    tps = c.get("tp_s", list(c.get("workable_hs_m") or {}))
+    if not isinstance(tps, list) or not tps or len(tps) > 200 \
+            or not all(number(float(t) if isinstance(t, str) and _is_num(t) else t, 0.5, 60.0)
+                       for t in tps):
+        bad("tp_s", "must be a list of peak periods in [0.5, 60] s")
+    for f in ("workable_hs_m", "workable_hs_std_m"):
+        v = c.get(f)
+        if not isinstance(v, dict) or len(v) != len(tps) \
+                or not all(number(x, 0.0, 100.0) for x in v.values()):
+            bad(f, f"must map each of the {len(tps)} peak periods to a height in [0, 100] m")
+    for f in ("censored_low", "censored_high"):
+        v = c.get(f)
+        if not isinstance(v, list) or len(v) != len(tps) or not all(isinstance(x, bool)
+                                                                   for x in v):
+            bad(f, f"must be a list of {len(tps)} true/false marks")
+    ev = c.get("evaluations", 0)
+    if not isinstance(ev, int) or isinstance(ev, bool) or not 0 <= ev <= 10 ** 9:
+        bad("evaluations", "must be a count")
+    p = c.get("power")
+    if p is not None:
+        rows = p.get("per_sea_state") if isinstance(p, dict) else None
+        if not isinstance(rows, list) or len(rows) > 1000 or not all(
+                isinstance(r, dict) and all(number(x, -1e9, 1e9) or isinstance(x, bool)
+                                            for x in r.values()) for r in rows):
+            bad("power", "must be the drive power's record (per_sea_state: rows of numbers)")
+
+
+def _is_num(text: str) -> bool:
+    try:
+        float(text)
+        return True
+    except ValueError:
+        return False
+
+
+def check_earlier_provenance(path, doc) -> None:
+    """The earlier run's command lines and chain of re-weightings: text and lists of the
+    kinds the report shows (``InputFileError`` naming the field)."""
+    from gyro_env._files import InputFileError, show
+    where = f"--from-results {path}"
+    if not isinstance(doc.get("command", ""), str):
+        raise InputFileError(f"{where}: command = {show(doc.get('command'))} must be text")
+    fr = doc.get("from_results")
+    if fr is None:
+        return
+    if not isinstance(fr, dict):
+        raise InputFileError(f"{where}: from_results = {show(fr)} must be an object or null")
+    for f in ("command", "file", "version"):
+        if fr.get(f) is not None and not isinstance(fr[f], str):
+            raise InputFileError(f"{where}: from_results.{f} = {show(fr[f])} must be text")
+    added = fr.get("added", [])
+    if not isinstance(added, list) or len(added) > 1000 or not all(
+            isinstance(a, dict) and isinstance(a.get("command", ""), str)
+            and isinstance(a.get("labels", []), list)
+            and all(isinstance(x, str) and len(x) <= 80 for x in a.get("labels", []))
+            for a in added):
+        raise InputFileError(f"{where}: from_results.added = {show(added)} must be a list "
+                             "of {labels: [names], command: text}")
+    def seconds(x):
+        return isinstance(x, (int, float)) and not isinstance(x, bool) and 0 <= x < 1e12
+
+    cs = fr.get("compute_s")
+    if cs is not None and not (seconds(cs) or isinstance(cs, dict) and len(cs) <= 100 and all(
+            isinstance(k, str) and len(k) <= 80 and seconds(v) for k, v in cs.items())):
+        raise InputFileError(f"{where}: from_results.compute_s = {show(cs)} must be seconds "
+                             "(or seconds per stage)")

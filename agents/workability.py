@@ -196,3 +196,13 @@ def ring_for_scale(scale: float, params=None) -> dict:
             "scaled_ring_thickness_m": p.cmg_thickness_m * f,
             "scaled_ring_mass_t": m * f ** 3 * 1e-3,
             "max_moment_kNm": p.spin_momentum * scale * p.nutation_rate_limit * 1e-3}
+
+
+def censored_cell(text: str, low: bool, high: bool) -> str:
+    """A workable-Hs cell marked '≤' (not workable even at the smallest Hs searched) or '≥'
+    (workable up to the steepest sea searched)."""
+    if low:
+        text = "≤ " + text
+    if high:
+        text = "≥ " + text
+    return text

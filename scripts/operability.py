@@ -61,6 +61,9 @@ from pathlib import Path
 import numpy as np
 
 from gyro_env import cli
+from gyro_env.agents.operability_report import plots as write_plots, report, row_t
+from gyro_env.agents.task_cache import Cache, run_cached
+from gyro_env.agents.operability import check_earlier_controller, check_earlier_provenance
 
 DEFAULT_TPS = (4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0, 11.0, 12.0, 13.0, 14.0, 16.0)
 BEYOND = ("unworkable", "error", "nearest")
@@ -297,87 +300,6 @@ def _key(kind: str, task, extra=None) -> str:
     return json.dumps([kind, _task_dict(task), extra], sort_keys=True)
 
 
-class Cache:
-    """Finished tasks by key, in a JSON file rewritten (atomically) after each; beside them,
-    under ``"__timing__"``, the compute seconds of each phase as measured by the runs that
-    did the work (so that a run served from the cache can still say what the work cost)."""
-
-    TIMING = "__timing__"
-    DIGESTS = "__sha256__"          # each entry's digest: an edited entry is not served
-    FORMAT = "__format__"           # the mark of this command's cache: nothing else is taken
-    MARK = "monopile-cmg operability cache 1"
-    SPECIAL = (TIMING, DIGESTS, FORMAT)
-
-    def __init__(self, path):
-        from gyro_env._files import read_json
-        self.path = Path(path) if path else None
-        self.data = {}
-        if self.path is not None:
-            where = self.path.parent if str(self.path.parent) else Path(".")
-            if not where.is_dir() or not os.access(where, os.W_OK | os.X_OK) or (
-                    self.path.exists() and not os.access(self.path, os.W_OK)):
-                raise ValueError(f"--cache {self.path}: cannot be written here (checked "
-                                 "before any work)")
-        if self.path is not None and self.path.exists():
-            self.data = read_json(self.path, "--cache")
-            if not isinstance(self.data, dict) or self.data.get(self.FORMAT) != self.MARK \
-                    or not isinstance(self.data.get(self.TIMING, {}), dict):
-                raise ValueError(f"--cache {self.path}: not a cache file of this command (it "
-                                 "is left as it is; name a new file)")
-            digests = self.data.get(self.DIGESTS)
-            digests = digests if isinstance(digests, dict) else {}
-            changed = [k for k in self.data if k not in self.SPECIAL
-                       and digests.get(k) != _digest(self.data[k])]
-            for k in changed:
-                del self.data[k]
-            if changed:
-                print(f"note: --cache {self.path}: {len(changed)} entries changed since they "
-                      "were written (or from an older version); computing them again",
-                      file=sys.stderr)
-        self.data[self.FORMAT] = self.MARK
-        self.data[self.DIGESTS] = {k: _digest(v) for k, v in self.data.items()
-                                   if k not in self.SPECIAL}
-        self.hits = self.misses = 0
-
-    @property
-    def timing(self) -> dict:
-        return self.data.setdefault(self.TIMING, {})
-
-    def put(self, key, value) -> None:
-        self.data[key] = value
-        self.data[self.DIGESTS][key] = _digest(value)
-        self._save()
-
-    def _save(self) -> None:
-        if self.path is not None:
-            tmp = self.path.with_name(self.path.name + ".tmp")
-            tmp.write_text(json.dumps(self.data))
-            os.replace(tmp, self.path)
-
-
-def _digest(value) -> str:
-    import hashlib
-    return hashlib.sha256(json.dumps(value, sort_keys=True).encode()).hexdigest()
-
-
-def _run_cached(cache: Cache, fn, jobs: list, keys: list, workers: int, desc: str) -> list:
-    from gyro_env.agents._pool import run_tasks
-    todo = [j for j, k in enumerate(keys) if k not in cache.data]
-    cache.hits += len(keys) - len(todo)
-    cache.misses += len(todo)
-    if todo:
-        last = [time.perf_counter()]
-
-        def store(i, r):                       # wall seconds since the previous result
-            now = time.perf_counter()
-            cache.data[keys[todo[i]]] = r
-            cache.data[cache.DIGESTS][keys[todo[i]]] = _digest(r)
-            cache.timing[desc] = cache.timing.get(desc, 0.0) + (now - last[0])
-            last[0] = now
-            cache._save()
-        run_tasks(fn, [jobs[j] for j in todo], workers=workers, progress=True, desc=desc,
-                  on_result=store)
-    return [cache.data[k] for k in keys]
 
 
 def _solve_bound_tp(task, starts):
@@ -513,99 +435,6 @@ def _check_settings(args, path, settings) -> None:
                                  f"valid --{k.replace('_', '-')}")
 
 
-def _check_controller(path, name: str, c) -> None:
-    """The fields of one controller of an earlier results.json that this run reuses, each
-    checked for its kind and range (``InputFileError`` naming the file and the field): a
-    value of the wrong type would otherwise fail deep in the report."""
-    import math as _m
-
-    from gyro_env._files import InputFileError, show
-    where = f"--from-results {path}: controllers[{name!r}]"
-
-    def bad(field, why):
-        raise InputFileError(f"{where}.{field} = {show(c.get(field))} {why}")
-
-    def number(x, lo=0.0, hi=1e6):
-        return isinstance(x, (int, float)) and not isinstance(x, bool) \
-            and _m.isfinite(x) and lo <= x <= hi
-
-    if not isinstance(c, dict):
-        raise InputFileError(f"{where} must be an object")
-    if not isinstance(c.get("kind"), str) or not c["kind"].replace("_", "").isalnum() \
-            or len(c["kind"]) > 40:
-        bad("kind", "must be a controller's kind (a plain name)")
-    if not isinstance(c.get("n_seeds"), int) or isinstance(c["n_seeds"], bool) \
-            or not 1 <= c["n_seeds"] <= 1000:
-        bad("n_seeds", "must be an integer in [1, 1000]")
-    if not number(c.get("spin_momentum_scale"), 1e-3, 25.0) \
-            or c.get("spin_momentum_scale") <= 0:
-        bad("spin_momentum_scale", "must be a number in (0, 25]")
-    tps = c.get("tp_s", list(c.get("workable_hs_m") or {}))
-    if not isinstance(tps, list) or not tps or len(tps) > 200 \
-            or not all(number(float(t) if isinstance(t, str) and _is_num(t) else t, 0.5, 60.0)
-                       for t in tps):
-        bad("tp_s", "must be a list of peak periods in [0.5, 60] s")
-    for f in ("workable_hs_m", "workable_hs_std_m"):
-        v = c.get(f)
-        if not isinstance(v, dict) or len(v) != len(tps) \
-                or not all(number(x, 0.0, 100.0) for x in v.values()):
-            bad(f, f"must map each of the {len(tps)} peak periods to a height in [0, 100] m")
-    for f in ("censored_low", "censored_high"):
-        v = c.get(f)
-        if not isinstance(v, list) or len(v) != len(tps) or not all(isinstance(x, bool)
-                                                                   for x in v):
-            bad(f, f"must be a list of {len(tps)} true/false marks")
-    ev = c.get("evaluations", 0)
-    if not isinstance(ev, int) or isinstance(ev, bool) or not 0 <= ev <= 10 ** 9:
-        bad("evaluations", "must be a count")
-    p = c.get("power")
-    if p is not None:
-        rows = p.get("per_sea_state") if isinstance(p, dict) else None
-        if not isinstance(rows, list) or len(rows) > 1000 or not all(
-                isinstance(r, dict) and all(number(x, -1e9, 1e9) or isinstance(x, bool)
-                                            for x in r.values()) for r in rows):
-            bad("power", "must be the drive power's record (per_sea_state: rows of numbers)")
-
-
-def _is_num(text: str) -> bool:
-    try:
-        float(text)
-        return True
-    except ValueError:
-        return False
-
-
-def _check_provenance(path, doc) -> None:
-    """The earlier run's command lines and chain of re-weightings: text and lists of the
-    kinds the report shows (``InputFileError`` naming the field)."""
-    from gyro_env._files import InputFileError, show
-    where = f"--from-results {path}"
-    if not isinstance(doc.get("command", ""), str):
-        raise InputFileError(f"{where}: command = {show(doc.get('command'))} must be text")
-    fr = doc.get("from_results")
-    if fr is None:
-        return
-    if not isinstance(fr, dict):
-        raise InputFileError(f"{where}: from_results = {show(fr)} must be an object or null")
-    for f in ("command", "file", "version"):
-        if fr.get(f) is not None and not isinstance(fr[f], str):
-            raise InputFileError(f"{where}: from_results.{f} = {show(fr[f])} must be text")
-    added = fr.get("added", [])
-    if not isinstance(added, list) or len(added) > 1000 or not all(
-            isinstance(a, dict) and isinstance(a.get("command", ""), str)
-            and isinstance(a.get("labels", []), list)
-            and all(isinstance(x, str) and len(x) <= 80 for x in a.get("labels", []))
-            for a in added):
-        raise InputFileError(f"{where}: from_results.added = {show(added)} must be a list "
-                             "of {labels: [names], command: text}")
-    def seconds(x):
-        return isinstance(x, (int, float)) and not isinstance(x, bool) and 0 <= x < 1e12
-
-    cs = fr.get("compute_s")
-    if cs is not None and not (seconds(cs) or isinstance(cs, dict) and len(cs) <= 100 and all(
-            isinstance(k, str) and len(k) <= 80 and seconds(v) for k, v in cs.items())):
-        raise InputFileError(f"{where}: from_results.compute_s = {show(cs)} must be seconds "
-                             "(or seconds per stage)")
 
 
 def _earlier(args, path, doc, settings, controllers) -> list[dict]:
@@ -620,7 +449,7 @@ def _earlier(args, path, doc, settings, controllers) -> list[dict]:
         raise ValueError(f"--from-results {path}: no controllers' curves in it")
     for name, c in controllers.items():
         check_label(name, f"--from-results {path}: controllers")
-        _check_controller(path, name, c)
+        check_earlier_controller(path, name, c)
         if "hs_limit_per_seed" not in c:
             raise ValueError(f"--from-results {path}: {name!r} has no per-seed workable Hs "
                              "(hs_limit_per_seed)")
@@ -650,7 +479,7 @@ def _earlier(args, path, doc, settings, controllers) -> list[dict]:
         out.append(r)
     # the simulation's command, also through a chain of re-weightings, and the runs that
     # added rows on the way
-    _check_provenance(path, doc)
+    check_earlier_provenance(path, doc)
     base = doc.get("from_results") or {}
     args.earlier_command = base.get("command") or doc.get("command")
     args.earlier_added = list(base.get("added", []))
@@ -673,7 +502,7 @@ def _run(args, scatter, tasks, out: Path, given: list | None = None) -> dict:
     t0 = time.perf_counter()
     solved = []
     if tasks:
-        solved = _run_cached(cache, solve_task, [(t,) for t in tasks],
+        solved = run_cached(cache, solve_task, [(t,) for t in tasks],
                              [_key("workability", t) for t in tasks], args.workers,
                              "root searches")
         timing["root searches"] = time.perf_counter() - t0
@@ -692,7 +521,7 @@ def _run(args, scatter, tasks, out: Path, given: list | None = None) -> dict:
                 start = _start_for_bound(results, scale, tp, nb)
                 jobs.append((tk, start))
                 keys.append(_key("bound", tk, start))
-        parts = _run_cached(cache, _solve_bound_tp, jobs, keys, args.workers, "bound")
+        parts = run_cached(cache, _solve_bound_tp, jobs, keys, args.workers, "bound")
         for scale in bscales:
             ps = [p for (tk, _), p in zip(jobs, parts) if tk.spin_momentum_scale == scale]
             merged = dict(ps[0])
@@ -752,7 +581,7 @@ def _run(args, scatter, tasks, out: Path, given: list | None = None) -> dict:
             jobs.append((t.controller, states, scale, args.duration, args.submergence))
             keys.append(_key("power", t, states))
             names.append(name)
-        rows = _run_cached(cache, _drive, jobs, keys, args.workers, "drive power")
+        rows = run_cached(cache, _drive, jobs, keys, args.workers, "drive power")
         for name, rr in zip(names, rows):
             controllers[name]["power"] = {"per_sea_state": rr, "max": power_summary(rr)}
         timing["drive power"] = time.perf_counter() - t0
@@ -781,7 +610,7 @@ def _run(args, scatter, tasks, out: Path, given: list | None = None) -> dict:
                                 "Hs_w(Tp)) * Hs_w(Tp), alpha linear in Hs_w between the "
                                 "columns and held at the end columns",
                      "verified": False,     # no copy of the standard was reachable
-                     "row_matches_third_party_transcription": _row_t(args.t_pop_h)
+                     "row_matches_third_party_transcription": row_t(args.t_pop_h)
                      in ALPHA_BASE_CASE.transcribed_elsewhere_t_pop_h},
            "scatter": {"hs_m": list(scatter.hs_m), "tp_s": list(scatter.tp_s),
                        "probability": [list(r) for r in scatter.probability],
@@ -808,8 +637,8 @@ def _run(args, scatter, tasks, out: Path, given: list | None = None) -> dict:
     doc["timing_s"]["total"] = time.perf_counter() - t_start
     (out / "results.json").write_text(json.dumps(doc, indent=1, sort_keys=False,
                                                  default=_json_default))
-    plots = _plots(doc, scatter, out)
-    text = _report(doc, args, plots)
+    made = write_plots(doc, scatter, out)
+    text = report(doc, args, made)
     (out / "report.md").write_text(text)
     print(text)
     return doc
@@ -838,397 +667,6 @@ def _command_line() -> str:
         prog = " ".join(shlex.quote(a) for a in argv)
     env = " ".join(f"{k}={os.environ[k]}" for k in ("NUMBA_NUM_THREADS",) if k in os.environ)
     return (env + " " if env else "") + prog
-
-
-# ---------------------------------------------------------------- plots
-
-def _plots(doc, scatter, out: Path) -> list[str]:
-    try:
-        from gyro_env._optional import require
-        matplotlib = require("matplotlib", "the operability plots")
-    except ImportError as exc:
-        print(f"operability: no plots ({exc})", file=sys.stderr)
-        return []
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from matplotlib.colors import LogNorm
-    made = []
-    fig, ax = plt.subplots(figsize=(8, 5.5))
-    p = scatter.p.copy()
-    p[p <= 0] = np.nan
-    mesh = ax.pcolormesh(scatter.tp_edges, scatter.hs_edges, p, cmap="Blues",
-                         norm=LogNorm(vmin=1e-5, vmax=np.nanmax(p)), shading="flat")
-    fig.colorbar(mesh, ax=ax, label="probability of a 3-h sea state")
-    for name, c in doc["controllers"].items():
-        if c["spin_momentum_scale"] != 1.0:
-            continue
-        tps = [float(t) for t in c["forecast_limit_hs_m"]]
-        ax.plot(tps, list(c["forecast_limit_hs_m"].values()), "o-", ms=3, lw=1.5,
-                label=f"{name}: {100 * c['operability']:.0f} %")
-    ax.set_xlim(scatter.tp_edges[0], min(20.0, scatter.tp_edges[-1]))
-    ax.set_ylim(0, min(8.0, scatter.hs_edges[-1]))
-    ax.set_xlabel("peak period Tp (s)")
-    ax.set_ylabel("significant wave height Hs (m)")
-    ax.set_title(f"{doc['site']['name']}: forecast limit alpha x workable Hs "
-                 f"(T_POP {doc['duration_h']:.3g} h); below a line: workable", fontsize=9)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, loc="upper right")
-    fig.tight_layout()
-    fig.savefig(out / "scatter.png", dpi=110)
-    plt.close(fig)
-    made.append("scatter.png")
-    scales = sorted({c["spin_momentum_scale"] for c in doc["controllers"].values()})
-    if len(scales) > 1:
-        fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4.2))
-        base = {}
-        for name, c in doc["controllers"].items():
-            lab = name.split(" (")[0] if c["spin_momentum_scale"] != 1.0 else name
-            base.setdefault((c["kind"], lab), []).append(c)
-        for (kind, lab), cs in base.items():
-            if kind == "locked":
-                c = cs[0]
-                a1.axhline(100 * c["operability"], color="k", ls="--", lw=1, label="locked")
-                if c["campaign_days"] is not None:
-                    a2.axhline(c["campaign_days"], color="k", ls="--", lw=1, label="locked")
-                continue
-            if len(cs) < 2:
-                continue
-            cs = sorted(cs, key=lambda c: c["spin_momentum_scale"])
-            x = [c["spin_momentum_scale"] for c in cs]
-            op = np.array([c["operability"] for c in cs])
-            ci = np.array([c["operability_ci"] for c in cs])
-            a1.errorbar(x, 100 * op, yerr=100 * np.abs(ci.T - op), marker="o", capsize=3,
-                        label=lab)
-            days = [c["campaign_days"] if c["campaign_days"] is not None else np.nan
-                    for c in cs]
-            dci = np.array([[d if d is not None else np.nan for d in c["campaign_days_ci"]]
-                            for c in cs])
-            a2.errorbar(x, days, yerr=np.abs(dci.T - np.array(days)), marker="o", capsize=3,
-                        label=lab)
-        a1.set_xlabel("spin momentum / thesis CMG's")
-        a1.set_ylabel("operability (% of 3-h sea states)")
-        a2.set_xlabel("spin momentum / thesis CMG's")
-        a2.set_ylabel(f"campaign days ({doc['piles']} piles)")
-        for a in (a1, a2):
-            a.grid(alpha=0.3)
-            a.legend(fontsize=8)
-        fig.tight_layout()
-        fig.savefig(out / "sizing.png", dpi=110)
-        plt.close(fig)
-        made.append("sizing.png")
-    rec = {n: c["record"] for n, c in doc["controllers"].items() if c.get("record")}
-    if rec:
-        months = np.arange(1, 13)
-        fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
-        colours = plt.cm.tab20(np.linspace(0, 1, 20))
-        for j, (name, r) in enumerate(rec.items()):
-            col = colours[j % 20]
-            a1.plot(months, r["by_month"]["workable_share"], marker="o", ms=3, label=name,
-                    color=col)
-            days = [np.nan if d is None else d
-                    for d in r["by_month"]["campaign_days_by_start_month"]]
-            a2.plot(months, days, marker="o", ms=3, label=name, color=col)
-        a1.set_ylabel("share of workable sea states")
-        a2.set_ylabel(f"campaign days ({doc['piles']} piles), by start month")
-        for a in (a1, a2):
-            a.set_xticks(months)
-            a.set_xticklabels("JFMAMJJASOND")
-            a.grid(alpha=0.3)
-        a1.legend(fontsize=7)
-        fig.suptitle(f"Seasons on the record {doc['record']['name']}")
-        fig.tight_layout()
-        fig.savefig(out / "seasons.png", dpi=110)
-        plt.close(fig)
-        made.append("seasons.png")
-    return made
-
-
-# ---------------------------------------------------------------- report
-
-def _days(c, key="campaign_days") -> str:
-    v = c.get(key)
-    if v is None:
-        return f"> {c.get('campaign_days_at_least', float('nan')):.0f}" if key == "campaign_days" \
-            else "–"
-    return f"{v:,.0f}" if v >= 100 else f"{v:.1f}"
-
-
-def _report(doc, args, plots) -> str:
-    from gyro_env._files import md_code
-    st = doc["site"]
-    al = doc["alpha"]
-    cs = doc["controllers"]
-    L = ["# Operability at a site", "",
-         f"Command: {md_code(doc['command'])}", ""]
-    if doc.get("from_results"):
-        fr = doc["from_results"]
-        added = fr.get("added", [])
-        mine = fr.get("added_here", [])
-        other = "other " if mine else ""
-        L += [("No simulation in this run" if not mine else
-               f"Root searches in this run only for {', '.join(mine)} (at the file's "
-               "settings)") + f": the {other}workable Hs curves (per seed) and drive power "
-              f"are those of {md_code(fr['file'])} (made by {md_code(fr['command'])}"
-              + "".join(f"; {', '.join(a['labels'])} added by {md_code(a['command'])}"
-                        + (f" (version {a['version']})" if a.get("version") else "")
-                        for a in (added[:-1] if mine else added))
-              + "), weighed here for this site, duration, forecast factor, persistence and "
-              "fleet.", ""]
-    L += [
-         f"Site **{st['name']}** ({st['source']}): mean Hs {st['mean_hs_m']:.2f} m, "
-         f"P(Hs > 2 m) {st['p_hs_above_2m']:.2f}, P(Hs <= 1.5 m) {st['p_hs_at_most_1_5m']:.2f}, "
-         f"P(Hs <= 2.5 m) {st['p_hs_at_most_2_5m']:.2f}; an all-year climate (no seasons).", "",
-         f"Operation: planned period T_POP {doc['duration_h']:.3g} h "
-         + ("(--duration-h)" if args.duration_h is not None else
-            f"({args.setup_h:g} h set-up + {args.lowering_m:g} m at {args.winch_speed:g} m/min)")
-         + f", i.e. {next(iter(cs.values()))['operation_states']} consecutive 3-h sea states; "
-         f"{doc['piles']} piles at ${doc['day_rate_usd']:,.0f} a day.", "",
-         f"Forecast factor: {al['table']}, row T_POP <= "
-         f"{_row_t(al['t_pop_h']):g} h: alpha = "
-         + ", ".join(f"{a:.2f} at {h:g} m" for h, a in zip(al["hs_columns_m"], al["row"]))
-         + " (linear between). **Applied once**: a sea state is workable when Hs <= "
-         "alpha(Hs_w) x Hs_w(Tp). No copy of the standard was reachable here: the rows "
-         "T_POP <= 12 h and <= 24 h agree with one third-party transcription (not a "
-         "publication), the longer rows are transcribed from memory "
-         "(gyro_env.agents.operability): check them against your edition.", "",
-         f"Workable Hs: largest Hs whose MPM crane-wire angle over a {args.duration:g}-s record "
-         f"stays below {args.limit:g} deg"
-         + (f" (and MPM gripper force below {args.gripper_limit:g} kN)" if args.gripper_limit
-            else "")
-         + f", {args.submergence:g} m submerged, the physical CMG (0.3 rad/s, end stops), "
-         f"{args.seeds} held-out wave seeds per Tp; Tp {', '.join(f'{t:g}' for t in args.tps)} s. "
-         f"The site's sea states with Tp outside {min(args.tps):g}-{max(args.tps):g} s: "
-         f"**{100 * st['tp_outside_computed_range']:.1f} %** of the time, "
-         + {"unworkable": "counted as not workable (a lower bound on operability)",
-            "nearest": "given the curve's nearest end value (an extrapolation)",
-            "error": "none (refused otherwise)"}[args.beyond] + ".", "",
-         f"Weather windows: a synthetic 3-hourly series of {args.years:g} years with the site's "
-         f"joint distribution and persistence e-folding time {args.persistence_h:g} h (an "
-         "assumption: the synoptic scale, not a fit to a record; a Gaussian-copula AR(1), "
-         "gyro_env.climate); campaigns from "
-         f"{args.starts} random start times. Intervals: the workable Hs's 95 % interval over "
-         "seeds carried through.", ""]
-    L += ["## Headline", "",
-          f"| controller | CMG | operability | campaign of {doc['piles']} piles (days) | cost (M USD) |",
-          "|---|---|---|---|---|"]
-    for name, c in cs.items():
-        L.append(f"| {name} | {c['spin_momentum_scale']:g}x | {100 * c['operability']:.0f} % | "
-                 f"{_days(c)} | "
-                 + (f"{c['cost_usd'] / 1e6:,.0f}" if c["cost_usd"] is not None else "–") + " |")
-    L.append("")
-    L += ["## Operability and campaign, per controller", "",
-          "| controller | CMG | mean workable Hs over its Tp (m) | operability | 95 % interval | waiting per pile (days) "
-          f"| campaign, {doc['piles']} piles (days) | interval | 5-95 % over start dates | cost (M USD) |",
-          "|---|---|---|---|---|---|---|---|---|---|"]
-    for name, c in cs.items():
-        h = np.mean(list(c["workable_hs_m"].values()))
-        ci = c["operability_ci"]
-        dci = c["campaign_days_ci"]
-        p5 = c["campaign_days_p05_p95"]
-        L.append(f"| {name} | {c['spin_momentum_scale']:g}x | {h:.2f} | "
-                 f"{100 * c['operability']:.1f} % | {100 * ci[0]:.1f}-{100 * ci[1]:.1f} % | "
-                 f"{_days(c, 'waiting_days')} | {_days(c)} | "
-                 f"{_fmt(dci[0])}-{_fmt(dci[1])} | "
-                 + (f"{_fmt(p5[0])}-{_fmt(p5[1])}" if p5 else "–") + " | "
-                 + (f"{c['cost_usd'] / 1e6:,.0f}" if c["cost_usd"] is not None else "–") + " |")
-    L.append("")
-    pers = sorted({float(p) for c in cs.values() for p in c["persistence"]})
-    if len(pers) > 1:
-        L += ["Campaign days against the assumed persistence (e-folding time of the series):", "",
-              "| controller | " + " | ".join(f"{p:g} h" for p in pers) + " |",
-              "|---" * (len(pers) + 1) + "|"]
-        for name, c in cs.items():
-            L.append(f"| {name} | " + " | ".join(_fmt(c["persistence"][f"{p:g}"]) for p in pers)
-                     + " |")
-        L.append("")
-    L += ["## Workable Hs per Tp (m, mean over seeds; '≥': workable up to the steepest sea "
-          "searched, '≤': not workable even at the smallest)", ""]
-    all_tps = sorted({float(t) for c in cs.values() for t in c["workable_hs_m"]})
-    L += ["| controller | " + " | ".join(f"{t:g}" for t in all_tps) + " |",
-          "|---" * (len(all_tps) + 1) + "|"]
-    from gyro_env.scripts.workability import censored_cell
-    for name, c in cs.items():
-        cells = []
-        keys = list(c["workable_hs_m"])
-        for t in all_tps:
-            k = f"{t:g}"
-            if k not in c["workable_hs_m"]:
-                cells.append("–")
-                continue
-            j = keys.index(k)
-            cells.append(censored_cell(f"{c['workable_hs_m'][k]:.2f}", c["censored_low"][j],
-                                       c["censored_high"][j]))
-        L.append(f"| {name} | " + " | ".join(cells) + " |")
-    L.append("")
-    if "scatter.png" in plots:
-        L += ["![scatter diagram with the forecast limits](scatter.png)", ""]
-    # power and sizes
-    pw = {n: c["power"]["max"] for n, c in cs.items() if "power" in c}
-    if pw:
-        L += ["## CMG power", "",
-              "Gimbal drive: `M_phi * phidot` from the gimbal equation (inverse dynamics per "
-              "control step), in the most demanding workable sea states (Hs = the workable Hs "
-              "at each Tp, first held-out seed); the largest over Tp. Steps at an end stop "
-              "are left out (the stop holds the gimbal there). Positive power: the drive does "
-              "work; negative: it brakes. In these seas the gyroscopic reaction drives the "
-              "gimbal to its rate limit and the drive holds it there, so it brakes almost all "
-              "the time (mean positive power near zero): the drive's rating is set by the "
-              "braking torque and power, which a regenerative drive could recover.", "",
-              "| controller | peak power (kW) | RMS power (kW) | mean positive (kW) | peak torque (kNm) "
-              "| RMS torque (kNm) | mean moment on pile (kNm) |", "|---|---|---|---|---|---|---|"]
-        for n, m in pw.items():
-            L.append(f"| {n} | {m['peak_kW']:.1f} | {m['rms_kW']:.1f} | {m['mean_positive_kW']:.1f} "
-                     f"| {m['peak_torque_kNm']:.0f} | {m['rms_torque_kNm']:.0f} "
-                     f"| {m['mean_abs_moment_kNm']:.0f} |")
-        L.append("")
-    if doc["sizes"]:
-        mdl = doc["sizes"][0]["model"]
-        L += [f"Spin motor (assumptions: air {mdl['air_density']:g} kg/m3 in the housing, "
-              f"bearings mu {mdl['bearing_mu']:g}, bore {mdl['bearing_bore_m']:g} m, span "
-              f"{mdl['bearing_span_m']:g} m, spin-up in {mdl['spin_up_h']:g} h; bearing load from "
-              "the PD's mean moment): the simulator's sizes spin the *same ring* faster; a "
-              "*similar ring* at 2000 rpm (dimensions x scale^(1/5)) is the alternative.", "",
-              "| scale | ring | mass (t) | rpm | rim speed (m/s) | rim stress (MPa) | windage (kW) "
-              "| bearings (kW) | holding (kW) | spin-up (kW) | stored energy (kWh) |",
-              "|---|---|---|---|---|---|---|---|---|---|---|"]
-        for s in doc["sizes"]:
-            for how, lab in (("same_ring", "same ring"), ("scaled_ring", "similar ring")):
-                r = s[how]
-                L.append(f"| {s['scale']:g} | {lab} | {r['mass_t']:.1f} | {r['rpm']:.0f} | "
-                         f"{r['rim_speed_m_s']:.0f} | {r['rim_stress_MPa']:.0f} | "
-                         f"{r['windage_kW']:.0f} | {r['bearing_kW']:.1f} | {r['hold_kW']:.0f} | "
-                         f"{r['spin_up_kW']:.0f} | {r['energy_kWh']:.0f} |")
-        L += ["", "A thin ring's rim stress is rho v^2: steel rings above about 1 GPa are not "
-              "credible, so the larger sizes need the similar (heavier) ring, not more rpm.", ""]
-    if "sizing.png" in plots:
-        L += ["## Operability and campaign days against the CMG size", "",
-              "![sizing](sizing.png)", ""]
-    L += _record_section(doc, plots)
-    notes = [f"{n}: run with gravity lever '{c['gravity_lever']}' (the physics it was trained in)"
-             for n, c in cs.items() if c.get("gravity_lever") not in (None, "steel_cg")]
-    if notes:
-        L += ["Notes: " + "; ".join(notes) + ".", ""]
-    L += _caveats(doc, args)
-    tm = doc["timing_s"]
-    line = ("Run time of this invocation: " + ", ".join(f"{k} {v:.0f} s" for k, v in tm.items())
-            + f" ({args.workers} worker{'s' if args.workers > 1 else ''})")
-    if doc["tasks_from_cache"]:
-        cp = doc["compute_s"]
-        line += (f"; {doc['tasks_from_cache']} of {doc['tasks_from_cache'] + doc['tasks_computed']} "
-                 f"tasks were taken from --cache, filled by earlier runs of this command"
-                 + (" (their compute time as recorded there: "
-                    + ", ".join(f"{k} {v:.0f} s" for k, v in cp.items()) + ")" if cp else ""))
-    L += [line + ".", ""]
-    return "\n".join(L)
-
-
-def _record_section(doc, plots) -> list[str]:
-    """The campaigns on the sea-state record beside the synthetic series'."""
-    rd = doc.get("record")
-    if not rd:
-        return []
-    from gyro_env._files import md_text
-    fit = rd["fitted_persistence_h"]
-    L = ["## On the record", "",
-         f"Record: {md_text(rd['summary'])} ({md_text(rd['source'])}). Campaigns of "
-         f"{doc['piles']} piles start at every 3-hourly state of its first half (not at "
-         "random times on a synthetic series); the windows, waiting and campaign days are "
-         f"the record's own. Its normal-score Hs decorrelates (1/e) in {fit:g} h; the synthetic "
-         f"series assumes {rd['assumed_persistence_h']:g} h, and is also run at {fit:g} h "
-         "(the columns at the right).", "",
-         "| controller | campaign days (record) | 5-95 % over starts | waiting per pile (d) | "
-         "best start month | worst start month | synthetic, assumed | synthetic, fitted |",
-         "|---|---|---|---|---|---|---|---|"]
-    names = ("Jan", "Feb", "Mar", "Apr", "May", "Jun", "Jul", "Aug", "Sep", "Oct", "Nov", "Dec")
-    assumed_key, fitted_key = f"{rd['assumed_persistence_h']:g}", f"{fit:g}"
-    for name, c in doc["controllers"].items():
-        r = c.get("record")
-        if not r:
-            continue
-        by = r["by_month"]["campaign_days_by_start_month"]
-        known = [(d, k) for k, d in enumerate(by) if d is not None]
-        best = min(known)[1] if known else None
-        worst = max(known)[1] if known else None
-        p = r["campaign_days_p05_p95"] or [math.nan, math.nan]
-        syn = c.get("persistence", {})
-
-        def fmt(v):
-            return "-" if v is None else f"{v:.0f}"
-        L.append(f"| {name} | {fmt(r['campaign_days'])} | {p[0]:.0f}-{p[1]:.0f} | "
-                 f"{(r['waiting_days'] or math.nan):.2f} | "
-                 f"{names[best] if best is not None else '-'} ({fmt(by[best]) if best is not None else '-'}) | "
-                 f"{names[worst] if worst is not None else '-'} ({fmt(by[worst]) if worst is not None else '-'}) | "
-                 f"{fmt(syn.get(assumed_key))} | {fmt(syn.get(fitted_key))} |")
-    L.append("")
-    if "seasons.png" in plots:
-        L += ["![seasons: workable share per month, campaign days by start month](seasons.png)",
-              ""]
-    return L
-
-
-def _caveats(doc, args) -> list[str]:
-    cs = doc["controllers"]
-    kinds = {c["kind"] for c in cs.values()}
-    L = ["## What these numbers are, and are not", ""]
-    rec = max(args.duration - 40.0, 1.0)             # the record after the left-out ramp
-    fac = [100 * (math.sqrt(math.log(10800.0 / tz) / math.log(max(rec / tz, 1.01))) - 1)
-           for tz in (4.0, 10.0)]
-    L.append(f"- The workable Hs is the thesis' criterion at one submergence ({args.submergence:g} m, "
-             f"where the PD is tuned) and the MPM over the simulated {args.duration:g}-s record, not "
-             "over a 3-h sea state: a 3-h MPM is larger by sqrt(ln(3 h / T_z) / ln(record / T_z)), "
-             f"{min(fac):.0f}-{max(fac):.0f} % for response periods T_z of 4-10 s, so every "
-             "workable Hs here is optimistic by roughly as much (less the drag's nonlinearity); "
-             "the lowering passes through other depths; the gripper force is "
-             + ("limited too." if args.gripper_limit else "not limited."))
-    L.append("- The site is an all-year climate: no seasons (a summer campaign does better) and "
-             "no wind, current or vessel-motion limits; transit, loading and other work between "
-             "piles are not counted.")
-    note = ("- The forecast factor's table is not verified against the standard (see above "
-            "and gyro_env.agents.operability)")
-    if doc["site"]["argument"] == "north-sea":
-        note += ("; the North Sea parameters are DNV's axtreme example's, their primary "
-                 "published source not found")
-    fr = doc.get("from_results") or {}
-    versions = {a.get("version") for a in fr.get("added", [])}
-    if fr.get("added") and versions != {fr.get("version")}:
-        base = (f"version {fr['version']}" if fr.get("version")
-                else "an unrecorded earlier version")
-        new = ", ".join(sorted(v or "?" for v in versions))
-        L.append(f"- Rows from different runs of different code: the file's curves by {base}, "
-                 f"the added ones by version {new} (see the CHANGELOG for what changed "
-                 "between them).")
-    L.append(f"{note}; the persistence time ({args.persistence_h:g} h) is an assumption, "
-             "with its sensitivity "
-             "in the table above.")
-    if "mpc" not in kinds:
-        hours = len(args.tps) * args.seeds * 15 * 10.0 * args.duration / 1200.0 / 3600.0
-        L.append("- The preview MPC was not run: its root search costs about 10 s of one core per "
-                 "sea state and evaluation of a 1200-s record (measured here), some "
-                 f"{hours:.0f} core-hours for the thesis CMG alone at these settings. The MPC's "
-                 "DAgger student (`mpc_student_thesis_cmg`, the same wave sensor) stands in for "
-                 "it: in the fair benchmark (docs/results/fair_benchmark) the students "
-                 "(dagger_mpc_wide) match the MPC's MPM ratio on the thesis sweep (0.921 against "
-                 "0.919) and come within 5 % of it at other depths.")
-    if "bound" in kinds:
-        b = [c for c in cs.values() if c["kind"] == "bound"]
-        L.append("- The clairvoyant bound was computed at Tp "
-                 + ", ".join(f"{float(t):g}" for t in b[0]["workable_hs_m"])
-                 + f" s only ({b[0]['n_seeds']} seeds; each evaluation is a QP over the whole "
-                 "record), interpolated linearly between them like the other curves; at sizes "
-                 + ", ".join(f"{c['spin_momentum_scale']:g}x" for c in b) + ".")
-    L.append("")
-    return L
-
-
-def _row_t(t_pop: float) -> float:
-    from gyro_env.agents.operability import ALPHA_BASE_CASE
-    return next(t for t in ALPHA_BASE_CASE.t_pop_h if t_pop <= t)
-
-
-def _fmt(v) -> str:
-    if v is None or (isinstance(v, float) and not math.isfinite(v)):
-        return "–"
-    return f"{v:,.0f}" if v >= 100 else f"{v:.1f}"
 
 
 if __name__ == "__main__":

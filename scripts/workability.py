@@ -31,8 +31,8 @@ import numpy as np
 
 from gyro_env import cli
 from gyro_env.agents.evaluation import BASELINES, check_cases, controller_specs, Case
-from gyro_env.agents.workability import (DEFAULT_TPS, WorkabilityTask, check_ray_address,
-                                         ring_for_scale, workability)
+from gyro_env.agents.workability import (DEFAULT_TPS, WorkabilityTask, censored_cell,
+                                         check_ray_address, ring_for_scale, workability)
 
 
 def parse(argv=None):
@@ -86,16 +86,6 @@ def build_tasks(args) -> list[WorkabilityTask]:
                     if t.key not in {x.key for x in tasks} and not (scale == 1.0 and rate == 0.3):
                         tasks.append(t)
     return tasks
-
-
-def censored_cell(text: str, low: bool, high: bool) -> str:
-    """A workable-Hs cell marked '≤' (not workable even at the smallest Hs searched) or '≥'
-    (workable up to the steepest sea searched)."""
-    if low:
-        text = "≤ " + text
-    if high:
-        text = "≥ " + text
-    return text
 
 
 def table(results, tps, submergence) -> list[str]:
