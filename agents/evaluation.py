@@ -212,8 +212,12 @@ def run_controller(spec: ControllerSpec, cases: list[Case], duration_s: float,
     solve = getattr(controller, "solve_times", None)
     if solve:
         t = np.asarray(solve)
-        out["compute"] = {"solves": int(t.size), "solve_ms_mean": float(t.mean() * 1e3),
-                          "solve_ms_max": float(t.max() * 1e3),
+        # the first programme of a process also compiles the solver (numba, once): it is
+        # reported on its own, and the mean and max are over the others
+        rest = t[1:] if t.size > 1 else t
+        out["compute"] = {"solves": int(t.size), "solve_ms_mean": float(rest.mean() * 1e3),
+                          "solve_ms_max": float(rest.max() * 1e3),
+                          "first_solve_ms": float(t[0] * 1e3),
                           "replan_s": controller.replan_steps * venv.cfg.control_dt,
                           "failures": int(getattr(controller, "failures", 0))}
     if keep_series is not None:

@@ -198,12 +198,17 @@ def report(raw: dict, summ: dict, elapsed_s: float, sources: list | None = None)
         if comp:
             lines += ["MPC compute per programme (one every "
                       f"{next(iter(comp.values()))['replan_s']:g} s), mean / max over the "
-                      "run, and how much faster than real time that is on one core (wall "
-                      "time: it includes any time the host gave to other work):", "",
-                      "| MPC | ms (mean) | ms (max) | x real time |", "|---|---|---|---|"]
+                      "run after its first programme, and how much faster than real time "
+                      "that is on one core (wall time: it includes any time the host gave to "
+                      "other work); the first programme of a process also compiles the "
+                      "solver (once; its own column):", "",
+                      "| MPC | ms (mean) | ms (max) | x real time | first programme (ms, "
+                      "with compilation) |", "|---|---|---|---|---|"]
             for lab, x in comp.items():
+                first = x.get("first_solve_ms")
                 lines.append(f"| {lab} | {x['solve_ms_mean']:.1f} | {x['solve_ms_max']:.0f} | "
-                             f"{x['replan_s'] * 1e3 / x['solve_ms_mean']:.0f} |")
+                             f"{x['replan_s'] * 1e3 / x['solve_ms_mean']:.0f} | "
+                             + ("–" if first is None else f"{first:.0f}") + " |")
             lines.append("")
     lines += ["## Targets", ""] + targets(summ) + [""]
     if sources:
