@@ -98,38 +98,41 @@ def bench_wave_run() -> dict:
     return {"three_hour_wave_run_s": t}
 
 
+def _command(argv: list[str]) -> None:
+    """Run a ``monopile-cmg`` command as a user would (through the dispatcher: a command is
+    timed whole, and scripts do not import scripts), its output swallowed; a failure
+    raises."""
+    import contextlib
+    import io
+    err = io.StringIO()
+    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(err):
+        rc = cli.main(argv)
+    if rc not in (0, None):
+        raise RuntimeError(f"monopile-cmg {argv[0]} failed: {err.getvalue().strip()[-300:]}")
+
+
 def bench_thesis_sweep() -> dict:
     """The thesis sweep (7 Tp x 6 systems x 3 seeds x 3 h) as monopile-cmg reproduce-thesis
     runs it: batches on the engine, in parallel over the runs (target: 30 s)."""
     import tempfile
 
-    from gyro_env.scripts import reproduce_thesis
     with tempfile.TemporaryDirectory() as tmp:
-        import contextlib
-        import io
         t0 = time.perf_counter()
-        with contextlib.redirect_stdout(io.StringIO()):
-            reproduce_thesis.main(["--out", f"{tmp}/thesis"])
+        _command(["reproduce-thesis", "--out", f"{tmp}/thesis"])
         sweep = time.perf_counter() - t0
-        from gyro_env.scripts import workability
         t0 = time.perf_counter()
-        with contextlib.redirect_stdout(io.StringIO()):
-            workability.main(["--out", f"{tmp}/workability"])
+        _command(["workability", "--out", f"{tmp}/workability"])
         return {"thesis_sweep_s": sweep, "workability_table_s": time.perf_counter() - t0}
 
 
 def bench_training(timesteps: int = 2 ** 18) -> dict:
     """PPO with the shipped YAML (32 envs) and its validation every 50k steps, as
     ``monopile-cmg train --algo ppo`` runs it: executed env-steps per second of ``learn``."""
-    import contextlib
-    import io
     import tempfile
 
-    from gyro_env.scripts import train
     with tempfile.TemporaryDirectory() as tmp:
-        with contextlib.redirect_stdout(io.StringIO()):
-            train.main(["--algo", "ppo", "--out", f"{tmp}/ppo", "--timesteps", str(timesteps),
-                        "--eval-every", "50000", "--no-progress"])
+        _command(["train", "--algo", "ppo", "--out", f"{tmp}/ppo", "--timesteps",
+                  str(timesteps), "--eval-every", "50000", "--no-progress"])
         info = json.loads((Path(tmp) / "ppo" / "training.json").read_text())
     return {"ppo_with_eval_steps_per_s": info["fps"], "ppo_timesteps": timesteps}
 
