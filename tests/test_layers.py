@@ -155,3 +155,11 @@ def test_no_compiled_module_imports_control_design(module):
     python-control)."""
     assert not {t for t in GRAPH[module] if _layer(t) in (CONTROL, BOUND)
                 or _layer(t) > ENGINE}
+
+
+def test_no_script_imports_a_script():
+    """Commands are thin: what two commands share lives in the library (a report writer,
+    a cache, a formatter), and a command that runs another goes through the dispatcher."""
+    bad = [(m, d) for m, deps in GRAPH.items() if m.startswith("gyro_env.scripts.")
+           for d in deps if d.startswith("gyro_env.scripts.") and d != m]
+    assert not bad, bad
