@@ -332,6 +332,17 @@ def _record_section(doc, plots) -> list[str]:
                  f"{names[worst] if worst is not None else '-'} ({fmt(by[worst]) if worst is not None else '-'}) | "
                  f"{fmt(syn.get(assumed_key))} | {fmt(syn.get(fitted_key))} |")
     L.append("")
+    hd = rd.get("headings")
+    if hd:
+        w, f = hd["weathervane"], hd["fixed"]
+        L += [f"The record's waves against a vessel's bow (the 3-D and floating studies' "
+              f"headings): weathervaning as a DP vessel does (bow into the last 6 h's mean "
+              f"direction) {100 * w['within_15_deg']:.0f} % of the states within 15 deg of "
+              f"head seas, {100 * w['within_30_deg']:.0f} % within 30 and "
+              f"{100 * w['within_45_deg']:.0f} % within 45; on a fixed heading (the record's "
+              f"mean direction, {hd['fixed_heading_deg']:.0f} deg) "
+              f"{100 * f['within_15_deg']:.0f} %, {100 * f['within_30_deg']:.0f} % and "
+              f"{100 * f['within_45_deg']:.0f} %.", ""]
     if "seasons.png" in plots:
         L += ["![seasons: workable share per month, campaign days by start month](seasons.png)",
               ""]

@@ -17,6 +17,11 @@ itself, and by calendar month.
   :func:`fitted_persistence_h`, the e-folding time of the record's normal-score Hs, to set
   and check the synthetic series' persistence against it.
 * :func:`monthly` -- a statistic per calendar month (the seasons).
+* :func:`relative_headings`, :func:`heading_distribution` -- the record's wave directions
+  relative to a vessel: on a fixed heading, or weathervaning as a DP vessel does (its bow
+  kept into the waves' direction of the last hours, so that the waves meet it within a few
+  tens of degrees of head seas); the distribution of the relative heading is what the 3-D
+  and floating studies draw their headings from.
 """
 
 from __future__ import annotations
@@ -32,7 +37,8 @@ from pathlib import Path
 import numpy as np
 
 __all__ = ["SeaRecord", "read_record", "nora10_record", "record_series",
-           "fitted_persistence_h", "monthly", "MAX_RECORD_STATES", "RECORDS"]
+           "fitted_persistence_h", "monthly", "relative_headings", "heading_distribution",
+           "MAX_RECORD_STATES", "RECORDS"]
 
 #: the most states a record may hold (200 years at 3 h; about 20 MB of arrays)
 MAX_RECORD_STATES = 600_000
@@ -278,3 +284,53 @@ def monthly(record: SeaRecord, values: np.ndarray) -> np.ndarray:
     m = record.month
     return np.array([values[m == k].mean() if np.any(m == k) else math.nan
                      for k in range(1, 13)])
+
+
+def _wrap(deg):
+    """Angles to (-180, 180]."""
+    return -((-np.asarray(deg, float) + 180.0) % 360.0 - 180.0)
+
+
+def relative_headings(record: SeaRecord, vessel_heading_deg: float | str = "weathervane",
+                      *, lag_h: float = 6.0) -> np.ndarray:
+    """The waves' direction relative to the vessel's bow for each state (deg, 0: head seas,
+    +-180: following seas; directions are where the waves come *from*, both in the same
+    compass frame). ``vessel_heading_deg`` a compass heading held throughout, or
+    ``"weathervane"``: the bow turned into the mean wave direction (vector mean) of the last
+    ``lag_h`` hours before the state, as a DP vessel keeps it -- the relative heading is then
+    how far the sea has turned since."""
+    if record.dir_deg is None:
+        raise ValueError(f"{record.name}: the record has no wave directions (dir_deg)")
+    d = np.radians(record.dir_deg)
+    if vessel_heading_deg == "weathervane":
+        k = max(1, int(round(lag_h / record.step_h)))
+        c, s = np.cos(d), np.sin(d)
+        cc = np.concatenate([[0.0], np.cumsum(c)])
+        cs = np.concatenate([[0.0], np.cumsum(s)])
+        i = np.arange(d.size)
+        lo = np.maximum(i - k, 0)
+        hi = np.maximum(i, 1)                       # the first state: its own direction
+        mean = np.arctan2(cs[hi] - cs[lo], cc[hi] - cc[lo])
+        heading = np.where(i == 0, d, mean)
+        return _wrap(np.degrees(d - heading))
+    from .params import check_number
+    h = check_number("vessel_heading_deg", vessel_heading_deg, low=-360.0, high=360.0,
+                     strict=False, finite=True)
+    return _wrap(record.dir_deg - h)
+
+
+def heading_distribution(record: SeaRecord, vessel_heading_deg: float | str = "weathervane",
+                         *, bin_deg: float = 15.0, lag_h: float = 6.0) -> dict:
+    """The distribution of the relative heading (:func:`relative_headings`) in bins of
+    ``bin_deg`` centred on 0 (head seas), with the share within +-15, +-30 and +-45 deg of
+    head seas -- the heading range the 3-D env's ``heading_range_deg`` should cover."""
+    rel = relative_headings(record, vessel_heading_deg, lag_h=lag_h)
+    n = int(round(360.0 / bin_deg))
+    shifted = (rel + 180.0 + bin_deg / 2.0) % 360.0 - bin_deg / 2.0    # bins centred on k*bin
+    counts, _ = np.histogram(shifted, bins=n, range=(-bin_deg / 2.0, 360.0 - bin_deg / 2.0))
+    centres = np.arange(n) * bin_deg - 180.0
+    return {"vessel": vessel_heading_deg, "bin_deg": bin_deg,
+            "centres_deg": centres.tolist(), "probability": (counts / rel.size).tolist(),
+            "within_15_deg": float(np.mean(np.abs(rel) <= 15.0)),
+            "within_30_deg": float(np.mean(np.abs(rel) <= 30.0)),
+            "within_45_deg": float(np.mean(np.abs(rel) <= 45.0))}

@@ -619,7 +619,8 @@ def _run(args, scatter, tasks, out: Path, given: list | None = None) -> dict:
            "duration_h": args.t_pop_h, "persistence_h": args.persistence_h,
            "record": None if record is None else {
                "name": record.name, "summary": record.describe(), "source": record.source,
-               "fitted_persistence_h": fitted, "assumed_persistence_h": args.persistence_h},
+               "fitted_persistence_h": fitted, "assumed_persistence_h": args.persistence_h,
+               "headings": _headings(record)},
            "controllers": controllers, "sizes": sizes, "locked_reference": locked,
            "settings": {k: v for k, v in vars(args).items() if k not in ("tp_list", "sea_record")},
            "command": _command_line(), "timing_s": timing,
@@ -642,6 +643,19 @@ def _run(args, scatter, tasks, out: Path, given: list | None = None) -> dict:
     (out / "report.md").write_text(text)
     print(text)
     return doc
+
+
+def _headings(record) -> dict | None:
+    """The record's waves relative to a vessel's bow: weathervaning (DP) and on the fixed
+    heading of the record's mean direction (the 3-D and floating studies' heading range)."""
+    if record.dir_deg is None:
+        return None
+    import numpy as np
+    from gyro_env.records import heading_distribution
+    d = np.radians(record.dir_deg)
+    mean = float(np.degrees(np.arctan2(np.sin(d).mean(), np.cos(d).mean())) % 360.0)
+    return {"weathervane": heading_distribution(record, "weathervane"),
+            "fixed": heading_distribution(record, mean), "fixed_heading_deg": mean}
 
 
 def _json_default(o):

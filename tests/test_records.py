@@ -130,3 +130,30 @@ def test_the_operability_command_takes_a_record(tmp_path, capsys):
                    "--out", str(tmp_path / "o2")])
     err = capsys.readouterr().err
     assert rc == 2 and "bad.csv" in err and len(err.strip().splitlines()) == 1
+
+
+def _turning_record(directions):
+    from gyro_env.records import SeaRecord
+    n = len(directions)
+    t = np.datetime64("2000-01-01T00", "s") + np.arange(n) * np.timedelta64(3, "h")
+    return SeaRecord("turn", t, np.ones(n), np.full(n, 7.0), np.asarray(directions, float))
+
+
+def test_relative_headings_fixed_and_weathervaning():
+    from gyro_env.records import heading_distribution, relative_headings
+    steady = _turning_record([250.0] * 20)
+    assert np.allclose(relative_headings(steady, "weathervane"), 0.0)
+    assert np.allclose(relative_headings(steady, 200.0), 50.0)
+    assert np.allclose(relative_headings(steady, 90.0), 160.0)
+    assert np.allclose(relative_headings(steady, 40.0), -150.0)        # wrapped to (-180, 180]
+    # the sea turns by 90 deg at state 10: a weathervaning vessel meets it 90 deg off, then
+    # turns with it (mean direction of the last 6 h = 2 states)
+    turn = _turning_record([0.0] * 10 + [90.0] * 10)
+    rel = relative_headings(turn, "weathervane", lag_h=6.0)
+    assert rel[9] == pytest.approx(0.0) and rel[10] == pytest.approx(90.0)
+    assert rel[11] == pytest.approx(45.0) and rel[12] == pytest.approx(0.0, abs=1e-9)
+    h = heading_distribution(steady, 200.0, bin_deg=10.0)
+    assert sum(h["probability"]) == pytest.approx(1.0)
+    assert h["probability"][h["centres_deg"].index(50.0)] == pytest.approx(1.0)
+    nora = heading_distribution(nora10_record())
+    assert nora["within_30_deg"] > 0.8 > heading_distribution(nora10_record(), 0.0)["within_30_deg"]
