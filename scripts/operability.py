@@ -489,9 +489,61 @@ def _earlier(args, path, doc, settings, controllers) -> list[dict]:
     return out
 
 
+def _bound_results(args, tasks, results, cache) -> list[dict]:
+    """The clairvoyant bound's workable curves: one root-search task per (size, Tp), each
+    started from the best controller's roots, merged into one curve per size."""
+    from gyro_env.agents.operability import BOUND_LABEL
+    btps = list(args.bound_tps or args.tps)
+    bscales = sorted(set(args.bound_scales))
+    nb = args.bound_seeds or args.seeds
+    base = tasks[0]
+    jobs, keys = [], []
+    for scale in bscales:
+        for tp in btps:
+            tk = replace(base, tps=(tp,), spin_momentum_scale=scale, n_seeds=nb)
+            start = _start_for_bound(results, scale, tp, nb)
+            jobs.append((tk, start))
+            keys.append(_key("bound", tk, start))
+    parts = run_cached(cache, _solve_bound_tp, jobs, keys, args.workers, "bound")
+    out = []
+    for scale in bscales:
+        ps = [p for (tk, _), p in zip(jobs, parts) if tk.spin_momentum_scale == scale]
+        merged = dict(ps[0])
+        merged["task"] = dict(ps[0]["task"], tps=btps)
+        for k in ("hs_limit_per_seed", "hs_limit_mean", "hs_limit_std", "censored_low",
+                  "censored_high"):
+            merged[k] = [x for p in ps for x in p[k]]
+        merged["evaluations"] = sum(p["evaluations"] for p in ps)
+        merged["label"] = BOUND_LABEL
+        merged["kind"] = "bound"
+        out.append(merged)
+    return out
+
+
+def _drive_power(args, tasks, solved, cache) -> dict:
+    """The gimbal drive's power in the most demanding workable sea states of each
+    controller this run solved (its mean workable Hs per Tp), by the controller's name."""
+    from gyro_env.agents.cmg_power import power_summary
+    jobs, keys, names = [], [], []
+    for t, r in zip(tasks, solved):
+        if t.controller.kind == "locked":
+            continue
+        scale = t.spin_momentum_scale
+        states = [(round(float(h), 3), float(tp)) for h, tp in
+                  zip(r["hs_limit_mean"], t.tps) if h >= 0.1]
+        if not states:
+            continue
+        jobs.append((t.controller, states, scale, args.duration, args.submergence))
+        keys.append(_key("power", t, states))
+        names.append(_sized(r["label"], scale))
+    rows = run_cached(cache, _drive, jobs, keys, args.workers, "drive power")
+    return {name: {"per_sea_state": rr, "max": power_summary(rr)}
+            for name, rr in zip(names, rows)}
+
+
 def _run(args, scatter, tasks, out: Path, given: list | None = None) -> dict:
-    from gyro_env.agents.cmg_power import power_summary, size_power
-    from gyro_env.agents.operability import (ALPHA_BASE_CASE, BOUND_LABEL, WorkableCurve,
+    from gyro_env.agents.cmg_power import size_power
+    from gyro_env.agents.operability import (ALPHA_BASE_CASE, WorkableCurve,
                                              alpha_row, summarize_controller)
     from gyro_env.agents.workability import solve_task
     from gyro_env.climate import STATE_H, synthetic_series
@@ -507,32 +559,9 @@ def _run(args, scatter, tasks, out: Path, given: list | None = None) -> dict:
                              "root searches")
         timing["root searches"] = time.perf_counter() - t0
     results = (list(given) if given is not None else []) + solved
-    # the bound: one task per (size, Tp), started from the best controller's roots
     if args.bound and given is None:
         t0 = time.perf_counter()
-        btps = list(args.bound_tps or args.tps)
-        bscales = sorted(set(args.bound_scales))
-        nb = args.bound_seeds or args.seeds
-        base = tasks[0]
-        jobs, keys = [], []
-        for scale in bscales:
-            for tp in btps:
-                tk = replace(base, tps=(tp,), spin_momentum_scale=scale, n_seeds=nb)
-                start = _start_for_bound(results, scale, tp, nb)
-                jobs.append((tk, start))
-                keys.append(_key("bound", tk, start))
-        parts = run_cached(cache, _solve_bound_tp, jobs, keys, args.workers, "bound")
-        for scale in bscales:
-            ps = [p for (tk, _), p in zip(jobs, parts) if tk.spin_momentum_scale == scale]
-            merged = dict(ps[0])
-            merged["task"] = dict(ps[0]["task"], tps=btps)
-            for k in ("hs_limit_per_seed", "hs_limit_mean", "hs_limit_std", "censored_low",
-                      "censored_high"):
-                merged[k] = [x for p in ps for x in p[k]]
-            merged["evaluations"] = sum(p["evaluations"] for p in ps)
-            merged["label"] = BOUND_LABEL
-            merged["kind"] = "bound"
-            results.append(merged)
+        results += _bound_results(args, tasks, results, cache)
         timing["bound"] = time.perf_counter() - t0
     # the sea-state sequences
     n_states = int(round(args.years * 365.25 * 24 / STATE_H))
@@ -565,25 +594,10 @@ def _run(args, scatter, tasks, out: Path, given: list | None = None) -> dict:
         if r.get("power"):                     # an earlier run's (--from-results)
             s["power"] = r["power"]
         controllers[name] = s
-    # the gimbal drive's power in the most demanding workable sea states
     if tasks and not args.no_power:
         t0 = time.perf_counter()
-        jobs, keys, names = [], [], []
-        for t, r in zip(tasks, solved):
-            if t.controller.kind == "locked":
-                continue
-            scale = t.spin_momentum_scale
-            name = _sized(r["label"], scale)
-            states = [(round(float(h), 3), float(tp)) for h, tp in
-                      zip(r["hs_limit_mean"], t.tps) if h >= 0.1]
-            if not states:
-                continue
-            jobs.append((t.controller, states, scale, args.duration, args.submergence))
-            keys.append(_key("power", t, states))
-            names.append(name)
-        rows = run_cached(cache, _drive, jobs, keys, args.workers, "drive power")
-        for name, rr in zip(names, rows):
-            controllers[name]["power"] = {"per_sea_state": rr, "max": power_summary(rr)}
+        for name, power in _drive_power(args, tasks, solved, cache).items():
+            controllers[name]["power"] = power
         timing["drive power"] = time.perf_counter() - t0
     # sizes: ring, spin motor (bearing load from the PD's moments, else the largest)
     sizes = []
