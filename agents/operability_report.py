@@ -125,7 +125,8 @@ def _days(c, key="campaign_days") -> str:
     return f"{v:,.0f}" if v >= 100 else f"{v:.1f}"
 
 
-def report(doc, args, plots) -> str:
+def _header(doc, args) -> list[str]:
+    """The command, the provenance of reused results, the site and the method."""
     from gyro_env._files import md_code
     st = doc["site"]
     al = doc["alpha"]
@@ -180,6 +181,14 @@ def report(doc, args, plots) -> str:
          "gyro_env.climate); campaigns from "
          f"{args.starts} random start times. Intervals: the workable Hs's 95 % interval over "
          "seeds carried through.", ""]
+    return L
+
+
+def report(doc, args, plots) -> str:
+    """``report.md`` from the results document ``doc``, the command's settings ``args`` and
+    the figures ``plots`` made."""
+    cs = doc["controllers"]
+    L = _header(doc, args)
     L += ["## Headline", "",
           f"| controller | CMG | operability | campaign of {doc['piles']} piles (days) | cost (M USD) |",
           "|---|---|---|---|---|"]
@@ -234,7 +243,33 @@ def report(doc, args, plots) -> str:
     L.append("")
     if "scatter.png" in plots:
         L += ["![scatter diagram with the forecast limits](scatter.png)", ""]
-    # power and sizes
+    L += _power_section(doc)
+    if "sizing.png" in plots:
+        L += ["## Operability and campaign days against the CMG size", "",
+              "![sizing](sizing.png)", ""]
+    L += _record_section(doc, plots)
+    notes = [f"{n}: run with gravity lever '{c['gravity_lever']}' (the physics it was trained in)"
+             for n, c in cs.items() if c.get("gravity_lever") not in (None, "steel_cg")]
+    if notes:
+        L += ["Notes: " + "; ".join(notes) + ".", ""]
+    L += _caveats(doc, args)
+    tm = doc["timing_s"]
+    line = ("Run time of this invocation: " + ", ".join(f"{k} {v:.0f} s" for k, v in tm.items())
+            + f" ({args.workers} worker{'s' if args.workers > 1 else ''})")
+    if doc["tasks_from_cache"]:
+        cp = doc["compute_s"]
+        line += (f"; {doc['tasks_from_cache']} of {doc['tasks_from_cache'] + doc['tasks_computed']} "
+                 f"tasks were taken from --cache, filled by earlier runs of this command"
+                 + (" (their compute time as recorded there: "
+                    + ", ".join(f"{k} {v:.0f} s" for k, v in cp.items()) + ")" if cp else ""))
+    L += [line + ".", ""]
+    return "\n".join(L)
+
+
+def _power_section(doc) -> list[str]:
+    """The gimbal drive's power and the spin motor's sizes."""
+    cs = doc["controllers"]
+    L = []
     pw = {n: c["power"]["max"] for n, c in cs.items() if "power" in c}
     if pw:
         L += ["## CMG power", "",
@@ -272,26 +307,7 @@ def report(doc, args, plots) -> str:
                          f"{r['spin_up_kW']:.0f} | {r['energy_kWh']:.0f} |")
         L += ["", "A thin ring's rim stress is rho v^2: steel rings above about 1 GPa are not "
               "credible, so the larger sizes need the similar (heavier) ring, not more rpm.", ""]
-    if "sizing.png" in plots:
-        L += ["## Operability and campaign days against the CMG size", "",
-              "![sizing](sizing.png)", ""]
-    L += _record_section(doc, plots)
-    notes = [f"{n}: run with gravity lever '{c['gravity_lever']}' (the physics it was trained in)"
-             for n, c in cs.items() if c.get("gravity_lever") not in (None, "steel_cg")]
-    if notes:
-        L += ["Notes: " + "; ".join(notes) + ".", ""]
-    L += _caveats(doc, args)
-    tm = doc["timing_s"]
-    line = ("Run time of this invocation: " + ", ".join(f"{k} {v:.0f} s" for k, v in tm.items())
-            + f" ({args.workers} worker{'s' if args.workers > 1 else ''})")
-    if doc["tasks_from_cache"]:
-        cp = doc["compute_s"]
-        line += (f"; {doc['tasks_from_cache']} of {doc['tasks_from_cache'] + doc['tasks_computed']} "
-                 f"tasks were taken from --cache, filled by earlier runs of this command"
-                 + (" (their compute time as recorded there: "
-                    + ", ".join(f"{k} {v:.0f} s" for k, v in cp.items()) + ")" if cp else ""))
-    L += [line + ".", ""]
-    return "\n".join(L)
+    return L
 
 
 def _record_section(doc, plots) -> list[str]:
@@ -363,9 +379,12 @@ def _caveats(doc, args) -> list[str]:
              "workable Hs here is optimistic by roughly as much (less the drag's nonlinearity); "
              "the lowering passes through other depths; the gripper force is "
              + ("limited too." if args.gripper_limit else "not limited."))
-    L.append("- The site is an all-year climate: no seasons (a summer campaign does better) and "
-             "no wind, current or vessel-motion limits; transit, loading and other work between "
-             "piles are not counted.")
+    seasons = ("the site's table is an all-year climate (the seasons are the record's, in "
+               "its section)" if doc.get("record") else
+               "the site is an all-year climate: no seasons (a summer campaign does better; "
+               "--record gives them)")
+    L.append(f"- {seasons[0].upper() + seasons[1:]}; no wind, current or vessel-motion "
+             "limits; transit, loading and other work between piles are not counted.")
     note = ("- The forecast factor's table is not verified against the standard (see above "
             "and gyro_env.agents.operability)")
     if doc["site"]["argument"] == "north-sea":
