@@ -241,7 +241,8 @@ env = gym.make("MonopileCMG-v1", episode_s=20.0)
 ep = run_episode(env, PDController.thesis(env), seed=0, options={"hs": 2.0, "tp": 7.0})
 assert ep.length == 200
 names = shipped_agents()
-assert names == ["mpc_student_thesis_cmg", "ppo_3x_cmg", "ppo_thesis_cmg"], names
+assert names == ["mpc_student_thesis_cmg", "ppo_3x_cmg", "ppo_thesis_cmg",
+                 "residual_ppo_radar4"], names
 for name in names:
     agent = load_agent(name)
     e = agent.make_env(episode_s=10.0)
@@ -251,6 +252,13 @@ import importlib.util
 assert importlib.util.find_spec("agents") is None      # no generic top-level name
 from gyro_env.agents.training import hyperparams_file
 assert hyperparams_file("ppo").is_file()
+# the package data: the North Atlantic table and the NORA10 record with its licence notice
+from gyro_env.climate import site
+from gyro_env.records import nora10_record
+assert abs(site("north-atlantic").mean_hs() - 3.4067) < 1e-3
+assert nora10_record().hs_m.size == 64280
+import pathlib
+assert (pathlib.Path(gyro_env.__file__).parent / "data" / "nora10_test_record.LICENSE.txt").is_file()
 print("user ok")
 """
 
