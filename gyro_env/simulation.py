@@ -98,6 +98,8 @@ class RunSpec:
     controller: LoopController = field(default_factory=LoopController)
     train: WaveTrain | None = None
     gamma: float | None = None
+    #: the sea's spectrum (:mod:`gyro_env.spectra`; None: JONSWAP with ``gamma``)
+    spectrum: object = None
 
 
 def run_batch(runs: list[RunSpec], *, duration_s: float = 10800.0, dt: float = DEFAULT_DT,
@@ -137,7 +139,7 @@ def run_batch(runs: list[RunSpec], *, duration_s: float = 10800.0, dt: float = D
             rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
             train = irregular_waves(r.hs, r.tp, rng, gamma=r.gamma, n_components=n_components,
                                     depth=r.plant.params.water_depth_m, ramp_s=ramp_s,
-                                    resonance_hz=resonance_hz)
+                                    resonance_hz=resonance_hz, spectrum=r.spectrum)
         trains.append(train)
     eng = Engine.for_runs([r.plant for r in runs], trains, dt=dt, n_sub=n_sub, hydro=hydro,
                           n_components=n_components, ramp_s=ramp_s)
@@ -154,6 +156,7 @@ def run_batch(runs: list[RunSpec], *, duration_s: float = 10800.0, dt: float = D
     for i, r in enumerate(runs):
         series = {name: rec[i, :, j].copy() for j, name in enumerate(RUN_SERIES)}
         meta = {"hs": r.hs, "tp": r.tp, "gamma": trains[i].gamma,
+                "spectrum": trains[i].sea_spectrum().name,
                 "seed": r.seed if isinstance(r.seed, (int, np.integer)) else None,
                 "duration_s": duration_s, "dt": dt, "control_dt": control_dt,
                 "ramp_s": ramp_s, "n_components": trains[i].omega.size,
@@ -167,9 +170,10 @@ def run(plant: Plant, *, hs: float, tp: float, seed: int | np.random.Generator,
         duration_s: float = 10800.0, controller: LoopController | None = None,
         dt: float = DEFAULT_DT, control_dt: float | None = None, gamma: float | None = None,
         n_components: int = RUN_COMPONENTS, hydro: HydroConfig = HydroConfig(),
-        ramp_s: float = RUN_RAMP_S, record_every: int = 1, train: WaveTrain | None = None
-        ) -> RunResult:
-    """Simulate one run in an irregular JONSWAP sea; returns the time series
+        ramp_s: float = RUN_RAMP_S, record_every: int = 1, train: WaveTrain | None = None,
+        spectrum=None) -> RunResult:
+    """Simulate one run in an irregular sea (JONSWAP with ``gamma``, or ``spectrum``: a
+    :mod:`gyro_env.spectra` name or object); returns the time series
     (:data:`gyro_env.core.RUN_SERIES`, every ``dt * record_every``).
 
     ``seed`` fixes the wave train (same seed, same train, bit for bit, whatever the plant or
@@ -178,7 +182,7 @@ def run(plant: Plant, *, hs: float, tp: float, seed: int | np.random.Generator,
     a multiple of ``dt``. One run of :func:`run_batch`.
     """
     controller = LoopController() if controller is None else controller
-    return run_batch([RunSpec(plant, hs, tp, seed, controller, train, gamma)],
+    return run_batch([RunSpec(plant, hs, tp, seed, controller, train, gamma, spectrum)],
                      duration_s=duration_s, dt=dt, control_dt=control_dt,
                      n_components=n_components, hydro=hydro, ramp_s=ramp_s,
                      record_every=record_every)[0]

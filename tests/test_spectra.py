@@ -203,3 +203,14 @@ def test_a_users_spectrum_is_an_extension_point():
         spectra.SPECTRA.pop("narrow", None)
     with pytest.raises(TypeError, match="must be a Spectrum instance"):
         spectra.register_spectrum("bad", object())
+
+
+def test_whole_runs_take_the_spectrum_too():
+    from gyro_env import make_plant
+    from gyro_env.params import SystemParams
+    from gyro_env.simulation import run
+    plant = make_plant(SystemParams(), submergence_m=15.0)
+    a = run(plant, hs=2.0, tp=7.0, seed=1, duration_s=120.0)
+    b = run(plant, hs=2.0, tp=7.0, seed=1, duration_s=120.0, spectrum="torsethaugen")
+    assert a.meta["spectrum"] == "jonswap" and b.meta["spectrum"] == "torsethaugen"
+    assert not np.array_equal(a.series["wire_angle_deg"], b.series["wire_angle_deg"])
