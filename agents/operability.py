@@ -241,7 +241,11 @@ def campaign(series: SyntheticSeries, limit_by_tp, duration: float, piles: int, 
         rng = np.random.default_rng(seed)
         t0 = rng.integers(0, max(1, n // 2), size=starts)
     else:
-        t0 = np.asarray(start_states, np.int64)
+        t0 = np.asarray(start_states)
+        if t0.ndim != 1 or t0.size == 0 or not np.issubdtype(t0.dtype, np.integer) \
+                or t0.min() < 0 or t0.max() >= n:
+            raise ValueError(f"start_states must be state indices in [0, {n}), at least one")
+        t0 = t0.astype(np.int64)
         starts = t0.size
     t = t0.copy()
     waited = np.zeros(starts)
@@ -430,8 +434,10 @@ def record_campaign(record, scatter: Scatter, limit_by_tp, duration: float, pile
     days = out.pop("days_per_start")
     smonth = month[starts]
     out["by_month"] = {
-        "workable_share": [float(ok[month == m].mean()) for m in range(1, 13)],
-        "window_share": [float(win[month == m].mean()) for m in range(1, 13)],
+        "workable_share": [float(ok[month == m].mean()) if np.any(month == m) else None
+                           for m in range(1, 13)],
+        "window_share": [float(win[month == m].mean()) if np.any(month == m) else None
+                         for m in range(1, 13)],
         "campaign_days_by_start_month": [
             float(np.nanmean(days[smonth == m])) if np.any(np.isfinite(days[smonth == m]))
             else None for m in range(1, 13)]}

@@ -38,6 +38,7 @@ the module the factory was defined in before they look the name up).
 
 from __future__ import annotations
 
+import functools
 import importlib
 from dataclasses import dataclass
 from typing import Callable
@@ -62,9 +63,12 @@ CONTROLLERS: dict[str, Registered] = {}
 
 
 def register_controller(kind: str, make: Callable, *, env_kwargs: Callable | None = None,
-                        description: str = "", replace: bool = False) -> Registered:
+                        description: str = "", replace: bool = False,
+                        module: str | None = None) -> Registered:
     """Name a controller factory for ``ControllerSpec(kind, ...)``. ``ValueError`` for a
-    name taken (``replace=True`` to replace it) or ``agent``."""
+    name taken (``replace=True`` to replace it) or ``agent``. ``module``: the module whose
+    import registers it (for the spawned workers; default the factory's own, through
+    ``functools.partial``)."""
     kind = str(kind)
     if not kind or len(kind) > 40 or not kind.replace("_", "").replace("-", "").isalnum():
         raise ValueError(f"a controller's kind is a short plain name (letters, digits, _ "
@@ -76,7 +80,12 @@ def register_controller(kind: str, make: Callable, *, env_kwargs: Callable | Non
                          "replace it)")
     if not callable(make) or (env_kwargs is not None and not callable(env_kwargs)):
         raise TypeError(f"register_controller({kind!r}): make and env_kwargs must be callables")
-    entry = Registered(kind, make, env_kwargs, getattr(make, "__module__", None), description)
+    if module is None:
+        inner = make
+        while isinstance(inner, functools.partial):
+            inner = inner.func
+        module = getattr(inner, "__module__", None)
+    entry = Registered(kind, make, env_kwargs, module, description)
     CONTROLLERS[kind] = entry
     return entry
 

@@ -53,13 +53,23 @@ def _depth_factors(omega: np.ndarray, z: np.ndarray, depth: float) -> np.ndarray
     return unit.depth_factors(z).T
 
 
+def _variance_density(spec: Spectrum, w: np.ndarray, hs: float, tp: float) -> np.ndarray:
+    """The spectrum's density on the uniform grid ``w``, rescaled to ``Hs^2 / 16`` on it where
+    the formula only approximates that (``Spectrum.exact_m0`` false: Torsethaugen): the
+    forecast's sea is then the simulated one."""
+    s = spec.density(w, hs, tp)
+    if not spec.exact_m0:
+        s = s * (hs * hs / 16.0 / (s.sum() * (w[1] - w[0])))
+    return s
+
+
 def velocity_std(hs: float, tp: float, z: np.ndarray, depth: float,
                  spectrum: Spectrum | str | None = None) -> np.ndarray:
     """Standard deviation of the horizontal fluid velocity at depths ``z`` (m/s) in the sea
     of ``spectrum`` (:func:`gyro_env.spectra.spectrum`; None: JONSWAP, the DNV gamma)."""
     spec = get_spectrum(spectrum)
     w = _grid(hs, tp, spec)
-    s = spec.density(w, hs, tp)
+    s = _variance_density(spec, w, hs, tp)
     f = _depth_factors(w, np.asarray(z, float), depth)
     dw = w[1] - w[0]
     return np.sqrt(((s * w * w)[:, None] * f * f).sum(axis=0) * dw)
@@ -117,7 +127,7 @@ class LoadForecast:
         spec = get_spectrum(spectrum)
         w = _grid(hs, tp, spec)
         dw = w[1] - w[0]
-        s = spec.density(w, hs, tp) * dw
+        s = _variance_density(spec, w, hs, tp) * dw
         st = strips(plant.scenario, hydro)
         sig = velocity_std(hs, tp, st.depth_m, plant.params.water_depth_m, spec) \
             if st.s_m.size else np.zeros(0)

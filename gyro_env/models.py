@@ -35,7 +35,9 @@ from .waves import spreading_directions
 
 __all__ = ["Model", "PlanarPile", "SpatialPile", "REWARD_TERMS", "model_for", "episode_directions"]
 
-#: the reward's terms, in ``reward_weights``' order (both models)
+#: the reward's terms, in ``reward_weights``' order: both models' kernels compute these
+#: four (the engine sizes ``terms`` and ``reward_weights`` by them); a model with other
+#: terms needs kernels and arrays of its own
 REWARD_TERMS = ("wire", "gripper", "rate", "torque")
 
 

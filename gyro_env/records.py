@@ -164,6 +164,8 @@ def _nora10_rows(text: str, label: str):
         hs = _number(label, k, "HS", f[ihs])
         tp = _number(label, k, "TP", f[itp])
         di = _number(label, k, "DIRP", f[idir], positive=False)
+        if not 0.0 <= di <= 360.0:
+            _fail(label, k, f"DIRP = {di:g} must be within [0, 360] (a missing-value code?)")
         yield k, when, hs, tp, di
     if header is None:
         _fail(label, None, "no NORA10 header line (YEAR M D H ... HS TP ... DIRP)")
@@ -198,6 +200,9 @@ def read_record(path: str | Path, *, name: str | None = None, data: bytes | None
         _fail(label, n_rows[bad], f"time = {show(times[bad])} is not an ISO time "
                                   "(YYYY-MM-DDTHH[:MM])")
     dt = np.diff(tt).astype(np.int64)                     # seconds
+    if step_h is not None:
+        from .params import check_number
+        check_number("step_h", step_h, high=24.0 * 366, finite=True)
     step = int(round(3600 * step_h)) if step_h is not None else int(dt[0])
     for kind, bad in (("is not after the previous time (duplicate or out of order)",
                        dt <= 0),
@@ -301,6 +306,8 @@ def relative_headings(record: SeaRecord, vessel_heading_deg: float | str = "weat
     how far the sea has turned since."""
     if record.dir_deg is None:
         raise ValueError(f"{record.name}: the record has no wave directions (dir_deg)")
+    from .params import check_number
+    check_number("lag_h", lag_h, high=24.0 * 30, finite=True)
     d = np.radians(record.dir_deg)
     if vessel_heading_deg == "weathervane":
         k = max(1, int(round(lag_h / record.step_h)))
@@ -324,8 +331,13 @@ def heading_distribution(record: SeaRecord, vessel_heading_deg: float | str = "w
     """The distribution of the relative heading (:func:`relative_headings`) in bins of
     ``bin_deg`` centred on 0 (head seas), with the share within +-15, +-30 and +-45 deg of
     head seas -- the heading range the 3-D env's ``heading_range_deg`` should cover."""
+    from .params import check_number
+    check_number("bin_deg", bin_deg, high=180.0, finite=True)
+    n = 360.0 / bin_deg
+    if abs(n - round(n)) > 1e-9:
+        raise ValueError(f"bin_deg must divide 360; got {bin_deg!r}")
+    n = int(round(n))
     rel = relative_headings(record, vessel_heading_deg, lag_h=lag_h)
-    n = int(round(360.0 / bin_deg))
     shifted = (rel + 180.0 + bin_deg / 2.0) % 360.0 - bin_deg / 2.0    # bins centred on k*bin
     counts, _ = np.histogram(shifted, bins=n, range=(-bin_deg / 2.0, 360.0 - bin_deg / 2.0))
     centres = np.arange(n) * bin_deg - 180.0

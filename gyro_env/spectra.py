@@ -16,7 +16,8 @@ name, it asks the sea state's spectrum. Three ship, each its published formula:
   system, each ``E_j G0 A_gamma w_n^-4 exp(-w_n^-4) gamma^r`` in the normalized frequency
   ``w_n = w / wp_j``, with the published constants (``G0 = 3.26``, ``A_gamma = (1 + 1.1
   ln(gamma)^1.19) / gamma``); its ``m0`` is ``Hs^2 / 16`` to the formula's own
-  approximation (within 2 %).
+  approximation (within 3.5 %; the synthesis, the predictor and the forecasts give the sea
+  exactly ``Hs^2 / 16``).
 
 A new spectrum subclasses :class:`Spectrum` (a frozen dataclass: it keys the predictor's
 cache) and implements :meth:`Spectrum.density`; :meth:`Spectrum.band` says where its variance
@@ -198,6 +199,9 @@ class Spectrum:
       spectrum is a JONSWAP, else NaN (reports and the wave train's record)."""
 
     name = "spectrum"
+    #: the density integrates to ``Hs^2 / 16`` exactly (by construction); where it does only
+    #: to the formula's approximation (Torsethaugen), the forecasts rescale it on their grid
+    exact_m0 = True
 
     def density(self, omega, hs: float, tp: float) -> np.ndarray:
         raise NotImplementedError(f"{type(self).__name__} must implement density(omega, hs, tp)")
@@ -247,6 +251,8 @@ class JONSWAP(Spectrum):
         return jonswap(omega, hs, tp, self.peak_enhancement(hs, tp))
 
     def synthesis_density(self, hs, tp, band):
+        if type(self) is not JONSWAP:            # a subclass with its own formula
+            return Spectrum.synthesis_density(self, hs, tp, band)
         # the gamma-free factors computed once per band (the resets' hot path)
         x, base, r = unit_grid(float(band[0]), float(band[1]))
         gamma = self.peak_enhancement(hs, tp)
@@ -271,6 +277,8 @@ class PiersonMoskowitz(Spectrum):
         return out
 
     def synthesis_density(self, hs, tp, band):
+        if type(self) is not PiersonMoskowitz:   # a subclass with its own formula
+            return Spectrum.synthesis_density(self, hs, tp, band)
         x, base, _ = unit_grid(float(band[0]), float(band[1]))
         return x, base
 
@@ -295,6 +303,7 @@ class Torsethaugen(Spectrum):
     sea's peak period); :meth:`systems` gives each system's ``(Hj, Tpj, gamma_j)``."""
 
     name = "torsethaugen"
+    exact_m0 = False          # G0 and A_gamma approximate the normalization (within 3.5 %)
 
     def systems(self, hs: float, tp: float) -> tuple[tuple[float, float, float], ...]:
         """``((H1, Tp1, gamma1), (H2, Tp2, gamma2))``: the primary system (at ``Tp``) and
@@ -334,19 +343,35 @@ class Torsethaugen(Spectrum):
         return out
 
     def band(self, hs, tp):
-        # both systems' peaks, and the slower w^-4 tail (8 wp holds all but ~0.2 %)
-        ratios = [tp / tpj for _, tpj, _ in self.systems(hs, tp)]
-        return 0.5 * min(min(ratios), 1.0), 8.0 * max(max(ratios), 1.0)
+        """Both systems' peaks and the slower ``w^-4`` tail (8 ``wp_j`` holds all but ~0.2 %
+        of a system), for the systems that carry at least 0.5 % of the variance (the weak one
+        near ``Tf`` has a vanishing ``Tp_j``: its peak far out would only thin the grids),
+        within 0.05-20 ``wp``."""
+        hs, tp = self.check(hs, tp)
+        ratios = [tp / tpj for h, tpj, _ in self.systems(hs, tp)
+                  if (h / hs) ** 2 >= 5e-3 and tpj > 0]
+        lo = 0.5 * min(min(ratios), 1.0)
+        hi = 8.0 * max(max(ratios), 1.0)
+        return max(lo, 0.05), min(hi, 20.0)
 
 
 #: the spectra by name (the environments' ``wave_spectrum``); :func:`register_spectrum` adds
 SPECTRA: dict[str, Spectrum] = {"jonswap": JONSWAP(), "pierson-moskowitz": PiersonMoskowitz(),
                                 "torsethaugen": Torsethaugen()}
 DEFAULT = SPECTRA["jonswap"]
+_BUILTIN = frozenset(SPECTRA)
 
 
-def register_spectrum(name: str, spec: Spectrum) -> None:
-    """Name a spectrum (an instance of a :class:`Spectrum` subclass) for ``wave_spectrum``."""
+def register_spectrum(name: str, spec: Spectrum, *, replace: bool = False) -> None:
+    """Name a spectrum (an instance of a :class:`Spectrum` subclass) for ``wave_spectrum``;
+    a name taken needs ``replace=True``, and the shipped three are never replaced. (Spawned
+    worker processes know the names registered at a module's import only.)"""
+    if str(name) in _BUILTIN:
+        raise ValueError(f"spectrum {name!r} is a shipped one; register yours under its own "
+                         "name")
+    if str(name) in SPECTRA and not replace:
+        raise ValueError(f"spectrum {name!r} is registered already (replace=True to replace "
+                         "it)")
     if not isinstance(spec, Spectrum):
         raise TypeError(f"register_spectrum: {name!r} must be a Spectrum instance; got "
                         f"{type(spec).__name__}")

@@ -364,7 +364,7 @@ def _prior(hs: float, tp: float, spec: Spectrum) -> tuple[np.ndarray, np.ndarray
     wp = 2.0 * math.pi / tp
     lo, hi = spec.covering(hs, tp, BAND)
     w = np.linspace(lo * wp, hi * wp, N_FREQ)
-    if isinstance(spec, JONSWAP):      # its unnormalized shape (the committed numbers' sums)
+    if type(spec) is JONSWAP:          # its unnormalized shape (the committed numbers' sums)
         shape = _shape(w, wp, spec.peak_enhancement(hs, tp))
     else:
         shape = spec.density(w, hs, tp)
@@ -617,7 +617,7 @@ class WavePredictor:
         hs = check_number("hs", hs, finite=True)
         tp = check_number("tp", tp, finite=True)
         spec = _spec(gamma, spectrum)
-        if isinstance(spec, JONSWAP):     # one key per gamma, given or by the rule
+        if type(spec) is JONSWAP:         # one key per gamma, given or by the rule
             spec = JONSWAP(spec.peak_enhancement(hs, tp))
         return _solve(self._key(), hs, tp, spec)
 

@@ -157,3 +157,25 @@ def test_relative_headings_fixed_and_weathervaning():
     assert h["probability"][h["centres_deg"].index(50.0)] == pytest.approx(1.0)
     nora = heading_distribution(nora10_record())
     assert nora["within_30_deg"] > 0.8 > heading_distribution(nora10_record(), 0.0)["within_30_deg"]
+
+
+def test_bad_directions_steps_and_starts_are_refused(tmp_path):
+    head = [" NORA10 DATA", "x", "x", "YEAR  M  D  H   HS   TP DIRP"]
+    body = [f"2001  2  {1 + k // 8:d} {3 * (k % 8):2d}  1.0  8.0 {(-999 if k == 3 else 200)}."
+            for k in range(16)]
+    f = tmp_path / "nora.txt"
+    f.write_text("\n".join(head + body) + "\n")
+    with pytest.raises(ValueError, match=r"row 8: DIRP = -999 must be within \[0, 360\]"):
+        read_record(f)
+    with pytest.raises(ValueError, match="step_h"):
+        read_record(_csv(tmp_path, _rows()), step_h=float("nan"))
+    from gyro_env.agents.operability import campaign
+    from gyro_env.climate import site
+    s = record_series(nora10_record(), site("north-sea"))
+    lim = np.full(len(site("north-sea").tp_s), 2.0)
+    for bad in ([-2], [], [s.hs_m.size], [1.5]):
+        with pytest.raises(ValueError, match="start_states"):
+            campaign(s, lim, 12.0, 5, start_states=np.array(bad))
+    from gyro_env.records import heading_distribution
+    with pytest.raises(ValueError, match="bin_deg must divide 360"):
+        heading_distribution(nora10_record(), bin_deg=7.0)

@@ -87,3 +87,12 @@ def test_names_are_checked():
         register_controller("a b;", HalfPD)
     with pytest.raises(ValueError, match="unknown baseline 'half-pd'"):
         controller_specs("half-pd")
+
+
+def test_a_partial_factory_records_the_module_that_registers_it():
+    import functools
+    entry = register_controller("half_pd_partial", functools.partial(HalfPD), replace=True)
+    try:
+        assert entry.module == __name__               # not "functools"
+    finally:
+        CONTROLLERS.pop("half_pd_partial", None)

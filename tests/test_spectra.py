@@ -214,3 +214,42 @@ def test_whole_runs_take_the_spectrum_too():
     b = run(plant, hs=2.0, tp=7.0, seed=1, duration_s=120.0, spectrum="torsethaugen")
     assert a.meta["spectrum"] == "jonswap" and b.meta["spectrum"] == "torsethaugen"
     assert not np.array_equal(a.series["wire_angle_deg"], b.series["wire_angle_deg"])
+
+
+def test_torsethaugen_near_tf_and_its_forecast_variance():
+    # at Tp just above Tf the weak system's Tp_j vanishes: band() divided by zero, and a
+    # weak system set the band's top at hundreds of wp (grids too thin to resolve the peak)
+    t = Torsethaugen()
+    tf = 6.6 * 4.0 ** (1 / 3)
+    for tp in (tf * (1 + 1e-10), tf * (1 + 1e-6), 10.5):
+        lo, hi = t.band(4.0, tp)
+        assert 0.05 <= lo < 1.0 < hi <= 20.0
+        irregular_waves(4.0, tp, np.random.default_rng(0), spectrum="torsethaugen")
+    # the forecasts give the sea exactly Hs^2/16 although the formula integrates to ~1.03x
+    from gyro_env.forecast import _grid, _variance_density
+    w = _grid(8.0, 14.0, t)
+    s = _variance_density(t, w, 8.0, 14.0)
+    assert s.sum() * (w[1] - w[0]) == pytest.approx(8.0 ** 2 / 16, rel=1e-12)
+    raw = t.density(w, 8.0, 14.0).sum() * (w[1] - w[0])
+    assert abs(raw / (8.0 ** 2 / 16) - 1) > 0.01
+
+
+def test_a_jonswap_subclass_keeps_its_own_formula_and_builtins_stay():
+    @dataclass(frozen=True)
+    class Flat(JONSWAP):
+        def density(self, omega, hs, tp):
+            w = np.asarray(omega, float)
+            wp = 2 * math.pi / tp
+            return np.where((w > 0.8 * wp) & (w < 1.2 * wp), hs * hs / 16 / (0.4 * wp), 0.0)
+    tr = irregular_waves(2.0, 8.0, np.random.default_rng(0), spectrum=Flat())
+    wp = 2 * math.pi / 8.0
+    assert np.all((tr.omega > 0.79 * wp) & (tr.omega < 1.21 * wp))
+    with pytest.raises(ValueError, match="shipped one"):
+        spectra.register_spectrum("jonswap", Flat())
+    spectra.register_spectrum("flat", Flat())
+    try:
+        with pytest.raises(ValueError, match="registered already"):
+            spectra.register_spectrum("flat", Flat())
+        spectra.register_spectrum("flat", Flat(), replace=True)
+    finally:
+        spectra.SPECTRA.pop("flat", None)
