@@ -384,7 +384,8 @@ def output_dir(out: str | Path, command: str, *, overwrite: bool = False,
                argv: list[str] | None = None, resume: bool = False) -> Iterator[Path]:
     """A fresh partial folder for ``monopile-cmg <command>``'s output, put in place as ``out``
     when the block completes (see the module's rules); removed, and ``out`` left as it was,
-    if the block fails or is interrupted. Refusals (:class:`OutputError`) and an unwritable
+    if the block fails or is interrupted (a ``resume`` run that is interrupted keeps it, for
+    the same command to continue). Refusals (:class:`OutputError`) and an unwritable
     location (``PermissionError``) come before the block runs. ``resume``: continue in the
     partial folder of an ended run with the same command and arguments, if there is one (its
     files are there; the manifest's ``resumed`` counts the takeovers)."""
@@ -418,6 +419,12 @@ def output_dir(out: str | Path, command: str, *, overwrite: bool = False,
                        finished=time.strftime("%Y-%m-%dT%H:%M:%S%z"), **fields)
         tmp.chmod(0o777 & ~_umask())       # the finished output: as any folder the user makes
         _put_in_place(tmp, target, overwrite, command)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
+    except BaseException as exc:
+        if resume and isinstance(exc, KeyboardInterrupt) and tmp.is_dir():
+            # an interrupted resumable run (Ctrl-C, SIGTERM: a session's end) keeps its
+            # partial folder, checkpoints and all: the same command continues it
+            print(f"note: the interrupted run is kept in {tmp}; the same command continues "
+                  "it", file=sys.stderr)
+        else:
+            shutil.rmtree(tmp, ignore_errors=True)
         raise

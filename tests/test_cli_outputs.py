@@ -305,9 +305,11 @@ def test_cleanup_removes_only_what_a_manifest_proves_and_matches_names_literally
     assert dead.name not in left
 
 
-def test_a_killed_training_run_continues_where_it_stopped(tmp_path):
+@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM], ids=["SIGKILL", "SIGTERM"])
+def test_a_killed_training_run_continues_where_it_stopped(tmp_path, sig):
     """The bug: a run killed part-way (a session's end) that starts over, or whose
-    continuation loses its step count, validation records or schedule."""
+    continuation loses its step count, validation records or schedule; with SIGTERM (the
+    polite kill, which cleans partial outputs up) its checkpoints were deleted."""
     pytest.importorskip("stable_baselines3")
     argv = [sys.executable, "-m", "gyro_env.cli", "train", "--algo", "ppo", "--n-envs", "4",
             "--timesteps", "12288", "--eval-every", "2048", "--checkpoint-every", "1024",
@@ -324,8 +326,8 @@ def test_a_killed_training_run_continues_where_it_stopped(tmp_path):
             break
         time.sleep(0.2)
     assert p.poll() is None, "the run ended before it could be killed"
-    p.kill()
-    p.wait()
+    p.send_signal(sig)
+    p.wait(timeout=120)
     stopped = json.loads(sorted(tmp_path.glob(
         ".run.partial-*/checkpoints/step-*/state.json"))[-1].read_text())
     done = subprocess.run(argv, cwd=tmp_path, env=env, capture_output=True, text=True,
