@@ -229,6 +229,7 @@ class EngineConfig:
     def __post_init__(self) -> None:
         check_fields(self, ENGINE_CHECKS)
         self.physics.check()                 # what the model cannot do, refused by name
+        object.__setattr__(self, "_n_actions", self.physics.n_actions)   # the hot path's
         if self.lowering_speed_m_s > 0.0:
             check_lowering_to(self.lowering_to_m, self.params)
         if self.reward_baseline == "pd" and self.pd_gains is None:
@@ -257,7 +258,7 @@ class EngineConfig:
     @property
     def n_actions(self) -> int:
         """One gimbal torque per ring."""
-        return self.physics.n_actions
+        return self.__dict__["_n_actions"]
 
     @property
     def sensor_kind(self) -> str | None:
@@ -392,6 +393,7 @@ class Engine:
         rows = 2 * cfg.n_sub + 1
         f8 = np.float64
         self.model = model = cfg.physics
+        self._step_kernel = model.step_kernel          # looked up once (the hot path)
         self.parallel_from = PARALLEL_FROM
         # the model's state, plant vector, scratch, kinematics rows and outputs
         model.allocate(self, n, nc, ns, rows)
@@ -594,7 +596,7 @@ class Engine:
         n = self.n
         act_mask = self._all if active is None else np.asarray(active, np.bool_)
         lowering = self.cfg.lowering_speed_m_s > 0.0
-        act, act_mask, kernel = self.model.step_kernel(self, actions, act_mask, active)
+        act, act_mask, kernel = self._step_kernel(self, actions, act_mask, active)
         if lowering:
             self._winch(act_mask)
         kernel(act_mask, act, *self._flat)

@@ -211,7 +211,8 @@ class PlanarPile(Model):
         wire, fg, ten, mc = eng.outs[i]
         hs, tp = eng.sea[i]
         cfg = self.cfg
-        t = eng.terms[i]
+        t = eng.terms[i].tolist()
+        kw, kg, kr, kt = self.reward_terms       # the table's names (a literal: the hot path)
         return {"time_s": eng.time_s(i), "wire_angle_deg": math.degrees(wire),
                 "gripper_force_kN": fg * 1e-3, "pile_angle_deg": math.degrees(s[2]),
                 "gimbal_angle_deg": math.degrees(s[3] - HALF_PI),
@@ -220,7 +221,7 @@ class PlanarPile(Model):
                 "hs_m": float(hs), "tp_s": float(tp), "wave_seed": int(eng.seed[i]),
                 "submergence_m": float(eng.sub[i]),
                 "baseline_reward": float(eng.baseline_reward[i]),
-                "reward_terms": {name: float(t[k]) for k, name in enumerate(self.reward_terms)},
+                "reward_terms": {kw: t[0], kg: t[1], kr: t[2], kt: t[3]},
                 "at_rate_limit": bool(abs(s[7]) >= cfg.rate_limit * (1 - 1e-9)),
                 "at_end_stop": bool(eng._has_stops
                                     and abs(s[3] - HALF_PI) >= cfg.end_stop_rad * (1 - 1e-9)),
@@ -429,7 +430,7 @@ class SpatialPile(Model):
                 "spreading_s": None if math.isnan(spread) else spread,
                 "wave_seed": int(eng.seed[i]), "submergence_m": float(eng.sub[i]),
                 "baseline_reward": float(eng.baseline_reward[i]),
-                "reward_terms": {name: t[k] for k, name in enumerate(self.reward_terms)},
+                "reward_terms": dict(zip(self.reward_terms, t)),
                 "at_rate_limit": np.abs(gd) >= cfg.rate_limit * (1 - 1e-9),
                 "at_end_stop": (np.abs(g) >= cfg.end_stop_rad * (1 - 1e-9)) & eng._has_stops,
                 **eng._preview_info(i)}
