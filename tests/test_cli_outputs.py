@@ -305,7 +305,11 @@ def test_cleanup_removes_only_what_a_manifest_proves_and_matches_names_literally
     assert dead.name not in left
 
 
-@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM], ids=["SIGKILL", "SIGTERM"])
+# SIGTERM (the clean-up path, which once deleted the checkpoints) in the default run; SIGKILL
+# (nothing runs on the way out) with the slow ones
+@pytest.mark.parametrize("sig", [pytest.param(signal.SIGKILL, marks=pytest.mark.slow,
+                                              id="SIGKILL"),
+                                 pytest.param(signal.SIGTERM, id="SIGTERM")])
 def test_a_killed_training_run_continues_where_it_stopped(tmp_path, sig):
     """The bug: a run killed part-way (a session's end) that starts over, or whose
     continuation loses its step count, validation records or schedule; with SIGTERM (the

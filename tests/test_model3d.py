@@ -225,6 +225,7 @@ def test_scissored_pair_keeps_its_symmetry_in_head_seas():
     assert one.mpm("yaw_deg", absolute=True) > 0.3
 
 
+@pytest.mark.slow                     # sympy re-derives the Lagrangian: ~13 s
 def test_generated_code_is_the_derivation():
     """gyro_env/_eom3d.py is what gyro_env/derive3d.py generates today: breaks when the
     derivation changed without re-running it, or the generated file was edited by hand."""

@@ -89,7 +89,8 @@ def test_agent_json_may_name_only_allow_listed_classes(tmp_path):
         load_agent(folder)
 
 
-@pytest.mark.parametrize("name", ["ppo_thesis_cmg", "ppo_3x_cmg", "mpc_student_thesis_cmg"])
+@pytest.mark.parametrize("name", ["ppo_thesis_cmg", "mpc_student_thesis_cmg",
+                                  pytest.param("ppo_3x_cmg", marks=pytest.mark.slow)])
 def test_shipped_agents_load_by_name_and_reproduce_their_reported_rows(name):
     """Loaded from the safe format, each shipped agent reproduces the MPM wire angles that
     the committed evaluation (docs/results/eval_*: the README's rows) reports for it, every

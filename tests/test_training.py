@@ -16,7 +16,9 @@ from gyro_env.scripts import evaluate as evaluate_script
 from gyro_env.scripts import train as train_script
 
 
-@pytest.mark.parametrize("algo", ["ppo", "sac", "recurrentppo"])
+# recurrent PPO shares the code paths with PPO and costs the most: kept out of the default run
+@pytest.mark.parametrize("algo", ["ppo", "sac",
+                                  pytest.param("recurrentppo", marks=pytest.mark.slow)])
 def test_tiny_training_saves_reloads_and_evaluates(algo, tmp_path):
     """A few hundred steps of PPO, SAC and recurrent PPO through scripts/train.py (the YAML,
     the native vector env, normalization, callbacks, run folder), then reload (the LSTM's

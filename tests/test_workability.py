@@ -37,6 +37,7 @@ def test_pd_makes_more_sea_workable_than_locked():
     assert pd["hs_limit_mean"][0] > 1.5 * locked["hs_limit_mean"][0]
 
 
+@pytest.mark.slow                     # starts a Ray cluster: ~10 s
 def test_ray_and_local_backends_give_identical_tables():
     try:
         import ray  # noqa: F401
