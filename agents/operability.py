@@ -203,6 +203,21 @@ def operability(scatter: Scatter, curve: WorkableCurve, t_pop_h: float, *,
             "workable_hs_m": h, "outside_share": outside}
 
 
+def _windows(series: SyntheticSeries, limit_by_tp, duration: float):
+    """``(workable, window, k)``: each state workable (``Hs <= limit_by_tp[Tp column]``),
+    each state opening a window (it and the next ``k - 1`` workable), and ``k``, the states
+    an operation of ``duration`` hours occupies."""
+    lim = np.asarray(limit_by_tp, float)
+    ok = series.hs_m <= lim[series.tp_bin]
+    k = max(1, math.ceil(duration / STATE_H - 1e-9))
+    n = ok.size
+    c = np.r_[0, np.cumsum(ok)]
+    win = np.zeros(n, bool)
+    if n >= k:
+        win[:n - k + 1] = (c[k:] - c[:-k]) == k            # states i..i+k-1 all workable
+    return ok, win, k
+
+
 def campaign(series: SyntheticSeries, limit_by_tp, duration: float, piles: int, *,
              starts: int = 400, seed: int = 0,
              day_rate_usd: float = THESIS_DAY_RATE_USD, start_states=None,
@@ -222,19 +237,14 @@ def campaign(series: SyntheticSeries, limit_by_tp, duration: float, piles: int, 
     campaigns did not finish within the sequence -- then their days are lower bounds, and
     ``campaign_days`` is ``None`` when all of them did not. ``start_states`` (state indices)
     replaces the random starts (a record: every start time); ``per_start`` adds each
-    start's campaign days (NaN where it did not finish) as ``days_per_start``."""
+    start's campaign days (NaN where it did not finish) as ``days_per_start`` and the states'
+    masks (:func:`_windows`) as ``workable`` and ``windows``."""
     check_number("duration_h", duration, finite=True)
     check_int("piles", piles, low=1)
     check_int("starts", starts, low=1)
     check_number("day_rate_usd", day_rate_usd, strict=False, finite=True)
-    lim = np.asarray(limit_by_tp, float)
-    ok = series.hs_m <= lim[series.tp_bin]
-    k = max(1, math.ceil(duration / STATE_H - 1e-9))
+    ok, win, k = _windows(series, limit_by_tp, duration)
     n = ok.size
-    c = np.r_[0, np.cumsum(ok)]
-    win = np.zeros(n, bool)
-    if n >= k:
-        win[:n - k + 1] = (c[k:] - c[:-k]) == k            # states i..i+k-1 all workable
     idx = np.where(win, np.arange(n), n)
     nxt = np.r_[np.minimum.accumulate(idx[::-1])[::-1], n]  # first window at or after i
     if start_states is None:
@@ -262,6 +272,7 @@ def campaign(series: SyntheticSeries, limit_by_tp, duration: float, piles: int, 
            "window_share": float(win.mean()), "workable_share": float(ok.mean())}
     if per_start:
         out["days_per_start"] = np.where(done, days, np.nan)
+        out["workable"], out["windows"] = ok, win
     if done.any():
         d = days[done]
         out.update(campaign_days=float(d.mean()),
@@ -423,13 +434,7 @@ def record_campaign(record, scatter: Scatter, limit_by_tp, duration: float, pile
     starts = np.arange(max(1, n // 2))
     out = campaign(series, limit_by_tp, duration, piles, start_states=starts,
                    day_rate_usd=day_rate_usd, per_start=True)
-    lim = np.asarray(limit_by_tp, float)
-    ok = series.hs_m <= lim[series.tp_bin]
-    k = out["operation_states"]
-    c = np.r_[0, np.cumsum(ok)]
-    win = np.zeros(n, bool)
-    if n >= k:
-        win[:n - k + 1] = (c[k:] - c[:-k]) == k
+    ok, win = out.pop("workable"), out.pop("windows")
     month = record.month
     days = out.pop("days_per_start")
     smonth = month[starts]

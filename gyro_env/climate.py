@@ -362,9 +362,9 @@ def _tp_over_tz_table():
 def _tz_of_tp(hs, tp):
     """The zero-crossing period of the DNV JONSWAP sea with ``hs`` and peak period ``tp``
     (arrays, broadcast): ``Tz = Tp / ratio(gamma(Hs, Tp))``."""
+    from .spectra import dnv_gamma
     hs, tp = np.broadcast_arrays(np.asarray(hs, float), np.asarray(tp, float))
-    r = tp / np.sqrt(np.maximum(hs, 1e-12))
-    gamma = np.where(r <= 3.6, 5.0, np.where(r < 5.0, np.exp(5.75 - 1.15 * r), 1.0))
+    gamma = np.vectorize(dnv_gamma, otypes=[float])(hs, tp)     # the one DNV rule
     g, ratio = _tp_over_tz_table()
     return tp / np.interp(gamma, g, ratio)
 

@@ -79,6 +79,22 @@ class Model:
         raise NotImplementedError
 
     def records(self, eng) -> tuple:
+        """The engine's arrays as the model's kernels take them, ``(body, sea, setup,
+        out)``: what both models share, with the model's own entries where its kernels
+        expect them (:meth:`body_extra`, :meth:`kinematics`)."""
+        return ((eng._state, eng.pvec, eng.work, eng.prev, eng.s_m, eng.ci, eng.cd,
+                 eng._k, eng._sub) + self.body_extra(eng),
+                (eng.pre, eng.pim, eng.rre, eng.rim, eng.amp, eng.omega, eng.phase,
+                 eng.wk, eng.cu) + self.kinematics(eng) + (eng.pvr, eng.pvi),
+                (eng.preview, eng.weights, eng.scal, eng.iscal),
+                (eng._obs, eng._reward, eng._terms, eng._terminated, eng._outs, eng._eta))
+
+    def body_extra(self, eng) -> tuple:
+        """The model's arrays at the end of the body record (none)."""
+        return ()
+
+    def kinematics(self, eng) -> tuple:
+        """The model's kinematics samples and stage-time rows in the sea record."""
         raise NotImplementedError
 
     # -- episodes ------------------------------------------------------------------------
@@ -145,13 +161,8 @@ class PlanarPile(Model):
         eng.ka = np.zeros((n, rows, ns))
         eng.outs = np.zeros((n, 4))
 
-    def records(self, eng):
-        return ((eng._state, eng.pvec, eng.work, eng.prev, eng.s_m, eng.ci, eng.cd,
-                 eng._k, eng._sub),
-                (eng.pre, eng.pim, eng.rre, eng.rim, eng.amp, eng.omega, eng.phase,
-                 eng.wk, eng.cu, eng.raw, eng.ku, eng.ka, eng.pvr, eng.pvi),
-                (eng.preview, eng.weights, eng.scal, eng.iscal),
-                (eng._obs, eng._reward, eng._terms, eng._terminated, eng._outs, eng._eta))
+    def kinematics(self, eng):
+        return (eng.raw, eng.ku, eng.ka)
 
     def plant(self, submergence_m):
         cfg = self.cfg
@@ -293,13 +304,11 @@ class SpatialPile(Model):
         eng.tab = np.zeros((n, 4, rows, ns))
         eng.outs = np.zeros((n, core3d.N_OUT))
 
-    def records(self, eng):
-        return ((eng._state, eng.pvec, eng.work, eng.prev, eng.s_m, eng.ci, eng.cd,
-                 eng._k, eng._sub, eng.torque),
-                (eng.pre, eng.pim, eng.rre, eng.rim, eng.amp, eng.omega, eng.phase,
-                 eng.wk, eng.cu, eng.dirs, eng.raw, eng.tab, eng.pvr, eng.pvi),
-                (eng.preview, eng.weights, eng.scal, eng.iscal),
-                (eng._obs, eng._reward, eng._terms, eng._terminated, eng._outs, eng._eta))
+    def body_extra(self, eng):
+        return (eng.torque,)
+
+    def kinematics(self, eng):
+        return (eng.dirs, eng.raw, eng.tab)
 
     def plant(self, submergence_m):
         cfg = self.cfg

@@ -250,19 +250,10 @@ def record_series(record: SeaRecord, scatter):
     if abs(record.step_h - 3.0) > 1e-9:
         raise ValueError(f"the operability study's states are 3-hourly; {record.name} is "
                          f"every {record.step_h:g} h")
-    hs_edges = _edges(scatter.hs_m)
-    tp_edges = _edges(scatter.tp_s)
-    hb = np.clip(np.searchsorted(hs_edges, record.hs_m, side="right") - 1, 0,
-                 len(scatter.hs_m) - 1)
-    tb = np.clip(np.searchsorted(tp_edges, record.tp_s, side="right") - 1, 0,
-                 len(scatter.tp_s) - 1)
+    # the table's inner bin edges: a state beyond the outer ones falls in the outer bin
+    hb = np.searchsorted(scatter.hs_edges[1:-1], record.hs_m, side="right")
+    tb = np.searchsorted(scatter.tp_edges[1:-1], record.tp_s, side="right")
     return SyntheticSeries(record.hs_m.astype(float), hb, tb, math.nan)
-
-
-def _edges(centres) -> np.ndarray:
-    c = np.asarray(centres, float)
-    mid = 0.5 * (c[1:] + c[:-1])
-    return np.concatenate([[-np.inf], mid, [np.inf]])
 
 
 def fitted_persistence_h(record: SeaRecord, max_lag_h: float = 240.0) -> float:

@@ -379,6 +379,18 @@ def register_spectrum(name: str, spec: Spectrum, *, replace: bool = False) -> No
     SPECTRA[str(name)] = spec
 
 
+def sea_spectrum(spectrum_or_name, gamma: float | None = None) -> Spectrum:
+    """The sea's spectrum from the two ways a caller can give it: a spectrum (a name or an
+    object), or None and the default JONSWAP's ``gamma`` (None: the DNV rule); both at once
+    is a ``ValueError``."""
+    if spectrum_or_name is None:
+        return JONSWAP(gamma)
+    if gamma is not None:
+        raise ValueError("gamma is the default JONSWAP's: give it in the spectrum "
+                         "(gyro_env.spectra.JONSWAP(gamma)) or leave it out")
+    return spectrum(spectrum_or_name)
+
+
 def spectrum(value) -> Spectrum:
     """A spectrum from a name in :data:`SPECTRA` or a :class:`Spectrum` instance; None: the
     default (JONSWAP, the DNV gamma). ``ValueError`` naming the choices otherwise."""

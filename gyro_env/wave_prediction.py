@@ -130,7 +130,7 @@ from .params import (InputTypeError, check_fields, check_int, check_number, chec
 from ._cache import bytes_lru
 from ._jit import njit
 from .synthesis import ramp_factor
-from .spectra import JONSWAP, Spectrum, _shape, spectrum as get_spectrum
+from .spectra import JONSWAP, Spectrum, _shape, sea_spectrum
 from .waves import GRAVITY, cos2s_spreading, irregular_waves, wave_number
 
 __all__ = ["RadarConfig", "BuoyConfig", "SENSOR_KINDS", "sensor_kind", "sensor_config",
@@ -348,15 +348,6 @@ def group_velocity(omega, depth: float, g: float = GRAVITY) -> np.ndarray:
         return 0.5 * w / k * (1.0 + 2.0 * kh / np.sinh(2.0 * kh))
 
 
-def _spec(gamma: float | None, spectrum) -> Spectrum:
-    """The sea state's spectrum: ``spectrum`` (a name or object), else JONSWAP(``gamma``)."""
-    if spectrum is None:
-        return JONSWAP(gamma)
-    if gamma is not None:
-        raise ValueError("gamma is the default JONSWAP's: give a spectrum or a gamma, not both")
-    return get_spectrum(spectrum)
-
-
 def _prior(hs: float, tp: float, spec: Spectrum) -> tuple[np.ndarray, np.ndarray]:
     """The prior's grid: frequencies (rad/s, :data:`N_FREQ` uniform over :data:`BAND`, or
     wider where the spectrum's own band is) and the spectrum's variance per grid point
@@ -392,7 +383,7 @@ def predictable_zone(config, *, hs: float, tp: float, depth_m: float,
     (``r_min / c_min - T_h`` to ``r_max / c_max`` for an image), ``any``: at least one is
     (``r_min / c_max - T_h`` to ``r_max / c_min``); for buoys the union over them. Also the
     band (rad/s), its group velocities (m/s) and ``T_h``."""
-    lo, hi = _band(hs, tp, _spec(gamma, spectrum), share)
+    lo, hi = _band(hs, tp, sea_spectrum(spectrum, gamma), share)
     c_max, c_min = (float(c) for c in group_velocity(np.array([lo, hi]), depth_m))
     r = config.points_m()
     t_h = (config.n_frames - 1) * config.period_s
@@ -616,7 +607,7 @@ class WavePredictor:
         sea state."""
         hs = check_number("hs", hs, finite=True)
         tp = check_number("tp", tp, finite=True)
-        spec = _spec(gamma, spectrum)
+        spec = sea_spectrum(spectrum, gamma)
         if type(spec) is JONSWAP:         # one key per gamma, given or by the rule
             spec = JONSWAP(spec.peak_enhancement(hs, tp))
         return _solve(self._key(), hs, tp, spec)

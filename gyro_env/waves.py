@@ -34,7 +34,7 @@ import numpy as np
 from .defaults import RUN_COMPONENTS, RUN_RAMP_S
 from .params import check_number
 from .spectra import (SYNTHESIS_BAND, JONSWAP, Spectrum, _shape, dnv_gamma, jonswap,  # noqa: F401
-                      spectrum as _spectrum, tp_from_tz, tp_over_tz, tp_range)
+                      sea_spectrum, tp_from_tz, tp_over_tz, tp_range)
 
 __all__ = ["dnv_gamma", "tp_range", "jonswap", "Spectrum", "spectral_moment", "wave_number", "WaveTrain",
            "irregular_waves", "regular_wave", "cos2s_spreading", "spreading_directions",
@@ -237,13 +237,7 @@ def irregular_waves(hs: float, tp: float, rng: np.random.Generator, *,
         raise ValueError("rng must be a numpy.random.Generator (np.random.default_rng(seed))")
     if int(n_components) != n_components or n_components < 1:
         raise ValueError(f"n_components must be a positive integer; got {n_components!r}")
-    if spectrum is None:
-        spec = JONSWAP(gamma)
-    elif gamma is not None:
-        raise ValueError("gamma is the default JONSWAP's: give it in the spectrum "
-                         "(gyro_env.spectra.JONSWAP(gamma)) or leave it out")
-    else:
-        spec = _spectrum(spectrum)
+    spec = sea_spectrum(spectrum, gamma)
     if band is None:
         band = spec.band(hs, tp)
     wp = 2.0 * math.pi / tp
