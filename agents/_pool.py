@@ -105,7 +105,7 @@ def run_tasks(fn: Callable, tasks: Sequence[tuple], *, backend: str = "local", w
         raise ValueError(f"backend must be 'local' or 'ray'; got {backend!r}")
     bar = None
     if progress:
-        from gyro_env._optional import progress_bar
+        from gyro_env._util.optional import progress_bar
         bar = progress_bar(total=len(tasks), desc=desc or backend, unit=unit)
     try:
         if backend == "local":
@@ -117,7 +117,7 @@ def run_tasks(fn: Callable, tasks: Sequence[tuple], *, backend: str = "local", w
 
 
 def _ray_tasks(fn, tasks, workers, ray_address, bar, on_result) -> list:
-    from gyro_env._optional import require
+    from gyro_env._util.optional import require
     ray = require("ray", "the Ray backend")
     started = False
     if not ray.is_initialized():

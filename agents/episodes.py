@@ -15,7 +15,7 @@ import numpy as np
 
 from gyro_env.defaults import ENV_MPM_SKIP_S
 
-from gyro_env import stats
+from gyro_env.runs import statistics as stats
 
 __all__ = ["Episode", "run_episode", "rollout", "SERIES"]
 
@@ -57,7 +57,7 @@ class Episode:
 
 def _start_episodes(controller, info: dict) -> None:
     """Tell a model-based controller the sea state its episodes start in (the operator's
-    wave forecast: :meth:`gyro_env.agents.mpc.MomentController.start_episodes`)."""
+    wave forecast: :meth:`gyro_env.agents.baselines.mpc.MomentController.start_episodes`)."""
     hook = getattr(controller, "start_episodes", None)
     if hook is not None:
         hook(info)
@@ -114,7 +114,7 @@ def rollout(venv, controller, *, seed: int | None = None, options: dict | None =
     state, start = None, np.ones(n_env, bool)
     it = range(steps)
     if progress:
-        from gyro_env._optional import progress_bar
+        from gyro_env._util.optional import progress_bar
         it = progress_bar(it, desc="rollout", unit="step", leave=False)
     for j in it:
         action, state = controller.predict(obs, state=state, episode_start=start)

@@ -3,7 +3,7 @@ the fair benchmark can run (``ControllerSpec(kind, label)``), and the extension 
 user's own.
 
 A registered controller is a factory ``make(cfg, **options) -> Controller`` (``cfg`` the
-:class:`gyro_env.core.EngineConfig` of the env it will run in; ``options`` the spec's) and,
+:class:`gyro_env.engine.engine.EngineConfig` of the env it will run in; ``options`` the spec's) and,
 where the controller needs the env set up its way, ``env_kwargs(kw, spec) -> kw`` (the locked
 CMG, the thesis' moment cap, the MPC's wave sensor). The built-ins:
 
@@ -18,11 +18,11 @@ CMG, the thesis' moment cap, the MPC's wave sensor). The built-ins:
 ======================  ======================================================================
 
 ``agent`` (a trained agent's folder) is not a factory of this table: it is loaded from its
-files (:mod:`gyro_env.agents.saved`).
+files (:mod:`gyro_env.agents.learned.saved`).
 
 A new controller (``docs/development.md``, Extending)::
 
-    from gyro_env.agents.controllers import Controller
+    from gyro_env.agents.baselines.controllers import Controller
     from gyro_env.agents.registry import register_controller
 
     class Bang(Controller):
@@ -119,27 +119,27 @@ def _mpc_sensor(kw, spec):
 
 
 def _zero(cfg, **options):
-    from .controllers import ZeroTorque
+    from gyro_env.agents.baselines.controllers import ZeroTorque
     return ZeroTorque(**options)
 
 
 def _pd(cfg, **options):
-    from .controllers import PDController
+    from gyro_env.agents.baselines.controllers import PDController
     return PDController.thesis(cfg, **options)
 
 
 def _scheduled(cfg, **options):
-    from .controllers import ScheduledPD
+    from gyro_env.agents.baselines.controllers import ScheduledPD
     return ScheduledPD(cfg, **options)
 
 
 def _lqr(cfg, **options):
-    from .mpc import StateFeedback
+    from gyro_env.agents.baselines.mpc import StateFeedback
     return StateFeedback(cfg, **options)
 
 
 def _mpc(cfg, **options):
-    from .mpc import PreviewMPC
+    from gyro_env.agents.baselines.mpc import PreviewMPC
     return PreviewMPC(cfg, **options)
 
 

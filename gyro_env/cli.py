@@ -21,7 +21,7 @@ left in place.
 
 This module also holds what the commands share: :func:`run` (the error handling),
 :func:`output_dir` (outputs appear complete or not at all, and only where nothing of the
-user's is lost: :mod:`gyro_env.outputs`) and argparse types that
+user's is lost: :mod:`gyro_env._util.output_folders`) and argparse types that
 reject bad numbers at parse time.
 """
 
@@ -37,7 +37,7 @@ import sys
 from pathlib import Path
 from typing import Callable
 
-from .params import MAX_NUM_ENVS
+from gyro_env.params import MAX_NUM_ENVS
 
 __all__ = ["main", "run", "output_dir", "add_output_args", "check_out", "positive_float", "positive_int",
            "finite_float", "nonnegative_float", "nonnegative_int", "plain_name", "COMMANDS"]
@@ -128,7 +128,7 @@ def _run(main_fn, argv, prog, debug) -> int:
 def _list_agents(argv: list[str]) -> None:
     ap = ArgumentParser(prog="monopile-cmg agents", description="the shipped agents")
     ap.parse_args(argv)
-    from gyro_env.agents.saved import shipped_agents, shipped_folder
+    from gyro_env.agents.learned.saved import shipped_agents, shipped_folder
     for name in shipped_agents():
         print(f"{name}\t{shipped_folder(name)}")
 
@@ -170,7 +170,7 @@ def script_main(main_fn: Callable[[list[str]], object]) -> None:
 
 def add_output_args(ap: argparse.ArgumentParser, default: str | None,
                     what: str = "output folder") -> None:
-    """``--out`` and ``--overwrite``, the same for every command (see :mod:`gyro_env.outputs`:
+    """``--out`` and ``--overwrite``, the same for every command (see :mod:`gyro_env._util.output_folders`:
     an existing folder is replaced only if it is a previous output of monopile-cmg holding
     nothing else; one of another command only with --overwrite)."""
     ap.add_argument("--out", default=default,
@@ -183,8 +183,8 @@ def add_output_args(ap: argparse.ArgumentParser, default: str | None,
 
 
 def output_dir(args: argparse.Namespace, command: str, out: str | Path | None = None):
-    """:func:`gyro_env.outputs.output_dir` for a command's parsed ``args``."""
-    from gyro_env.outputs import output_dir as _output_dir
+    """:func:`gyro_env._util.output_folders.output_dir` for a command's parsed ``args``."""
+    from gyro_env._util.output_folders import output_dir as _output_dir
     return _output_dir(args.out if out is None else out, command,
                        overwrite=getattr(args, "overwrite", False))
 
@@ -194,7 +194,7 @@ def check_sea_state(ap: argparse.ArgumentParser, hs: float, tp: float) -> None:
     not breaking-steep): an argparse error naming the flags, before any work."""
     import numpy as np
 
-    from gyro_env.core import draw_episode
+    from gyro_env.engine.engine import draw_episode
     try:
         draw_episode(np.random.default_rng(0), (hs, hs), (0.0, 0.0), {"hs": hs, "tp": tp})
     except ValueError as exc:
@@ -204,7 +204,7 @@ def check_sea_state(ap: argparse.ArgumentParser, hs: float, tp: float) -> None:
 def check_out(args: argparse.Namespace, out: str | Path | None = None, *,
               command: str | None = None) -> None:
     """Refuse an output location before any work (the same rules as :func:`output_dir`)."""
-    from gyro_env.outputs import check_output_dir
+    from gyro_env._util.output_folders import check_output_dir
     check_output_dir(args.out if out is None else out,
                      overwrite=getattr(args, "overwrite", False), command=command)
 
@@ -335,7 +335,7 @@ def torch_device(text: str) -> str:
 def json_object(text: str | None, flag: str) -> dict:
     """A command line's JSON dict (``--env-kwargs``): ``{}`` for none, else a ``ValueError``
     naming ``flag`` for text that is not a JSON object."""
-    from ._files import InputFileError, read_json
+    from gyro_env._util.files import InputFileError, read_json
     if not text:
         return {}
     try:                       # bounded as every JSON input: size, depth, finite numbers
@@ -368,7 +368,7 @@ def import_plugins(modules) -> None:
 
 def plain_name(text: str) -> str:
     """A name for a folder: letters, digits, ``_ . -``; no path separators or ``..``."""
-    from .outputs import check_plain_name
+    from gyro_env._util.output_folders import check_plain_name
     try:
         return check_plain_name(text)
     except ValueError as exc:
@@ -378,7 +378,7 @@ def plain_name(text: str) -> str:
 def env_id(text: str) -> str:
     """A registered 2-D env id (``MonopileCMG-v1``, ``MonopileCMG-v0``, optionally with the
     ``gyro_env/`` namespace), returned without the namespace."""
-    from .registration import canonical_env_id
+    from gyro_env.envs.registration import canonical_env_id
     try:
         return canonical_env_id(text)
     except ValueError as exc:

@@ -2,15 +2,15 @@
 start and the submergence -- and why environments and whole runs differ.
 
 Environments (``MonopileCMG-v1``, ``-v0``, ``MonopileCMG3D-v0``) run many short episodes
-(300 s) for learning and evaluation; whole runs (:func:`gyro_env.simulation.run_batch`,
-:func:`gyro_env.simulation3d.run3d_batch`, the thesis sweep, the 3-D study) are long records
+(300 s) for learning and evaluation; whole runs (:func:`gyro_env.runs.simulation.run_batch`,
+:func:`gyro_env.runs.simulation3d.run3d_batch`, the thesis sweep, the 3-D study) are long records
 (600 s to 3 h) for statistics. Two settings differ, on purpose:
 
 * **Wave components**: :data:`ENV_COMPONENTS` (100) in the envs, :data:`RUN_COMPONENTS`
   (200) in whole runs. The strip kinematics cost grows with the components and is the
   largest part of a control step, so the envs take half; a 300 s episode sees ~40 wave
   periods, and each component sits at a random frequency inside its equal-energy bin (no
-  common period, :func:`gyro_env.waves.irregular_waves`). A 3-hour record samples the
+  common period, :func:`gyro_env.sea.waves.irregular_waves`). A 3-hour record samples the
   spectrum's tails and its MPM more finely with twice the components (the thesis' 3-hour
   statistics).
 * **The ramp** (raised-cosine build-up of the waves): :data:`ENV_RAMP_S` (20 s) in the

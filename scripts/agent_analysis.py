@@ -20,11 +20,11 @@ import json
 import numpy as np
 
 from gyro_env import cli
-from gyro_env.agents.controllers import PDController
+from gyro_env.agents.baselines.controllers import PDController
 from gyro_env.agents.episodes import rollout
-from gyro_env.agents.evaluation import sea_state_grid
-from gyro_env.agents.saved import OBS_KWARGS, load_agent
-from gyro_env.vector import MonopileCMGVectorEnv
+from gyro_env.agents.studies.evaluation import sea_state_grid
+from gyro_env.agents.learned.saved import OBS_KWARGS, load_agent
+from gyro_env.envs.vector import MonopileCMGVectorEnv
 
 
 class Blind:

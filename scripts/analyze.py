@@ -18,7 +18,7 @@ import numpy as np
 
 from gyro_env import SystemParams, cli
 from gyro_env.params import max_submergence_m
-from gyro_env.linear import bode, closed_loop_pd, linear_model, natural_frequencies, tune_pd
+from gyro_env.control.linear import bode, closed_loop_pd, linear_model, natural_frequencies, tune_pd
 
 THESIS_TABLE_3_2 = {"no gripper": (22.0, 5.82), "gripper": (7.00, 1.31)}
 THESIS_PD = {"plant_gain_db": -87.8, "kp": 8.18e3, "kd": 1.30e4, "phase_margin_deg": 39.8}
@@ -134,7 +134,7 @@ def _analyze(args, out: Path) -> dict:
 
 
 def _plots(out: Path, sweep: dict, pd: dict) -> None:
-    from gyro_env._optional import require
+    from gyro_env._util.optional import require
     matplotlib = require("matplotlib", "the analysis plots")
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from gyro_env import cli, make_plant
-from gyro_env import dynamics as dyn
+from gyro_env.physics import dynamics as dyn
 
 THREE_HOURS = 216_000
 
@@ -89,7 +89,7 @@ def bench_simulator() -> dict:
 
 def bench_wave_run() -> dict:
     """A 3-hour run in a JONSWAP sea with the PD on the engine, its set-up included."""
-    from gyro_env.simulation import LoopController, run
+    from gyro_env.runs.simulation import LoopController, run
     plant = make_plant(submergence_m=15.0)
     pd = LoopController.thesis_pd()
     run(plant, hs=2.0, tp=6.5, seed=0, duration_s=60.0, controller=pd)   # compile / cache
@@ -200,7 +200,7 @@ def _peak_reset_mb(env_id: str, **kwargs) -> float:
 
 
 def bench_3d(n_envs: int = 1024) -> dict:
-    """The 3-D model on the engine (:mod:`gyro_env.core3d`): the whole run's control steps
+    """The 3-D model on the engine (:mod:`gyro_env.engine.kernels3d`): the whole run's control steps
     per second on one core (2 RK4 steps of 0.05 s with the Morison loads, the running
     directional synthesis and a PD per ring), ``gym.make("MonopileCMG3D-v0")`` steps/s,
     the native vector env at ``n_envs`` (autoresets included) and the memory of one env
@@ -209,9 +209,9 @@ def bench_3d(n_envs: int = 1024) -> dict:
     import gymnasium as gym
 
     import gyro_env  # noqa: F401
-    from gyro_env.model3d import make_plant3d
-    from gyro_env.linear import ring_pd_gains
-    from gyro_env.simulation3d import Sea3D, run3d
+    from gyro_env.physics.model3d import make_plant3d
+    from gyro_env.control.linear import ring_pd_gains
+    from gyro_env.runs.simulation3d import Sea3D, run3d
     plant = make_plant3d(configuration="single")
     sea = Sea3D(2.0, 6.5, 30.0, 8.0, 1)
     g = ring_pd_gains(plant)
@@ -243,9 +243,9 @@ def bench_control(preview_s: float = 60.0, episode_s: float = 60.0) -> dict:
     import gymnasium as gym
 
     import gyro_env  # noqa: F401  (registers the envs)
-    from gyro_env.agents.benchmark import preview_layout
+    from gyro_env.agents.studies.fair_benchmark import preview_layout
     from gyro_env.agents.episodes import run_episode
-    from gyro_env.agents.mpc import PreviewMPC
+    from gyro_env.agents.baselines.mpc import PreviewMPC
     out = {"mpc_horizon_stages": None}
     solvers = ["riccati"]
     try:

@@ -1,5 +1,5 @@
 #!/usr/bin/env python
-"""Train a campaign: configurations x training seeds (``gyro_env.agents.campaign``).
+"""Train a campaign: configurations x training seeds (``gyro_env.agents.learned.campaign``).
 
     monopile-cmg campaign --campaign benchmark --root results/campaign
     monopile-cmg campaign --file my_campaign.yml --root results/c --backend ray
@@ -49,14 +49,14 @@ def main(argv=None) -> dict:
     args = parse(argv)
     from pathlib import Path
 
-    from gyro_env.agents.campaign import campaign_file, load_campaign, run_campaign
+    from gyro_env.agents.learned.campaign import campaign_file, load_campaign, run_campaign
     path = Path(args.file) if args.file else campaign_file(args.campaign)
     camp = load_campaign(path, only=args.only, seeds=args.seeds, timesteps=args.timesteps)
     root = Path(args.root)
     if args.curves is not None:
         return _curves(args, camp, root)
     if args.dry_run:
-        from gyro_env.agents.campaign import check_runs
+        from gyro_env.agents.learned.campaign import check_runs
         check_runs(camp, root)                      # what the run would refuse, now
         for r in camp.runs:
             done = (root / r.folder / "training.json").is_file()
@@ -80,10 +80,10 @@ def _curves(args, camp, root) -> dict:
     import json
     from pathlib import Path
 
-    from gyro_env.agents.campaign import learning_curves, plot_learning_curves
-    from gyro_env.agents.controllers import PDController
-    from gyro_env.agents.mpc import PreviewMPC
-    from gyro_env.agents.training import EvalOnGrid, prepare
+    from gyro_env.agents.learned.campaign import learning_curves, plot_learning_curves
+    from gyro_env.agents.baselines.controllers import PDController
+    from gyro_env.agents.baselines.mpc import PreviewMPC
+    from gyro_env.agents.learned.training import EvalOnGrid, prepare
     cli.check_out(args, args.curves, command="campaign-curves")
     curves = learning_curves(camp, root)
     if not curves:
@@ -91,7 +91,7 @@ def _curves(args, camp, root) -> dict:
     # the references on the validation set, with the first configuration's sensor
     spec = next(s for s in camp.runs if s.config in curves)
     env_kwargs = prepare(spec.settings(root / ".curves-check"))["env_kwargs"]
-    from gyro_env.env import engine_config
+    from gyro_env.envs.monopile import engine_config
     cfg = engine_config(**{k: v for k, v in env_kwargs.items()
                            if k not in ("hs_range", "submergence_range")})
     refs = {"thesis PD": EvalOnGrid(env_kwargs)(PDController.thesis(cfg))[1],

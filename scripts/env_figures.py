@@ -19,7 +19,7 @@ import numpy as np
 
 import gyro_env  # noqa: F401
 from gyro_env import cli
-from gyro_env.agents.controllers import PDController, ZeroTorque
+from gyro_env.agents.baselines.controllers import PDController, ZeroTorque
 from gyro_env.agents.episodes import run_episode
 
 FIXED = {"hs": 2.0, "tp": 7.5, "wave_seed": 1, "submergence_m": 15.0}
@@ -49,7 +49,7 @@ def _figures(out: Path) -> dict:
         obs, *_ = env.step(a)
     plt.imsave(out / "env_frame.png", env.render())
     # the 3-D env: the single thesis ring under its PD in an oblique short-crested sea
-    from gyro_env.agents.controllers import PDPerCMG
+    from gyro_env.agents.baselines.controllers import PDPerCMG
     env3 = gym.make("MonopileCMG3D-v0", render_mode="rgb_array")
     pd3 = PDPerCMG(env3)
     obs3, _ = env3.reset(seed=0, options={"hs": 2.0, "tp": 7.5, "heading_deg": 40.0,

@@ -26,9 +26,9 @@ from pathlib import Path
 import numpy as np
 
 from gyro_env import cli
-from gyro_env.agents.evaluation import (THESIS_TPS, check_cases, controller_specs, evaluate,
-                                        sea_state_grid, summarize)
-from gyro_env.registration import env_id_for, physics_of
+from gyro_env.agents.studies.evaluation import (THESIS_TPS, check_cases, controller_specs, evaluate,
+    sea_state_grid, summarize)
+from gyro_env.envs.registration import env_id_for, physics_of
 from gyro_env.seeds import HELD_OUT_SEED_BASE
 
 # the thesis' own reductions of the MPM wire angle against locked (table 4.2 / section 4.3),
@@ -104,7 +104,7 @@ def write_report(res: dict, summ: dict, out: Path, elapsed_s: float | None = Non
     if "bound" in per_tp:
         lines += ["", "## Between the locked CMG (0 %) and the clairvoyant bound (100 %)", "",
                   "The bound is the best any controller could do with this CMG and these limits "
-                  "(gyro_env/bound.py): the moment history that knows the waves in advance, "
+                  "(gyro_env/runs/bound.py): the moment history that knows the waves in advance, "
                   "re-simulated in the nonlinear simulator.", "",
                   "| controller | " + " | ".join(f"Tp {t:g}" for t in tps) + " | mean |",
                   "|---" * (len(tps) + 2) + "|"]
@@ -145,11 +145,11 @@ def write_report(res: dict, summ: dict, out: Path, elapsed_s: float | None = Non
 
 
 def plots(res: dict, summ: dict, out: Path, series_case: int) -> None:
-    from gyro_env._optional import require
+    from gyro_env._util.optional import require
     matplotlib = require("matplotlib", "the evaluation plots")
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from gyro_env.stats import spectral_density
+    from gyro_env.runs.statistics import spectral_density
 
     tps = summ["tps"]
     fig, ax = plt.subplots(1, 2, figsize=(11, 4))
@@ -248,7 +248,7 @@ def parse(argv=None):
                       help="the same by the model physics (SystemParams.gravity_lever)")
     ap.add_argument("--workers", type=cli.positive_int, default=2)
     ap.add_argument("--bound", action="store_true",
-                    help="add the clairvoyant bound (gyro_env.bound) per case: ~20 s each")
+                    help="add the clairvoyant bound (gyro_env.runs.bound) per case: ~20 s each")
     cli.add_output_args(ap, "results/eval")
     args = ap.parse_args(argv)
     if args.lowering is not None:
@@ -277,7 +277,7 @@ LOWERING_ACCEL_M_S2 = 0.1
 
 def lowering_time_s(args) -> float:
     """How long the winch takes from --lowering-from to --lowering-to (ramps included)."""
-    from gyro_env.lowering import lowering_time_s as winch_time_s
+    from gyro_env.physics.lowering import lowering_time_s as winch_time_s
     return winch_time_s(args.lowering_from, args.lowering_to, args.lowering,
                         LOWERING_ACCEL_M_S2)
 
@@ -301,7 +301,7 @@ def prepare(args):
     if args.lowering is not None:
         env_kwargs.update(lowering_speed_m_s=args.lowering, lowering_to_m=args.lowering_to,
                           lowering_accel_m_s2=LOWERING_ACCEL_M_S2, lowering_delay_s=SKIP_S)
-        from gyro_env.env import engine_config
+        from gyro_env.envs.monopile import engine_config
         engine_config(**env_kwargs)                        # the lowering's own checks
     if args.rate_limit is not None:
         env_kwargs["rate_limit"] = args.rate_limit

@@ -1,6 +1,6 @@
 #!/usr/bin/env python
 """Write the classical controllers' episodes as Minari datasets, for offline RL and
-imitation learning (``gyro_env.agents.dataset``; needs ``pip install 'monopile-cmg[dataset]'``).
+imitation learning (``gyro_env.agents.learned.dataset``; needs ``pip install 'monopile-cmg[dataset]'``).
 
     monopile-cmg export-dataset --out results/dataset                  # MPC and PD, 8 x 300 s
     monopile-cmg export-dataset --controllers mpc --episodes 64 --out results/mpc64
@@ -45,10 +45,10 @@ def parse(argv=None):
 
 def main(argv=None) -> dict:
     args = parse(argv)
-    from gyro_env.agents.dataset import export_dataset
+    from gyro_env.agents.learned.dataset import export_dataset
     kw = cli.json_object(args.env_kwargs, "--env-kwargs") or None
     if kw is not None:
-        from gyro_env.env import MonopileCMGEnv
+        from gyro_env.envs.monopile import MonopileCMGEnv
         MonopileCMGEnv(**kw).close()                 # every argument checked before work
     with cli.output_dir(args, "export-dataset") as out:
         summary = export_dataset(out, controllers=args.controllers, episodes=args.episodes,

@@ -1,6 +1,6 @@
 #!/usr/bin/env python
 """The fair benchmark: learned versus classical control with the same wave information, on
-named tasks, over training seeds (``gyro_env.agents.benchmark``).
+named tasks, over training seeds (``gyro_env.agents.studies.fair_benchmark``).
 
     monopile-cmg fair-benchmark --campaign-root results/campaign      # the full report
     monopile-cmg fair-benchmark --tasks thesis --seeds 1 --agent ppo_thesis_cmg
@@ -34,7 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from gyro_env import cli
-from gyro_env.registration import env_id_for
+from gyro_env.envs.registration import env_id_for
 
 
 def parse(argv=None):
@@ -92,7 +92,7 @@ def parse(argv=None):
     if args.duration < 100.0:
         ap.error("--duration must be at least 100 s (the first 40 s are left out)")
     if args.cache is not None:
-        from gyro_env.outputs import check_writable
+        from gyro_env._util.output_folders import check_writable
         if Path(args.cache).exists() and not Path(args.cache).is_dir():
             ap.error(f"--cache {args.cache} is not a folder")
         check_writable(args.cache, "--cache")        # not a read-only folder found mid-run
@@ -108,8 +108,8 @@ def _ci(v, ci, nd=3):
 
 
 def report(raw: dict, summ: dict, elapsed_s: float, sources: list | None = None) -> str:
-    from gyro_env._files import md_code
-    from gyro_env.agents.benchmark import AGENT_PREVIEW_S, REFERENCE, mpc_label
+    from gyro_env._util.files import md_code
+    from gyro_env.agents.studies.fair_benchmark import AGENT_PREVIEW_S, REFERENCE, mpc_label
     lines = ["# The fair benchmark", "",
              "Every controller on the same held-out wave trains (seeds never drawn in training "
              "or validation), the physical CMG (0.3 rad/s, +-60 deg), in the environment "
@@ -247,7 +247,7 @@ def _tau(e: dict) -> float:
 def _mpc_at(c: dict, tau: float, sensor: str | None):
     """The MPC row with ``sensor``'s preview of ``tau`` s (a predicted 0 s preview is the
     exact one), or None."""
-    from gyro_env.agents.benchmark import mpc_label
+    from gyro_env.agents.studies.fair_benchmark import mpc_label
     if sensor is None:
         return c.get("MPC (no sensor)")
     return c.get(mpc_label(tau, "perfect" if tau == 0 else sensor))
@@ -256,13 +256,13 @@ def _mpc_at(c: dict, tau: float, sensor: str | None):
 def preview_section(summ: dict) -> list[str]:
     """The value-of-preview tables: per curve task, the MPC with the exact, the radar's and
     the buoys' preview and the learned configurations at their previews."""
-    from gyro_env.agents.benchmark import AGENT_PREVIEW_S, CURVE_TASKS, PREVIEW_CURVE_S
+    from gyro_env.agents.studies.fair_benchmark import AGENT_PREVIEW_S, CURVE_TASKS, PREVIEW_CURVE_S
     if not any(n in summ for n in CURVE_TASKS):
         return []
     out = ["## The value of preview: exact and predicted", "",
            "Ratio to the scheduled PD (score in brackets) of the preview MPC along the curves: "
            "with the exact preview (the synthesized sea ahead), with the radar's and with the "
-           "buoys' predicted preview (`gyro_env.wave_prediction`: the default sensors, the "
+           "buoys' predicted preview (`gyro_env.sea.prediction`: the default sensors, the "
            "MPC's forecast conditioned on the predictions and their stated errors). A "
            "predicted 0 s preview is the exact one (the elevation now and its rate come from "
            "a gauge at the pile whatever the sensor); beyond 16 s the preview is sampled every "
@@ -327,7 +327,7 @@ def targets(summ: dict) -> list[str]:
     limit and on every case of every task; at every preview, within 1 % of the MPC with the
     same sensor and preview; and the best configuration with a realistic sensor (the MPC's
     or a learned one) against 0.90 x the scheduled PD on the thesis sweep."""
-    from gyro_env.agents.benchmark import AGENT_PREVIEW_S, mpc_label
+    from gyro_env.agents.studies.fair_benchmark import AGENT_PREVIEW_S, mpc_label
     out = []
     th = summ.get("thesis")
     lr = (th or {}).get("learned", {})
@@ -398,7 +398,7 @@ def preview_figure(summ: dict, path: Path, plt) -> None:
     """The value-of-preview curves, one panel per curve task: the MPC with the exact, the
     radar's and the buoys' preview, its DAgger students at their previews (filled: a
     predicted preview, open: the exact one), the blind MPC, the PD (1) and the bound."""
-    from gyro_env.agents.benchmark import CURVE_TASKS, PREVIEW_CURVE_S
+    from gyro_env.agents.studies.fair_benchmark import CURVE_TASKS, PREVIEW_CURVE_S
     names = [n for n in CURVE_TASKS if n in summ]
     if not names:
         return
@@ -456,12 +456,12 @@ def preview_figure(summ: dict, path: Path, plt) -> None:
 
 
 def plots(raw: dict, summ: dict, out: Path) -> None:
-    from gyro_env._optional import require
+    from gyro_env._util.optional import require
     matplotlib = require("matplotlib", "the benchmark's plots")
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from gyro_env.agents.scores import performance_profile
+    from gyro_env.agents.studies.scores import performance_profile
     preview_figure(summ, out / "value_of_preview.png", plt)
     th = summ.get("thesis")
     if th:
@@ -519,7 +519,7 @@ def plots(raw: dict, summ: dict, out: Path) -> None:
 
 
 def tune(args) -> list[dict]:
-    from gyro_env.agents.benchmark import tune_weights
+    from gyro_env.agents.studies.fair_benchmark import tune_weights
     rows = tune_weights(args.tune, workers=args.workers)
     with cli.output_dir(args, "fair-benchmark") as out:
         (out / f"tuning_{args.tune}.json").write_text(json.dumps(rows, indent=1))
@@ -550,8 +550,8 @@ def merge(args, argv) -> dict:
     """The report of several runs' ``results.json`` together (checked before anything is
     written: a missing or foreign file, or a shared controller whose cases differ, is an
     error naming it)."""
-    from gyro_env._files import read_json
-    from gyro_env.agents.benchmark import check_raw_results, merge_results, summarize_benchmark
+    from gyro_env._util.files import read_json
+    from gyro_env.agents.studies.fair_benchmark import check_raw_results, merge_results, summarize_benchmark
     raws, sources = [], []
     for f in args.merge:
         path = Path(f)
@@ -583,10 +583,9 @@ def main(argv=None) -> dict:
         return {"tuning": tune(args)}
     if args.merge:
         return merge(args, argv)
-    from gyro_env.agents.benchmark import (benchmark_tasks, campaign_agents,
-                                           classical_controllers, run_benchmark,
-                                           summarize_benchmark)
-    from gyro_env.agents.evaluation import check_cases, controller_specs
+    from gyro_env.agents.studies.fair_benchmark import (benchmark_tasks, campaign_agents,
+        classical_controllers, run_benchmark, summarize_benchmark)
+    from gyro_env.agents.studies.evaluation import check_cases, controller_specs
     tasks = benchmark_tasks(n_seeds=args.seeds, duration_s=args.duration, only=args.tasks)
     for t in tasks.values():
         check_cases(list(t.cases), t.env_kwargs)

@@ -10,7 +10,7 @@ per Tp, 15 m submerged). A sea state (Hs, Tp) of the site is workable when
 ``Hs <= alpha * Hs_workable(Tp)``: alpha is DNV-ST-N001's forecast factor for the planned
 operation period ``--duration-h`` and the limit itself (base-case table; applied once).
 Operability is the probability of that under the site's scatter table (``--site``:
-``north-sea``, ``northern-north-sea``, or a CSV file: format in ``gyro_env.climate``); its
+``north-sea``, ``northern-north-sea``, or a CSV file: format in ``gyro_env.sea.climate``); its
 interval comes from the
 workable Hs's interval over seeds (Student-t, 95 %). Periods outside the computed Tp range
 are counted as not workable by default (``--beyond``; ``error`` refuses, ``nearest`` holds
@@ -19,13 +19,13 @@ reported either way.
 
 Weather windows: the operation needs ``ceil(duration / 3 h)`` consecutive workable states.
 A synthetic 3-hourly sequence with the site's joint distribution and a stated persistence
-(a Gaussian-copula AR(1), e-folding time ``--persistence-h``; see gyro_env.climate) is run for
+(a Gaussian-copula AR(1), e-folding time ``--persistence-h``; see gyro_env.sea.climate) is run for
 ``--piles`` operations from many start times: the mean waiting time per pile, the campaign's
 days and its cost at ``--day-rate`` (default $250,000 a day, thesis chapter 1).
 
 CMG power: the gimbal drive's peak and RMS power ``M_phi * phidot`` in the most demanding
 workable sea states (Hs = the workable Hs at each Tp, one wave seed), the spin motor's
-holding power (windage and bearings; assumptions in gyro_env.agents.cmg_power) and its
+holding power (windage and bearings; assumptions in gyro_env.agents.studies.cmg_power) and its
 spin-up power, and the ring's mass, per CMG size.
 
 Writes ``--out`` (default ``results/operability``): ``report.md``, ``results.json``,
@@ -61,9 +61,9 @@ from pathlib import Path
 import numpy as np
 
 from gyro_env import cli
-from gyro_env.agents.operability_report import plots as write_plots, report, row_t
-from gyro_env.agents.task_cache import Cache, run_cached
-from gyro_env.agents.operability import check_earlier_controller, check_earlier_provenance
+from gyro_env.agents.studies.operability_report import plots as write_plots, report, row_t
+from gyro_env.agents.studies.task_cache import Cache, run_cached
+from gyro_env.agents.studies.operability import check_earlier_controller, check_earlier_provenance
 
 DEFAULT_TPS = (4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0, 11.0, 12.0, 13.0, 14.0, 16.0)
 BEYOND = ("unworkable", "error", "nearest")
@@ -80,8 +80,8 @@ DEFAULT_CONTROLLERS = "locked,passive,PD"
 
 
 def _specs():
-    from gyro_env.agents.benchmark import AGENT_PREVIEW_S
-    from gyro_env.agents.evaluation import BASELINES, ControllerSpec
+    from gyro_env.agents.studies.fair_benchmark import AGENT_PREVIEW_S
+    from gyro_env.agents.studies.evaluation import BASELINES, ControllerSpec
     by = {b.label: b for b in BASELINES}
     by["PD scheduled"] = ControllerSpec("pd_scheduled", "PD scheduled")
     by["LQR"] = ControllerSpec("lqr", "LQR")
@@ -103,7 +103,7 @@ def parser() -> argparse.ArgumentParser:
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--site", default="north-sea",
                     help="north-sea, northern-north-sea (Haver & Nyhus 1986), or a scatter "
-                         "table FILE.csv (format: gyro_env.climate)")
+                         "table FILE.csv (format: gyro_env.sea.climate)")
     ap.add_argument("--duration-h", type=cli.operation_h, default=None,
                     help="planned operation period T_POP, hours (default: --setup-h + "
                          "--lowering-m at --winch-speed)")
@@ -186,7 +186,7 @@ def _load_record(value):
     work; ``ValueError`` naming the file and row)."""
     if value is None:
         return None
-    from gyro_env.records import RECORDS, read_record
+    from gyro_env.sea.records import RECORDS, read_record
     if value in RECORDS:
         return RECORDS[value]()
     if not Path(value).exists():
@@ -263,9 +263,9 @@ def _controller_list(names: str, flag: str) -> list:
 
 
 def build_tasks(args) -> list:
-    from gyro_env.agents.evaluation import controller_specs
-    from gyro_env.agents.saved import load_agent
-    from gyro_env.agents.workability import WorkabilityTask
+    from gyro_env.agents.studies.evaluation import controller_specs
+    from gyro_env.agents.learned.saved import load_agent
+    from gyro_env.agents.studies.workability import WorkabilityTask
     common = dict(tps=tuple(args.tp_list), n_seeds=args.seeds, duration_s=args.duration,
                   limit_deg=args.limit, gripper_limit_kN=args.gripper_limit,
                   submergence_m=args.submergence)
@@ -296,19 +296,19 @@ def build_tasks(args) -> list:
 
 
 def _key(kind: str, task, extra=None) -> str:
-    from gyro_env.agents.workability import _task_dict
+    from gyro_env.agents.studies.workability import _task_dict
     return json.dumps([kind, _task_dict(task), extra], sort_keys=True)
 
 
 
 
 def _solve_bound_tp(task, starts):
-    from gyro_env.agents.operability import solve_bound_task
+    from gyro_env.agents.studies.operability import solve_bound_task
     return solve_bound_task(task, starts)
 
 
 def _drive(spec, sea_states, scale, duration, submergence):
-    from gyro_env.agents.cmg_power import drive_power
+    from gyro_env.agents.studies.cmg_power import drive_power
     return drive_power(spec, sea_states, spin_momentum_scale=scale, duration_s=duration,
                        submergence_m=submergence)
 
@@ -333,9 +333,9 @@ def _start_for_bound(results: list, scale: float, tp: float, n_seeds: int):
 
 def main(argv=None) -> dict:
     args = parse(argv)
-    from gyro_env.agents.evaluation import Case, check_cases
-    from gyro_env.agents.operability import alpha_row, duration_h
-    from gyro_env.climate import site
+    from gyro_env.agents.studies.evaluation import Case, check_cases
+    from gyro_env.agents.studies.operability import alpha_row, duration_h
+    from gyro_env.sea.climate import site
     scatter = site(args.site)
     args.t_pop_h = args.duration_h if args.duration_h is not None else \
         duration_h(args.setup_h, args.lowering_m, args.winch_speed)
@@ -365,7 +365,7 @@ def _added_tasks(args, given: list) -> list:
     thesis CMG size or an agent's own; a name the file already has is an error."""
     if not args.adding:
         return []
-    from gyro_env.agents.evaluation import Case, check_cases
+    from gyro_env.agents.studies.evaluation import Case, check_cases
     sub = argparse.Namespace(**vars(args))
     sub.controllers, sub.agent, sub.scales = args.add_controllers, args.add_agents, [1.0]
     tasks = build_tasks(sub)
@@ -380,11 +380,11 @@ def _added_tasks(args, given: list) -> list:
 
 def earlier_results(args) -> list[dict]:
     """The root searches of an earlier run's ``results.json`` (``--from-results``), as
-    :func:`gyro_env.agents.workability.solve_task` gave them (per-seed workable Hs, their
+    :func:`gyro_env.agents.studies.workability.solve_task` gave them (per-seed workable Hs, their
     mean and spread, the censoring marks) with each controller's drive power; ``args`` takes
     that run's root-search settings, so the report states them. A file that is not an
     operability results.json, or lacks the per-seed values, is an error naming it."""
-    from gyro_env._files import InputFileError, read_json
+    from gyro_env._util.files import InputFileError, read_json
     path = Path(args.from_results)
     doc = read_json(path, "--from-results")
     try:
@@ -402,7 +402,7 @@ def earlier_results(args) -> list[dict]:
 def _check_settings(args, path, settings) -> None:
     """An earlier run's root-search settings, checked by this command's own argument types
     (a file edited to a negative limit or a thousand-hour record is refused like the flag)."""
-    from gyro_env._files import InputFileError, show
+    from gyro_env._util.files import InputFileError, show
     if not isinstance(settings, dict):
         raise InputFileError(f"--from-results {path}: settings must be an object")
     actions = {a.dest: a for a in parser()._actions}
@@ -444,7 +444,7 @@ def _earlier(args, path, doc, settings, controllers) -> list[dict]:
             setattr(args, k, settings[k])
     args.tp_list = list(args.tps)
     out = []
-    from gyro_env._files import check_label
+    from gyro_env._util.files import check_label
     if not isinstance(controllers, dict) or not controllers:
         raise ValueError(f"--from-results {path}: no controllers' curves in it")
     for name, c in controllers.items():
@@ -492,7 +492,7 @@ def _earlier(args, path, doc, settings, controllers) -> list[dict]:
 def _bound_results(args, tasks, results, cache) -> list[dict]:
     """The clairvoyant bound's workable curves: one root-search task per (size, Tp), each
     started from the best controller's roots, merged into one curve per size."""
-    from gyro_env.agents.operability import BOUND_LABEL
+    from gyro_env.agents.studies.operability import BOUND_LABEL
     btps = list(args.bound_tps or args.tps)
     bscales = sorted(set(args.bound_scales))
     nb = args.bound_seeds or args.seeds
@@ -523,7 +523,7 @@ def _bound_results(args, tasks, results, cache) -> list[dict]:
 def _drive_power(args, tasks, solved, cache) -> dict:
     """The gimbal drive's power in the most demanding workable sea states of each
     controller this run solved (its mean workable Hs per Tp), by the controller's name."""
-    from gyro_env.agents.cmg_power import power_summary
+    from gyro_env.agents.studies.cmg_power import power_summary
     jobs, keys, names = [], [], []
     for t, r in zip(tasks, solved):
         if t.controller.kind == "locked":
@@ -542,11 +542,11 @@ def _drive_power(args, tasks, solved, cache) -> dict:
 
 
 def _run(args, scatter, tasks, out: Path, given: list | None = None) -> dict:
-    from gyro_env.agents.cmg_power import size_power
-    from gyro_env.agents.operability import (ALPHA_BASE_CASE, WorkableCurve,
-                                             alpha_row, summarize_controller)
-    from gyro_env.agents.workability import solve_task
-    from gyro_env.climate import STATE_H, synthetic_series
+    from gyro_env.agents.studies.cmg_power import size_power
+    from gyro_env.agents.studies.operability import (ALPHA_BASE_CASE, WorkableCurve, alpha_row,
+        summarize_controller)
+    from gyro_env.agents.studies.workability import solve_task
+    from gyro_env.sea.climate import STATE_H, synthetic_series
     t_start = time.perf_counter()
     here = [_sized(t.controller.label, t.spin_momentum_scale) for t in tasks]
     cache = Cache(args.cache)
@@ -570,7 +570,7 @@ def _run(args, scatter, tasks, out: Path, given: list | None = None) -> dict:
     record = getattr(args, "sea_record", None)
     fitted = None
     if record is not None:                  # the synthetic series also at the record's
-        from gyro_env.records import fitted_persistence_h
+        from gyro_env.sea.records import fitted_persistence_h
         fitted = round(fitted_persistence_h(record), 1)
         if fitted not in pers and math.isfinite(fitted):
             pers.append(fitted)
@@ -665,7 +665,7 @@ def _headings(record) -> dict | None:
     if record.dir_deg is None:
         return None
     import numpy as np
-    from gyro_env.records import heading_distribution
+    from gyro_env.sea.records import heading_distribution
     d = np.radians(record.dir_deg)
     mean = float(np.degrees(np.arctan2(np.sin(d).mean(), np.cos(d).mean())) % 360.0)
     return {"weathervane": heading_distribution(record, "weathervane"),

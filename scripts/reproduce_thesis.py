@@ -22,10 +22,11 @@ from pathlib import Path
 import numpy as np
 
 from gyro_env import CMGConfig, SystemParams, make_plant
-from gyro_env.simulation import LoopController, RunSpec, run_batch
-from gyro_env import stats, waves
+from gyro_env.runs.simulation import LoopController, RunSpec, run_batch
+from gyro_env.runs import statistics as stats
+from gyro_env.sea import waves
 from gyro_env import cli
-from gyro_env._optional import progress_bar
+from gyro_env._util.optional import progress_bar
 
 QUANTITIES = {"pile_angle_deg": "pile angle [deg]", "wire_angle_deg": "crane-wire angle [deg]",
               "gripper_force_kN": "gripper force [kN]"}
@@ -113,7 +114,7 @@ def _run(args, out: Path) -> dict:
     raw = {key: {} for key in tasks}
     resonance = None
     if args.resolve_modes:           # the locked pile's modes, for every system's waves
-        from gyro_env.linear import natural_frequencies
+        from gyro_env.control.linear import natural_frequencies
         resonance = tuple(float(f) for f in natural_frequencies(
             SystemParams(gravity_lever=args.gravity_lever), submergence_m=args.submergence,
             mode="locked"))

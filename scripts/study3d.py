@@ -1,8 +1,8 @@
 #!/usr/bin/env python
 """Does one CMG disturb the other axes, and what does a second ring buy? The 3-D study.
 
-Every CMG configuration of :mod:`gyro_env.model3d`, each ring under its own thesis PD
-(:func:`gyro_env.linear.ring_pd_gains`), on the same waves: Hs 2 m, Tp 6.5 s, 15 m,
+Every CMG configuration of :mod:`gyro_env.physics.model3d`, each ring under its own thesis PD
+(:func:`gyro_env.control.linear.ring_pd_gains`), on the same waves: Hs 2 m, Tp 6.5 s, 15 m,
 mean headings 0 / 30 / 60 deg from the gripper's axis, long-crested and cos-2s spread
 (s = 8, s = 2), ``--seeds`` held-out wave seeds (10) of ``--duration`` s (600). Reported per
 configuration and sea: the MPM of the wire's angle from vertical, of its cross-plane part,
@@ -12,7 +12,7 @@ ring half as thick) and with two full rings. Then the yaw restraint's sensitivit
 gripper's torsional stiffness, 1e6-1e10 N m/rad) for the single ring, and the workable Hs
 per Tp (MPM wire angle at 2 deg; a root per seed, the 2-D workability's search) in an
 oblique spread sea for locked, the single ring and the best pair, with its interval. Every
-run is a whole run of the engine's 3-D model (:func:`gyro_env.simulation3d.run3d_batch`),
+run is a whole run of the engine's 3-D model (:func:`gyro_env.runs.simulation3d.run3d_batch`),
 in batches in parallel over the runs.
 
     monopile-cmg study3d                   # writes results/study3d (report.md, JSON, PNGs)
@@ -85,7 +85,7 @@ CI_LEVEL = 0.95
 
 
 def _plant(cfg: Config, yaw_k: float | None = None):
-    from gyro_env.model3d import DEFAULT_YAW_STIFFNESS, make_plant3d
+    from gyro_env.physics.model3d import DEFAULT_YAW_STIFFNESS, make_plant3d
     return make_plant3d(configuration=cfg.configuration, ring_scale=cfg.ring_scale,
                         mode=cfg.mode, yaw_stiffness_Nm_rad=yaw_k or DEFAULT_YAW_STIFFNESS)
 
@@ -93,7 +93,7 @@ def _plant(cfg: Config, yaw_k: float | None = None):
 def _metrics(plant, r) -> dict:
     """A run's MPMs: the wire angle, its cross-plane part, the yaw, the gripper force, the
     twist on the gripper, and the share of time at the gimbal rate limit."""
-    from gyro_env import stats
+    from gyro_env.runs import statistics as stats
     rates = np.abs(r.states[:, plant.nq + 6:])
     skip = int(round(2 * r.meta["ramp_s"] / r.dt))
     twist = plant.yaw_stiffness_Nm_rad * r.states[:, 5] + plant.yaw_damping * \
@@ -109,11 +109,11 @@ def _metrics(plant, r) -> dict:
 
 def run_cases(cases: list[tuple], duration: float, bar=None) -> list[dict]:
     """Each case ``(Config, hs, tp, heading, spread, seed, yaw_k)`` run for ``duration`` s,
-    each ring under its thesis PD (:func:`gyro_env.linear.ring_pd_gains`), in engine
-    batches of :data:`BATCH` (:func:`gyro_env.simulation3d.run3d_batch`: in parallel over
+    each ring under its thesis PD (:func:`gyro_env.control.linear.ring_pd_gains`), in engine
+    batches of :data:`BATCH` (:func:`gyro_env.runs.simulation3d.run3d_batch`: in parallel over
     the runs); the metrics of :func:`_metrics` per case."""
-    from gyro_env.linear import ring_pd_gains
-    from gyro_env.simulation3d import Sea3D, run3d_batch
+    from gyro_env.control.linear import ring_pd_gains
+    from gyro_env.runs.simulation3d import Sea3D, run3d_batch
     out = []
     for k in range(0, len(cases), BATCH):
         chunk = cases[k:k + BATCH]
@@ -132,13 +132,13 @@ def workable_hs(configs: list[Config], tps, heading: float, spread, seeds: int,
                 duration: float, bar=None) -> dict:
     """Workable Hs per configuration and Tp: for every wave seed the largest Hs whose MPM
     wire angle stays within the 2 deg limit -- the 2-D workability's root search
-    (:func:`gyro_env.agents.workability.bracketed_roots`), every (configuration, Tp, seed)
+    (:func:`gyro_env.agents.studies.workability.bracketed_roots`), every (configuration, Tp, seed)
     advanced together, one engine batch of the rows still searching per iteration -- up to
     the steepest sea the 2-D workability allows and at most 8 m (``min(8 m, (2 Tp)^2 /
     13)``; a seed at that end is censored: the result is marked capped; a seed unworkable
     even at 0.1 m is counted in ``unworkable_seeds``). The mean over seeds with its
     confidence interval."""
-    from gyro_env.agents.workability import bracketed_roots, hs_upper
+    from gyro_env.agents.studies.workability import bracketed_roots, hs_upper
     from gyro_env.seeds import HELD_OUT_SEED_BASE
     rows = [(c, tp, HELD_OUT_SEED_BASE + k) for c in configs for tp in tps
             for k in range(seeds)]
@@ -180,7 +180,7 @@ def main(argv=None) -> dict:
     args = parse(argv)
     import numba
 
-    from gyro_env._optional import progress_bar
+    from gyro_env._util.optional import progress_bar
     from gyro_env.seeds import HELD_OUT_SEED_BASE
     numba.set_num_threads(min(args.workers, numba.config.NUMBA_NUM_THREADS))
     t0 = time.time()
@@ -351,7 +351,7 @@ def answer(d: dict) -> list[str]:
 
 
 def plots(d: dict, out: Path) -> None:
-    from gyro_env._optional import require
+    from gyro_env._util.optional import require
     matplotlib = require("matplotlib", "the 3-D study's plots")
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

@@ -9,7 +9,7 @@ which RL Zoo's own trainer also reads::
     python -m rl_zoo3.train --algo ppo --gym-packages gyro_env \\
         --env gyro_env/MonopileCMG-v1 --conf-file agents/hyperparams/ppo.yml
 
-Keys understood as RL Zoo does (:mod:`gyro_env.agents.training`): ``n_envs``,
+Keys understood as RL Zoo does (:mod:`gyro_env.agents.learned.training`): ``n_envs``,
 ``n_timesteps``, ``policy``, ``normalize``, ``policy_kwargs`` (parsed as literals, never
 evaluated), ``env_kwargs``, ``lin_<x>`` schedules; the rest go to the algorithm. Training
 runs on the native vector env (``VecMonitor``, ``VecNormalize`` when ``normalize``), with an
@@ -32,12 +32,12 @@ drawn, so a resumed run is not bit for bit an uninterrupted one); ``training.jso
 from which step. DAgger runs (``--teacher``) start over.
 
 ``--residual pd_scheduled`` learns a correction to the scheduled PD
-(:mod:`gyro_env.agents.residual`): the env gets ``clip(PD + scale * policy, -1, 1)``, so
+(:mod:`gyro_env.agents.learned.residual`): the env gets ``clip(PD + scale * policy, -1, 1)``, so
 the first policy is the PD itself; the saved agent records it and adds the PD again when it
 acts.
 
 ``--teacher mpc`` starts PPO from a student of the preview MPC (DAgger,
-:mod:`gyro_env.agents.imitation`; ``imitation.json`` in the run folder): the student's
+:mod:`gyro_env.agents.learned.imitation`; ``imitation.json`` in the run folder): the student's
 weights and observation normalization are the policy's start, ``--critic-warmup`` steps of
 RL with the actor frozen teach the critic its values, and the rest of ``--timesteps`` fine-
 tunes both. The validation-best policy (``best/``) may be the student itself.
@@ -50,7 +50,7 @@ import json
 from pathlib import Path
 
 from gyro_env import cli
-from gyro_env.agents.training import ENV_ID, TRAINABLE, TrainSettings, json_safe, train
+from gyro_env.agents.learned.training import ENV_ID, TRAINABLE, TrainSettings, json_safe, train
 
 
 def parse(argv=None):
@@ -81,12 +81,12 @@ def parse(argv=None):
     ap.add_argument("--residual", choices=["pd", "pd_scheduled"], default=None,
                     help="learn a correction to this controller: the env gets "
                     "clip(base + scale * policy, -1, 1), so learning starts at the base "
-                    "(gyro_env.agents.residual)")
+                    "(gyro_env.agents.learned.residual)")
     ap.add_argument("--residual-scale", type=cli.positive_float, default=1.0,
                     help="the correction's authority in action units (0 < scale <= 2)")
     im = ap.add_argument_group(
         "imitation first", "start from a student of a model-based teacher (DAgger; "
-        "gyro_env.agents.imitation), then fine-tune with RL (PPO only)")
+        "gyro_env.agents.learned.imitation), then fine-tune with RL (PPO only)")
     im.add_argument("--teacher", choices=["mpc", "lqr"], default=None,
                     help="the teacher: the preview MPC with the env's wave sensor, or the LQR")
     im.add_argument("--student", default=None, metavar="AGENT",

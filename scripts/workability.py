@@ -3,7 +3,7 @@
 
 Default: the thesis CMG, locked / passive / PD, Tp 5.0-8.0 s (the DNV range for Hs about
 2 m), 15 m submergence, MPM crane-wire angle limit 2.0 deg, 3 held-out wave seeds of
-1200 s each; a bracketing root search on Hs per (Tp, seed) (agents/workability.py).
+1200 s each; a bracketing root search on Hs per (Tp, seed) (agents/studies/workability.py).
 Writes ``--out`` (default ``results/workability``): ``workability.md`` (the table, the
 gain in workable Hs against locked, the spread over seeds), ``workability.png`` (the
 diagram: Hs limit against Tp per controller) and ``workability.json``; the run time is
@@ -12,7 +12,7 @@ nutation-rate limits ``--rate-limits``) for PD and passive: ``sizing.png`` (mean
 Hs against spin momentum) and the momentum needed for ``--target-gain``, with the ring's
 mass and dimensions beside each size and the CMG's power: the PD's gimbal drive (peak and RMS
 ``M_phi * phidot`` in its most demanding workable sea states), the spin motor's holding power
-(windage and bearings) and spin-up power (gyro_env.agents.cmg_power, assumptions there). ``--backend ray`` runs the tasks on Ray
+(windage and bearings) and spin-up power (gyro_env.agents.studies.cmg_power, assumptions there). ``--backend ray`` runs the tasks on Ray
 (``--ray-address`` for a cluster, a local Ray otherwise); the same seeds give the same table.
 
     monopile-cmg workability                           # the default table (a few minutes)
@@ -30,9 +30,9 @@ from pathlib import Path
 import numpy as np
 
 from gyro_env import cli
-from gyro_env.agents.evaluation import BASELINES, check_cases, controller_specs, Case
-from gyro_env.agents.workability import (DEFAULT_TPS, WorkabilityTask, censored_cell,
-                                         check_ray_address, ring_for_scale, workability)
+from gyro_env.agents.studies.evaluation import BASELINES, check_cases, controller_specs, Case
+from gyro_env.agents.studies.workability import (DEFAULT_TPS, WorkabilityTask, censored_cell,
+    check_ray_address, ring_for_scale, workability)
 
 
 def parse(argv=None):
@@ -112,7 +112,7 @@ def table(results, tps, submergence) -> list[str]:
 
 
 def diagram(results, tps, out: Path, limit: float) -> None:
-    from gyro_env._optional import require
+    from gyro_env._util.optional import require
     matplotlib = require("matplotlib", "the workability plots")
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -138,9 +138,9 @@ def diagram(results, tps, out: Path, limit: float) -> None:
 def sizing_power(results, args) -> dict:
     """Per (rate limit, scale): the PD's gimbal-drive power in its most demanding workable
     sea states (Hs = its workable Hs at each Tp, first held-out seed) and the spin motor's
-    holding and spin-up power (gyro_env.agents.cmg_power: assumptions there), the bearings
+    holding and spin-up power (gyro_env.agents.studies.cmg_power: assumptions there), the bearings
     loaded by the PD's mean moment."""
-    from gyro_env.agents.cmg_power import drive_power, power_summary, size_power
+    from gyro_env.agents.studies.cmg_power import drive_power, power_summary, size_power
     sub = args.submergence[0]
     out = {}
     for r in results:
@@ -153,7 +153,7 @@ def sizing_power(results, args) -> dict:
                   if h >= 0.1]
         if not states:
             continue
-        from gyro_env.agents.evaluation import ControllerSpec
+        from gyro_env.agents.studies.evaluation import ControllerSpec
         rows = drive_power(ControllerSpec(**{**tk["controller"],
                                              "options": tuple(tk["controller"]["options"])}),
                            states, spin_momentum_scale=scale, duration_s=args.duration,
@@ -166,7 +166,7 @@ def sizing_power(results, args) -> dict:
 
 def sizing(results, args, out: Path, power: dict | None = None) -> list[str]:
     power = power or {}
-    from gyro_env._optional import require
+    from gyro_env._util.optional import require
     matplotlib = require("matplotlib", "the workability plots")
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -254,7 +254,7 @@ def sizing(results, args, out: Path, power: dict | None = None) -> list[str]:
                          f"ring of {g['scaled_ring_outer_radius_m']:.2f} m outer radius at 2000 rpm).")
     lines.append("")
     if power:
-        lines.append("Power (gyro_env.agents.cmg_power): the PD's gimbal drive `M_phi * phidot` in "
+        lines.append("Power (gyro_env.agents.studies.cmg_power): the PD's gimbal drive `M_phi * phidot` in "
                      "its most demanding workable sea states (Hs = its workable Hs at each Tp, one "
                      "wave seed; the largest over Tp); the spin motor's holding power against "
                      "windage (air at 1 atm in the housing: a vacuum housing cuts it) and bearing "
@@ -272,7 +272,7 @@ def main(argv=None) -> list[dict]:
     # Tp and submergence as the env will see them (Hs varies in the search; 0.1 m: its least)
     check_cases([Case(0.1, tp, 0, sub) for tp in args.tp for sub in args.submergence])
     if args.backend == "ray":
-        from gyro_env._optional import require
+        from gyro_env._util.optional import require
         require("ray", "--backend ray")
         check_ray_address(args.ray_address)
     with cli.output_dir(args, "workability") as out:

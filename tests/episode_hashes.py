@@ -16,7 +16,7 @@ import sys
 import numpy as np
 import gymnasium as gym
 import gyro_env  # noqa: F401
-from gyro_env.agents.evaluation import ControllerSpec, Case, run_controller
+from gyro_env.agents.studies.evaluation import ControllerSpec, Case, run_controller
 
 def h(obj):
     return hashlib.sha256(json.dumps(obj, sort_keys=True).encode()).hexdigest()[:16]
@@ -44,7 +44,7 @@ for k, (spec, kw) in specs.items():
         continue
     try:
         if spec.kind == "agent":
-            from gyro_env.agents.saved import agent_folder
+            from gyro_env.agents.learned.saved import agent_folder
             spec = ControllerSpec("agent", spec.label, path=str(agent_folder(spec.path)), gravity_lever="steel_cg")
         r = run_controller(spec, cases, 120.0, kw, keep_series=0)
         r.pop("compute", None); r.pop("path", None)

@@ -15,9 +15,9 @@ pytest.importorskip("torch")
 pytest.importorskip("safetensors")
 
 from gyro_env import cli  # noqa: E402
-from gyro_env.agents import saved  # noqa: E402
-from gyro_env.agents.saved import (AgentFileError, ObsNormalizer, UnsafeAgentError,  # noqa: E402
-                                   agent_folder, load_agent, shipped_agents)
+from gyro_env.agents.learned import saved  # noqa: E402
+from gyro_env.agents.learned.saved import (AgentFileError, ObsNormalizer, UnsafeAgentError, agent_folder,
+    load_agent, shipped_agents)
 
 SHIPPED = "ppo_thesis_cmg"
 
@@ -299,7 +299,7 @@ def test_other_algorithms_round_trip_through_the_checks(algo, tmp_path):
     """The meta-device comparison with the weights' header holds for the off-policy and
     recurrent policies too (twin critics, target networks, LSTMs)."""
     from gymnasium import spaces
-    from gyro_env.agents.saved import ALGORITHMS, save_agent
+    from gyro_env.agents.learned.saved import ALGORITHMS, save_agent
     if algo == "recurrentppo":
         pytest.importorskip("sb3_contrib")
     env_kwargs = dict(_doc(agent_folder(SHIPPED))["env_kwargs"])
@@ -320,7 +320,7 @@ def test_other_algorithms_round_trip_through_the_checks(algo, tmp_path):
 
 
 def test_the_shipped_agents_pass_the_checks():
-    assert len(shipped_agents()) == len([p for p in (Path(saved.__file__).parent / "trained")
+    assert len(shipped_agents()) == len([p for p in (Path(saved.__file__).parents[1] / "trained")
                                          .iterdir() if (p / "agent.json").is_file()])
     for name in shipped_agents():
         agent = load_agent(name)

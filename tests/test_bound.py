@@ -6,11 +6,11 @@ import math
 import numpy as np
 import pytest
 
-from gyro_env import bound as B
-from gyro_env import linear as L
-from gyro_env.core import EngineConfig, EpisodeSpec, episode_train
-from gyro_env.dynamics import CMGConfig, make_plant
-from gyro_env.simulation import wave_tables
+from gyro_env.runs import bound as B
+from gyro_env.control import linear as L
+from gyro_env.engine.engine import EngineConfig, EpisodeSpec, episode_train
+from gyro_env.physics.dynamics import CMGConfig, make_plant
+from gyro_env.runs.simulation import wave_tables
 
 
 def _problem(duration_s=60.0, hs=1.0):
@@ -53,7 +53,7 @@ def test_bounds_and_end_stops_hold():
 
 
 def _pd_mpm(hs, tp, seed, duration):
-    from gyro_env.agents.evaluation import Case, ControllerSpec, run_controller
+    from gyro_env.agents.studies.evaluation import Case, ControllerSpec, run_controller
     out = {}
     for kind in ("locked", "passive", "pd"):
         r = run_controller(ControllerSpec(kind, kind), [Case(hs, tp, seed)], duration, {})
@@ -66,7 +66,7 @@ def test_in_a_small_sea_the_bound_beats_the_unsaturated_pd():
     saturates), and the bound -- which could copy the PD -- does better, in its linear
     prediction and re-simulated. (The gimbal saturates from a pile tilt of about
     ``0.3 I_xy / H_s`` = 0.04 deg on, so only a very small sea leaves the PD unsaturated.)"""
-    from gyro_env.agents.evaluation import Case, ControllerSpec, run_controller
+    from gyro_env.agents.studies.evaluation import Case, ControllerSpec, run_controller
     r = run_controller(ControllerSpec("pd", "PD"), [Case(0.08, 3.0, 3)], 600.0, {})
     pd = r["cases"][0]
     assert pd["time_at_rate_limit"] == 0.0 and pd["max_rate_rad_s"] < 0.3
@@ -110,7 +110,7 @@ def test_the_bound_is_feasible_and_tends_to_the_locked_cmg_as_the_limits_vanish(
     iteration ran away over 1800 s until the programme was reported PrimalInfeasible; now
     the last sane iterate is kept (``meta["stopped"]`` says so), and as the limits vanish
     the re-simulated bound is the locked CMG's response."""
-    from gyro_env.agents.evaluation import Case, ControllerSpec, run_controller
+    from gyro_env.agents.studies.evaluation import Case, ControllerSpec, run_controller
     case = Case(2.0, 6.5, 2 ** 30)
     b = B.clairvoyant_bound(hs=case.hs, tp=case.tp, seed=case.seed, duration_s=1800.0, **kw)
     locked = run_controller(ControllerSpec("locked", "locked"), [case], 1800.0,

@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from gyro_env.agents.campaign import campaign_file, load_campaign, run_campaign
+from gyro_env.agents.learned.campaign import campaign_file, load_campaign, run_campaign
 
 TINY = """
 seeds: [0]
@@ -49,7 +49,7 @@ def test_campaign_trains_identically_on_both_backends_and_resumes(tmp_path):
     # a later call for another configuration keeps the finished run in the manifest
     conf.write_text(TINY.replace("blind:", "other:"))
     load_campaign(conf)                        # (not trained here: only the listing)
-    from gyro_env.agents import campaign as campaign_mod
+    from gyro_env.agents.learned import campaign as campaign_mod
     calls = []
     monkey = campaign_mod.train_run
     try:
@@ -87,7 +87,7 @@ def test_shipped_campaign_and_bad_files(tmp_path):
     teach = load_campaign(campaign_file("benchmark"), only=["dagger_mpc_wide"], seeds=[1])
     settings = teach.runs[0].settings(tmp_path)
     assert settings.teacher == "mpc" and settings.dagger_rounds == 4
-    from gyro_env.agents.training import prepare
+    from gyro_env.agents.learned.training import prepare
     assert prepare(settings)["imitation"].episodes == 64
     # the run's command line is the same run (command.txt records it)
     from gyro_env.scripts import train as train_script
@@ -106,7 +106,7 @@ def test_shipped_campaign_and_bad_files(tmp_path):
 def test_a_campaigns_training_settings_get_the_command_lines_checks(imitation, field, tmp_path):
     """Settings given to the library (a campaign's YAML) skipped argparse's checks: a
     negative learning-rate scale trained by gradient ascent, a negative warm-up ran longer."""
-    from gyro_env.agents.campaign import RunSpec
+    from gyro_env.agents.learned.campaign import RunSpec
     spec = RunSpec(config="c", seed=0, algo="ppo", timesteps=1000, imitation=imitation)
     with pytest.raises((ValueError, TypeError), match=field):
         spec.settings(tmp_path)
@@ -117,6 +117,6 @@ def test_a_campaigns_training_settings_get_the_command_lines_checks(imitation, f
                                        ({"env": "MonopileCMG-v7"}, "env_id"),
                                        ({"name": "../x"}, "name"), ({"progress": 1}, "progress")])
 def test_train_settings_refuse_what_the_command_line_refuses(kw, field):
-    from gyro_env.agents.training import TrainSettings
+    from gyro_env.agents.learned.training import TrainSettings
     with pytest.raises((ValueError, TypeError), match=field):
         TrainSettings(algo="ppo", **kw)

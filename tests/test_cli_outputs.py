@@ -22,7 +22,7 @@ from pathlib import Path
 import pytest
 
 from gyro_env import cli
-from gyro_env.outputs import MANIFEST, OutputError, output_dir, read_manifest, write_manifest
+from gyro_env._util.output_folders import MANIFEST, OutputError, output_dir, read_manifest, write_manifest
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -223,7 +223,7 @@ def test_an_interrupted_run_leaves_the_previous_output_and_no_partial_folder(tmp
 
 _RACER = textwrap.dedent("""
     import random, sys, time
-    from gyro_env.outputs import output_dir
+    from gyro_env._util.output_folders import output_dir
     out, tag, n = sys.argv[1], sys.argv[2], int(sys.argv[3])
     for i in range(n):
         with output_dir(out, "evaluate") as d:
@@ -258,7 +258,7 @@ def test_stale_partials_of_killed_runs_are_removed_and_others_kept(tmp_path, cap
                    uid=os.getuid())
     live = tmp_path / ".out.partial-live"
     live.mkdir()
-    from gyro_env.outputs import _start_ticks
+    from gyro_env._util.output_folders import _start_ticks
     write_manifest(live, "evaluate", pid=os.getpid(), start_ticks=_start_ticks(os.getpid()))
     with output_dir(out, "evaluate") as d:
         (d / "x").write_text("x")
@@ -427,10 +427,10 @@ def test_a_killed_command_leaves_no_process_and_no_partial_output(sig, tmp_path)
 def test_the_cache_key_covers_the_code_the_agent_folder_and_the_task(tmp_path, monkeypatch):
     import shutil
 
-    from gyro_env import _sources
-    from gyro_env.agents import benchmark
-    from gyro_env.agents.benchmark import ControllerSpec, benchmark_tasks
-    from gyro_env.agents.saved import agent_folder
+    from gyro_env._util import sources as _sources
+    from gyro_env.agents.studies import fair_benchmark as benchmark
+    from gyro_env.agents.studies.fair_benchmark import ControllerSpec, benchmark_tasks
+    from gyro_env.agents.learned.saved import agent_folder
     task = benchmark_tasks(n_seeds=1, only=["thesis"])["thesis"]
     lqr = ControllerSpec("lqr", "LQR")
     key = benchmark._job_key("ctrl", lqr, task)
@@ -454,7 +454,7 @@ def test_the_cache_key_covers_the_code_the_agent_folder_and_the_task(tmp_path, m
 
 
 def test_the_source_hash_sees_an_edit(tmp_path, monkeypatch):
-    from gyro_env import _sources
+    from gyro_env._util import sources as _sources
     pkg = tmp_path / "fakepkg"
     (pkg / "sub").mkdir(parents=True)
     (pkg / "__init__.py").write_text("")

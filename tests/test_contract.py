@@ -12,11 +12,11 @@ import pytest
 
 import gyro_env  # noqa: F401
 from conftest import assert_single_infos_match_vector_rows
-from gyro_env.agents.controllers import PDController, ZeroTorque
+from gyro_env.agents.baselines.controllers import PDController, ZeroTorque
 from gyro_env.agents.episodes import rollout
-from gyro_env.observation import GRIPPER_SCALE_N, PILE_ONLY, WIRE_SCALE_RAD
-from gyro_env.env import MonopileCMGEnv
-from gyro_env.vector import MonopileCMGVectorEnv
+from gyro_env.engine.observation import GRIPPER_SCALE_N, PILE_ONLY, WIRE_SCALE_RAD
+from gyro_env.envs.monopile import MonopileCMGEnv
+from gyro_env.envs.vector import MonopileCMGVectorEnv
 
 FIXED = {"hs": 2.0, "tp": 7.0, "wave_seed": 3, "submergence_m": 15.0}
 
@@ -117,7 +117,7 @@ def test_reward_is_the_documented_formula():
 
 def test_reset_draws_stay_inside_their_ranges():
     env = MonopileCMGEnv(hs_range=(1.2, 1.4), submergence_range=(7.0, 9.0))
-    from gyro_env.waves import tp_range
+    from gyro_env.sea.waves import tp_range
     for seed in range(60):
         _, info = env.reset(seed=seed)
         lo, hi = tp_range(info["hs_m"])
@@ -128,7 +128,7 @@ def test_reset_draws_stay_inside_their_ranges():
 
 
 def test_summary_average_is_the_mean_over_tp():
-    from gyro_env.agents.evaluation import summarize
+    from gyro_env.agents.studies.evaluation import summarize
     cases = [{"hs": 2.0, "tp": tp, "seed": 0, "submergence_m": 15.0} for tp in (5.0, 8.0)]
     metrics = dict.fromkeys(("mpm_gripper_kN", "mpm_pile_deg", "rms_rate_rad_s",
                              "max_rate_rad_s", "time_at_rate_limit", "time_at_end_stop",

@@ -6,11 +6,11 @@ import time
 import numpy as np
 import pytest
 
-from gyro_env.core import EngineConfig, EpisodeSpec, episode_train
-from gyro_env.dynamics import make_plant
-from gyro_env.env import engine_config
-from gyro_env.forecast import LoadForecast, velocity_std
-from gyro_env.hydro import equivalent_drag, strips
+from gyro_env.engine.engine import EngineConfig, EpisodeSpec, episode_train
+from gyro_env.physics.dynamics import make_plant
+from gyro_env.envs.monopile import engine_config
+from gyro_env.sea.forecast import LoadForecast, velocity_std
+from gyro_env.physics.hydro import equivalent_drag, strips
 
 
 
@@ -59,8 +59,8 @@ def test_forecast_without_sensor_is_the_mean():
 def test_scheduled_pd_is_the_thesis_pd_at_15_m_and_retuned_elsewhere():
     """At 15 m the scheduled PD acts exactly as the thesis PD; at 5 m with the gains
     tune_pd gives there (a schedule that ignored the observation's submergence fails)."""
-    from gyro_env.agents.controllers import PDController, ScheduledPD
-    from gyro_env.linear import tune_pd
+    from gyro_env.agents.baselines.controllers import PDController, ScheduledPD
+    from gyro_env.control.linear import tune_pd
     cfg = engine_config()
     sched, pd = ScheduledPD(cfg), PDController.thesis(cfg)
     rng = np.random.default_rng(0)
@@ -75,8 +75,8 @@ def test_scheduled_pd_is_the_thesis_pd_at_15_m_and_retuned_elsewhere():
 
 
 def test_lqr_closes_a_stable_loop_on_its_model():
-    from gyro_env.agents.mpc import StateFeedback
-    from gyro_env.linear import MNM
+    from gyro_env.agents.baselines.mpc import StateFeedback
+    from gyro_env.control.linear import MNM
     sf = StateFeedback(engine_config())
     m = sf.model(15.0, (2.0, 6.5))
     k = sf.gain(m) / MNM
@@ -90,10 +90,10 @@ def test_lqr_closes_a_stable_loop_on_its_model():
 
 
 def _mpm_ratio(make_controller, tp=6.5, duration=300.0, **env_kwargs):
-    from gyro_env.agents.controllers import PDController
+    from gyro_env.agents.baselines.controllers import PDController
     from gyro_env.agents.episodes import rollout
     from gyro_env.seeds import VALIDATION_SEED_BASE
-    from gyro_env.vector import MonopileCMGVectorEnv
+    from gyro_env.envs.vector import MonopileCMGVectorEnv
     opts = {"hs": 2.0, "tp": tp, "wave_seed": VALIDATION_SEED_BASE + 1, "submergence_m": 15.0}
     out = []
     for fn, kw in ((lambda v: PDController.thesis(v), {}), (make_controller, env_kwargs)):
@@ -110,9 +110,9 @@ def test_preview_mpc_beats_the_pd_within_its_time_budget():
     short case, and runs at least 10x faster than real time on one core (programme and
     everything else included). A forecast that ignored the preview, or one that looked at
     the true future, would miss the first bound or beat the clairvoyant bound's ~0.83."""
-    from gyro_env.agents.benchmark import AGENT_PREVIEW_S
-    from gyro_env.agents.mpc import TUNED
-    from gyro_env.agents.mpc import PreviewMPC
+    from gyro_env.agents.studies.fair_benchmark import AGENT_PREVIEW_S
+    from gyro_env.agents.baselines.mpc import TUNED
+    from gyro_env.agents.baselines.mpc import PreviewMPC
     ratio, cpu_s, mpc = _mpm_ratio(lambda v: PreviewMPC(v, **TUNED["mpc"]),
                                    wave_sensor=True, wave_preview_s=list(AGENT_PREVIEW_S))
     assert 0.8 < ratio < 0.95, ratio
@@ -124,13 +124,13 @@ def test_mpc_without_sensor_is_no_better_than_the_pd():
     """Without wave information the constrained MPC is at the PD's level (the PD is
     already as good as a constrained controller without preview); a leak of the future
     into the blind MPC would show as a clear gain."""
-    from gyro_env.agents.mpc import TUNED, PreviewMPC
+    from gyro_env.agents.baselines.mpc import TUNED, PreviewMPC
     ratio, _, _ = _mpm_ratio(lambda v: PreviewMPC(v, **TUNED["mpc"]))
     assert 0.97 < ratio < 1.1, ratio
 
 
 def test_model_based_controllers_refuse_gimbal_only_observations():
-    from gyro_env.agents.mpc import PreviewMPC, StateFeedback
+    from gyro_env.agents.baselines.mpc import PreviewMPC, StateFeedback
     cfg = engine_config(gimbal_only_obs=True)
     for cls in (PreviewMPC, StateFeedback):
         with pytest.raises(ValueError, match="pile's state"):
@@ -143,8 +143,8 @@ def test_iqm_and_stratified_bootstrap():
     """IQM ignores the outer quartiles; the interval holds the point estimate, shrinks with
     more seeds and is zero-width for one seed. A bootstrap that resampled cases instead of
     runs within cases would give a non-zero width for one run."""
-    from gyro_env.agents.scores import (iqm, normalized_score, performance_profile,
-                                        stratified_bootstrap_ci)
+    from gyro_env.agents.studies.scores import (iqm, normalized_score, performance_profile,
+        stratified_bootstrap_ci)
     assert iqm([0, 1, 2, 3, 4, 5, 6, 100]) == pytest.approx(3.5)
     rng = np.random.default_rng(1)
     x5 = 0.5 + 0.1 * rng.standard_normal((5, 7))

@@ -22,7 +22,7 @@ def test_the_exported_episodes_are_the_controllers_own_and_load_in_minari(tmp_pa
                                                                          monkeypatch):
     import gymnasium as gym
 
-    from gyro_env.agents.controllers import ScheduledPD
+    from gyro_env.agents.baselines.controllers import ScheduledPD
     out = tmp_path / "ds"
     monkeypatch.chdir(tmp_path)
     assert cli.main(["export-dataset", "--controllers", "pd_scheduled", "mpc", "--episodes",

@@ -10,11 +10,11 @@ import pytest
 
 import gyro_env  # noqa: F401
 from gyro_env import defaults as D
-from gyro_env.core import EngineConfig
-from gyro_env.env import engine_config
-from gyro_env.simulation import run, run_batch
-from gyro_env.simulation3d import Sea3D, run3d, run3d_batch
-from gyro_env.waves import irregular_waves
+from gyro_env.engine.engine import EngineConfig
+from gyro_env.envs.monopile import engine_config
+from gyro_env.runs.simulation import run, run_batch
+from gyro_env.runs.simulation3d import Sea3D, run3d, run3d_batch
+from gyro_env.sea.waves import irregular_waves
 
 
 def _default(fn, name):
@@ -44,7 +44,7 @@ def test_every_whole_run_has_the_run_defaults(fn):
 
 def test_the_statistics_leave_out_twice_the_ramp():
     from gyro_env.agents.episodes import Episode
-    from gyro_env.agents.evaluation import run_controller
+    from gyro_env.agents.studies.evaluation import run_controller
     assert _default(Episode.mpm, "skip_s") == D.ENV_MPM_SKIP_S == 2 * D.ENV_RAMP_S
     assert _default(run_controller, "skip_s") == D.ENV_MPM_SKIP_S
     assert D.RUN_MPM_SKIP_S == 2 * D.RUN_RAMP_S

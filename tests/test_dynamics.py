@@ -7,8 +7,8 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from gyro_env import CMGConfig, SystemParams, make_plant
-from gyro_env import dynamics as dyn
-from gyro_env.linear import natural_frequencies
+from gyro_env.physics import dynamics as dyn
+from gyro_env.control.linear import natural_frequencies
 
 from conftest import plant_at
 

@@ -10,10 +10,10 @@ import math
 import numpy as np
 import pytest
 
-from gyro_env.dynamics import HALF_PI, CMGConfig, equilibrium_state, make_plant, rhs
-from gyro_env.model3d import CONFIGURATIONS, equilibrium_state3d, make_plant3d, rhs3d
-from gyro_env.linear import ring_pd_gains
-from gyro_env.simulation3d import Sea3D, run3d
+from gyro_env.physics.dynamics import HALF_PI, CMGConfig, equilibrium_state, make_plant, rhs
+from gyro_env.physics.model3d import CONFIGURATIONS, equilibrium_state3d, make_plant3d, rhs3d
+from gyro_env.control.linear import ring_pd_gains
+from gyro_env.runs.simulation3d import Sea3D, run3d
 
 STOPS_DEG = [30, 35, 40, 45, 50, 55, 60, 65, 70, 75, 80, 85, 90]
 

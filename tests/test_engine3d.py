@@ -1,4 +1,4 @@
-"""The 3-D model on the engine (gyro_env.core with gyro_env.core3d): one engine for both
+"""The 3-D model on the engine (gyro_env.engine.engine with gyro_env.engine.kernels3d): one engine for both
 models, the 3-D env's contract equal to the 2-D env's, memory that does not grow with the
 episode. Each test names the bug it catches."""
 
@@ -11,13 +11,13 @@ import pytest
 
 import gyro_env  # noqa: F401
 from conftest import assert_single_infos_match_vector_rows
-from gyro_env.core import CTRL_PD, Engine, EngineConfig, EpisodeSpec
-from gyro_env.core3d import SERIES_3D
-from gyro_env.env3d import MonopileCMG3DEnv, engine_config3d
-from gyro_env.model3d import Model3DConfig
+from gyro_env.engine.engine import CTRL_PD, Engine, EngineConfig, EpisodeSpec
+from gyro_env.engine.kernels3d import SERIES_3D
+from gyro_env.envs.monopile3d import MonopileCMG3DEnv, engine_config3d
+from gyro_env.physics.model3d import Model3DConfig
 from gyro_env.seeds import HELD_OUT_SEED_BASE
-from gyro_env.linear import ring_pd_gains
-from gyro_env.simulation3d import Sea3D, run3d
+from gyro_env.control.linear import ring_pd_gains
+from gyro_env.runs.simulation3d import Sea3D, run3d
 
 SEA = dict(hs=2.0, tp=7.0, wave_seed=5, heading_deg=25.0, spreading_s=6.0)
 
@@ -93,8 +93,8 @@ def test_whole_runs_and_the_env_are_one_step():
 def test_engine_runs_batch_3d_runs_in_parallel_bit_for_bit():
     """Several 3-D runs in one engine call (prange) equal each run alone. Breaks if
     episodes share scratch (the torque, the work arrays) across threads."""
-    from gyro_env.hydro import HydroConfig
-    from gyro_env.model3d import make_plant3d
+    from gyro_env.physics.hydro import HydroConfig
+    from gyro_env.physics.model3d import make_plant3d
     plants = [make_plant3d(configuration="scissored", submergence_m=z) for z in (10.0, 15.0, 20.0)]
     seas = [Sea3D(2.0, 6.5, h, 4.0, k) for k, h in enumerate((0.0, 30.0, -60.0))]
     trains = [s.train(n_components=50, depth=40.0, ramp_s=20.0) for s in seas]
@@ -127,7 +127,7 @@ def test_model3d_config_checks_its_fields():
     with pytest.raises(TypeError, match="yaw_damping_Nms_rad"):
         Model3DConfig(yaw_damping_Nms_rad="5")
     with pytest.raises(ValueError, match="a plant with 2 rings on an engine for 1"):
-        from gyro_env.model3d import make_plant3d
+        from gyro_env.physics.model3d import make_plant3d
         eng = Engine(engine_config3d(), 1)
         eng.prepare(EpisodeSpec(2.0, 7.0, 0, 15.0), plant=make_plant3d(configuration="scissored"))
 
@@ -137,7 +137,7 @@ def test_directional_sampling_is_the_2d_sampling_split_along_each_direction():
     crested 3-D sea is the 2-D one), and in general it is sample of the coefficients times
     cos and sin of each direction. Breaks with cos and sin swapped, a sign of the
     acceleration terms, or one direction applied to every component."""
-    from gyro_env.synthesis import sample, sample_directional
+    from gyro_env.sea.synthesis import sample, sample_directional
     rng = np.random.default_rng(3)
     nc, ns = 40, 9
     pre, pim, amp = rng.normal(size=nc), rng.normal(size=nc), rng.random(nc)
@@ -172,7 +172,7 @@ def test_the_3d_engines_preview_is_the_observations_last_entries():
 def test_pd_per_ring_drives_the_native_vector_env():
     """PDPerCMG takes the vector env too (its default plant), actions (N, n_cmg), the same
     actions as on each single env. Breaks if the controller needs a single env's plant."""
-    from gyro_env.agents.controllers import PDPerCMG
+    from gyro_env.agents.baselines.controllers import PDPerCMG
     venv = gym.make_vec("MonopileCMG3D-v0", num_envs=3, configuration="scissored")
     env = gym.make("MonopileCMG3D-v0", configuration="scissored")
     pv, ps = PDPerCMG(venv), PDPerCMG(env)
@@ -185,10 +185,10 @@ def test_pd_per_ring_drives_the_native_vector_env():
 
 
 def test_run3d_batch_wants_one_entry_per_plant():
-    from gyro_env.model3d import make_plant3d
+    from gyro_env.physics.model3d import make_plant3d
     p, sea = make_plant3d(), Sea3D(2.0, 7.0)
     with pytest.raises(ValueError, match="pd_gains: one entry per plant"):
-        from gyro_env.simulation3d import run3d_batch
+        from gyro_env.runs.simulation3d import run3d_batch
         run3d_batch([p, p], [sea, sea], duration_s=1.0, pd_gains=[(1e4, 1e4)])
     with pytest.raises(ValueError, match="one sea per plant"):
         run3d_batch([p, p], [sea], duration_s=1.0)
@@ -223,7 +223,7 @@ def test_the_3d_lowering_is_the_2d_lowering_in_head_seas():
 def test_the_3d_lowering_in_a_spread_sea_with_two_rings():
     """An oblique short-crested sea, the orthogonal pair under its PD: the lowering reaches
     its target, the state stays finite and the pile moves across the plane."""
-    from gyro_env.agents.controllers import PDPerCMG
+    from gyro_env.agents.baselines.controllers import PDPerCMG
     env = gym.make("MonopileCMG3D-v0", configuration="orthogonal", lowering_speed_m_s=0.3,
                    lowering_to_m=20.0, submergence_m=10.0, episode_s=60.0)
     pd = PDPerCMG(env)

@@ -11,9 +11,9 @@ from gymnasium.utils.env_checker import check_env
 from hypothesis import given, settings, strategies as st
 
 import gyro_env  # noqa: F401  (registers the ids)
-from gyro_env.agents.controllers import PDController, ZeroTorque
+from gyro_env.agents.baselines.controllers import PDController, ZeroTorque
 from gyro_env.agents.episodes import run_episode
-from gyro_env.env import MonopileCMGEnv
+from gyro_env.envs.monopile import MonopileCMGEnv
 
 FIXED = {"hs": 2.0, "tp": 7.5, "wave_seed": 1, "submergence_m": 15.0}
 
@@ -87,7 +87,7 @@ def test_vector_env_matches_single_envs_bit_for_bit():
 
 def test_parallel_vector_env_matches_single_envs():
     """From PARALLEL_FROM envs on the engine runs its prange kernel: same numbers."""
-    from gyro_env.core import PARALLEL_FROM
+    from gyro_env.engine.engine import PARALLEL_FROM
     n = PARALLEL_FROM
     venv = gym.make_vec("MonopileCMG-v1", num_envs=n)
     envs = [MonopileCMGEnv() for _ in range(n)]
@@ -101,7 +101,7 @@ def test_parallel_vector_env_matches_single_envs():
 
 
 def test_vector_env_same_step_autoreset_and_options_per_env():
-    from gyro_env.vector import MonopileCMGVectorEnv
+    from gyro_env.envs.vector import MonopileCMGVectorEnv
     venv = MonopileCMGVectorEnv(3, episode_s=1.0, autoreset_mode="same_step")
     obs, info = venv.reset(seed=0, options={"hs": [1.0, 2.0, 3.0], "submergence_m": 10.0})
     assert info["hs_m"].tolist() == [1.0, 2.0, 3.0] and np.all(info["submergence_m"] == 10.0)
@@ -120,7 +120,7 @@ def test_vector_env_same_step_autoreset_and_options_per_env():
 
 def test_sb3_adapter_trains_and_reports_terminal_observations():
     from stable_baselines3 import PPO
-    from gyro_env.agents.sb3 import SB3VecEnv, make_sb3_vec_env
+    from gyro_env.agents.learned.sb3 import SB3VecEnv, make_sb3_vec_env
     raw = SB3VecEnv(2, episode_s=0.5)
     raw.seed(3)
     raw.reset()
@@ -193,11 +193,11 @@ def test_options_fix_the_sea_state_and_info_reports_it():
 
 def test_running_wave_synthesis_matches_the_tables():
     """The env's kinematics (phasors advanced per step, Hermite between samples) against
-    precomputed tables of the same train (gyro_env.simulation.wave_tables) integrated by the
+    precomputed tables of the same train (gyro_env.runs.simulation.wave_tables) integrated by the
     same RK4: the observed elevation agrees to 1e-9 m, and a whole locked run's wire angle
     to 1e-5 of its range (measured 1e-7)."""
-    from gyro_env import dynamics as dyn
-    from gyro_env.simulation import wave_tables
+    from gyro_env.physics import dynamics as dyn
+    from gyro_env.runs.simulation import wave_tables
     env = MonopileCMGEnv(cmg_mode="locked", episode_s=200.0)
     ep = run_episode(env, ZeroTorque(), options=FIXED)
     train = env.unwrapped.engine.trains[0]

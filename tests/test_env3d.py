@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 
 import gyro_env  # noqa: F401
-from gyro_env import stats
-from gyro_env.agents.controllers import PDPerCMG
-from gyro_env.model3d import CONFIGURATIONS
-from gyro_env.linear import ring_pd_gains
-from gyro_env.simulation3d import Sea3D, run3d
+from gyro_env.runs import statistics as stats
+from gyro_env.agents.baselines.controllers import PDPerCMG
+from gyro_env.physics.model3d import CONFIGURATIONS
+from gyro_env.control.linear import ring_pd_gains
+from gyro_env.runs.simulation3d import Sea3D, run3d
 
 SEA = dict(hs=2.0, tp=6.5, heading_deg=30.0, spreading_s=8.0, wave_seed=11)
 

@@ -40,7 +40,7 @@ def test_fair_benchmark_runs_reports_and_resumes_from_its_cache(tmp_path):
 
 
 def test_tasks_and_their_agents():
-    from gyro_env.agents.benchmark import benchmark_tasks
+    from gyro_env.agents.studies.fair_benchmark import benchmark_tasks
     tasks = benchmark_tasks(n_seeds=2)
     assert list(tasks) == ["thesis", "depths", "rough", "calm", "lowering", "cmg3x"]
     assert len(tasks["thesis"].cases) == 14 and not tasks["lowering"].bound
@@ -97,8 +97,8 @@ def test_preview_curves_specs_and_the_sensor_of_an_mpc():
     and buoys' (a buoy or radar row built with the exact sensor, or a 30 s preview of 30
     samples instead of the compressed 23, breaks it); an MPC spec's sensor reaches its env
     and a bad sensor is refused by name."""
-    from gyro_env.agents.benchmark import preview_controllers, preview_layout
-    from gyro_env.agents.evaluation import ControllerSpec, _build
+    from gyro_env.agents.studies.fair_benchmark import preview_controllers, preview_layout
+    from gyro_env.agents.studies.evaluation import ControllerSpec, _build
     th = {s.label: s for s in preview_controllers("thesis")}
     assert "MPC (preview 60 s)" in th and "MPC (radar, preview 60 s)" in th
     assert "MPC (buoy, preview 60 s)" in th and "MPC (preview 4 s)" not in th
@@ -133,7 +133,7 @@ def test_merging_runs_keeps_one_copy_and_refuses_a_disagreement(tmp_path):
     row whose cases differ (another physics), or other cases, is an error naming it; the
     command writes the merged report and refuses a file that is not a results.json with a
     one-line error, writing nothing."""
-    from gyro_env.agents.benchmark import merge_results
+    from gyro_env.agents.studies.fair_benchmark import merge_results
     a = _raw({"PD scheduled": [2.0], "locked": [3.0], "MPC (preview 60 s)": [1.5]})
     b = _raw({"PD scheduled": [2.0], "locked": [3.0], "agent/seed0": [1.8]},
              agents={"agent": ["agent/seed0"]})
@@ -173,7 +173,7 @@ def test_merging_runs_keeps_one_copy_and_refuses_a_disagreement(tmp_path):
 
 
 def test_a_run_started_from_the_teacher_is_recognised(tmp_path):
-    from gyro_env.agents.benchmark import _teacher
+    from gyro_env.agents.studies.fair_benchmark import _teacher
     run = tmp_path / "run"
     (run / "best").mkdir(parents=True)
     assert _teacher(str(run / "best")) is None
@@ -187,9 +187,9 @@ def test_evaluate_is_one_task_on_the_benchmarks_harness():
     the summary's locked-to-bound position is scores.normalized_score. Breaks if one of
     them runs its jobs with other settings (the statistics' start, the env's keywords) or
     a second score formula drifts."""
-    from gyro_env.agents.benchmark import run_benchmark
-    from gyro_env.agents.evaluation import Case, ControllerSpec, Task, evaluate, summarize
-    from gyro_env.agents.scores import normalized_score
+    from gyro_env.agents.studies.fair_benchmark import run_benchmark
+    from gyro_env.agents.studies.evaluation import Case, ControllerSpec, Task, evaluate, summarize
+    from gyro_env.agents.studies.scores import normalized_score
     cases = [Case(2.0, 6.5, 2**30 + k, 15.0) for k in range(2)]
     specs = [ControllerSpec("locked", "locked"), ControllerSpec("pd", "PD")]
     ev = evaluate(specs, cases, duration_s=60.0, workers=1, progress=False, skip_s=10.0)
@@ -215,8 +215,8 @@ def test_campaign_folders_join_their_seeds_by_configuration(tmp_path):
     a configuration of the same name trained with other settings."""
     import shutil
 
-    from gyro_env.agents.benchmark import campaign_agents
-    from gyro_env.agents.saved import shipped_folder
+    from gyro_env.agents.studies.fair_benchmark import campaign_agents
+    from gyro_env.agents.learned.saved import shipped_folder
 
     shipped = shipped_folder("ppo_thesis_cmg")
 

@@ -5,8 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from gyro_env import SystemParams, scenario, waves
-from gyro_env.hydro import HydroConfig, morison_loads, strips
+from gyro_env import SystemParams, scenario
+from gyro_env.sea import waves
+from gyro_env.physics.hydro import HydroConfig, morison_loads, strips
 
 
 def _closed_form_inertia_amplitude(p, d_sub, wave):

@@ -5,9 +5,9 @@ import json
 import numpy as np
 import pytest
 
-from gyro_env.agents import imitation
-from gyro_env.agents.saved import ObsNormalizer, load_agent
-from gyro_env.agents.training import prepare
+from gyro_env.agents.learned import imitation
+from gyro_env.agents.learned.saved import ObsNormalizer, load_agent
+from gyro_env.agents.learned.training import prepare
 from gyro_env.scripts import train as train_script
 
 KW = dict(hs_range=[2.0, 2.0], submergence_range=[15.0, 15.0], wave_sensor=True,
@@ -18,8 +18,8 @@ def test_collected_labels_are_the_teachers_actions_on_those_observations():
     """Each label is the teacher's action on the observation stored beside it (not the next
     one): replaying the observations through a fresh teacher gives the labels. Breaks with
     the labels shifted by a step or the student's actions stored instead."""
-    from gyro_env.agents.mpc import PreviewMPC
-    from gyro_env.vector import MonopileCMGVectorEnv
+    from gyro_env.agents.baselines.mpc import PreviewMPC
+    from gyro_env.envs.vector import MonopileCMGVectorEnv
     obs, act, st = imitation.collect(KW, teacher="mpc", seed=3, n_envs=2, episode_s=20.0)
     assert obs.shape == (2 * 200, 13) and act.shape == (400,)
     assert st["teacher_episodes"] == 2 and st["failures"] == 0
@@ -41,7 +41,7 @@ def test_fit_policy_learns_the_teacher():
     pytest.importorskip("stable_baselines3")
     from stable_baselines3 import PPO
 
-    from gyro_env.agents.sb3 import make_sb3_vec_env
+    from gyro_env.agents.learned.sb3 import make_sb3_vec_env
     obs, act, _ = imitation.collect(KW, teacher="mpc", seed=1, n_envs=4, episode_s=30.0)
     venv = make_sb3_vec_env(1, **KW)
     model = PPO("MlpPolicy", venv, seed=0, policy_kwargs=dict(net_arch=dict(pi=[64, 64],

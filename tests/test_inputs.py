@@ -21,7 +21,7 @@ from pathlib import Path
 import pytest
 
 from gyro_env import cli
-from gyro_env._files import InputFileError, read_json, read_yaml
+from gyro_env._util.files import InputFileError, read_json, read_yaml
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -193,7 +193,7 @@ def test_edited_earlier_results_are_checked_like_the_flags(tmp_path, capsys):
 _BOUNDED = textwrap.dedent("""
     import resource, sys, time
     resource.setrlimit(resource.RLIMIT_AS, (__CAP__, __CAP__))
-    from gyro_env.wave_prediction import RadarConfig, BuoyConfig
+    from gyro_env.sea.prediction import RadarConfig, BuoyConfig
     import gymnasium as gym
     import gyro_env
     cases = {
@@ -251,7 +251,7 @@ def test_every_command_answers_help(command, capsys):
 
 def test_a_radar_cell_next_to_zero_is_refused_not_overflowed():
     # 580 m / 5e-324 is inf: int() of it raised OverflowError before the cap was checked
-    from gyro_env.wave_prediction import RadarConfig
+    from gyro_env.sea.prediction import RadarConfig
     for cell in (5e-324, 1e-300):
         with pytest.raises(ValueError, match="over a billion range cells"):
             RadarConfig(cell_m=cell)
@@ -314,7 +314,7 @@ def test_a_command_line_from_a_file_cannot_break_out_of_its_code_span(tmp_path, 
     line = next(x for x in report.splitlines() if "onerror" in x)
     # fenced by more backticks than it holds: the span holds the whole text
     assert f"`` {evil} ``" in line
-    from gyro_env._files import md_code
+    from gyro_env._util.files import md_code
     assert md_code("a ``` b") == "```` a ``` b ````" and md_code("plain") == "`plain`"
 
 
@@ -330,7 +330,7 @@ def test_the_campaign_simulation_is_bounded_in_work(tmp_path, capsys):
 
 
 def test_a_manifest_listing_a_string_proves_nothing(tmp_path):
-    from gyro_env.outputs import MANIFEST, OutputError, check_output_dir
+    from gyro_env._util.output_folders import MANIFEST, OutputError, check_output_dir
     out = tmp_path / "out"
     out.mkdir()
     (out / "a").write_text("user's")

@@ -10,9 +10,10 @@ from pathlib import Path
 
 import pytest
 
-from gyro_env import _jit, dynamics
+from gyro_env._util import jit as _jit
+from gyro_env.physics import dynamics
 
-PACKAGE = Path(_jit.__file__).resolve().parent
+PACKAGE = Path(_jit.__file__).resolve().parents[1]
 
 
 def test_every_compiled_function_caches_under_the_source_key():
@@ -20,8 +21,8 @@ def test_every_compiled_function_caches_under_the_source_key():
     for name in ("rhs", "rk4_step", "pd_torque", "project_limits"):
         path = getattr(dynamics, name)._cache._cache_path
         assert Path(path).is_relative_to(_jit.cache_dir()), (name, path)
-    for f in PACKAGE.glob("*.py"):
-        if f.name != "_jit.py":
+    for f in PACKAGE.rglob("*.py"):
+        if f.name != "jit.py":
             assert "from numba import njit" not in f.read_text(), f.name
 
 
@@ -43,14 +44,14 @@ def _probe_cache():
 
 
 def test_an_edited_callee_in_another_module_is_recompiled(tmp_path):
-    """The case numba's own cache gets wrong: a cached caller in core2d.py, its callee
-    dynamics.pd_torque edited (core2d.py untouched); the second run must see the edit."""
+    """The case numba's own cache gets wrong: a cached caller in engine/kernels2d.py, its callee
+    dynamics.pd_torque edited (kernels2d.py untouched); the second run must see the edit."""
     root = tmp_path / "src"
     shutil.copytree(PACKAGE, root / "gyro_env", ignore=shutil.ignore_patterns("__pycache__"))
-    core = root / "gyro_env" / "core2d.py"
+    core = root / "gyro_env" / "engine" / "kernels2d.py"
     core.write_text(core.read_text() + _PROBE)          # core2d imports pd_torque
     env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache"), "PYTHONPATH": str(root)}
-    code = "from gyro_env.core2d import _probe_cache; print(_probe_cache())"
+    code = "from gyro_env.engine.kernels2d import _probe_cache; print(_probe_cache())"
 
     def run() -> float:
         r = subprocess.run([sys.executable, "-c", code], env=env, cwd=tmp_path,
@@ -61,7 +62,7 @@ def test_an_edited_callee_in_another_module_is_recompiled(tmp_path):
     first = run()
     assert first == run()                               # served from the cache
     assert list((tmp_path / "cache").glob("gyro_env-src-*/*/*.nbi"))
-    dyn = root / "gyro_env" / "dynamics.py"
+    dyn = root / "gyro_env" / "physics" / "dynamics.py"
     text = dyn.read_text()
     assert "return kp * (HALF_PI - phi) - kd * phidot" in text
     dyn.write_text(text.replace("return kp * (HALF_PI - phi) - kd * phidot",

@@ -17,24 +17,27 @@ FOLDERS = {"gyro_env": "gyro_env", "agents": "gyro_env.agents", "scripts": "gyro
 UTILITY, PHYSICS, CONTROL, ENGINE, ENVS, BOUND, AGENTS, COMMANDS = range(8)
 LAYER_NAMES = ["utility and parameters", "physics", "control design", "engine",
                "envs and runs", "the clairvoyant bound", "agents", "scripts and cli"]
+# a module's layer is its longest prefix here: the subpackages are the layers, with two
+# documented exceptions (the ids' registration, which imports nothing and which the
+# package's __init__ calls; the bound, which runs whole runs)
 LAYERS = {
-    # parameters, seeds, statistics and small utilities: import nothing above them
-    **dict.fromkeys(["_cache", "_files", "_jit", "_optional", "_sources", "defaults", "outputs", "params", "seeds",
-                     "stats",
-                     "registration", "lowering"], UTILITY),
-    # physics: the models of the waves, the loads, the pile, the CMG and the sensors
-    **dict.fromkeys(["spectra", "records", "waves", "hydro", "dynamics", "_eom3d", "derive3d", "model3d", "synthesis",
-                     "observation", "forecast", "wave_prediction", "climate"], PHYSICS),
-    **dict.fromkeys(["core", "core2d", "core3d", "models"], ENGINE),
-    **dict.fromkeys(["env", "vector", "simulation", "env3d", "simulation3d", "rendering"], ENVS),
-    # control design on the linear models (PD tuning, ring gains, the moment programme):
-    # below the engine, which never imports it (gains reach it as numbers), and the envs,
-    # which ask it for default gains only
-    "linear": CONTROL, "riccati_qp": CONTROL,
-    **dict.fromkeys(["bound"], BOUND),
-    "agents": AGENTS,                      # every module of gyro_env.agents
-    "scripts": COMMANDS, "cli": COMMANDS,  # every module of gyro_env.scripts, and the cli
+    # parameters, defaults, seeds and the private utilities: import nothing above them
+    "gyro_env._util": UTILITY, "gyro_env.params": UTILITY, "gyro_env.defaults": UTILITY,
+    "gyro_env.seeds": UTILITY, "gyro_env.envs.registration": UTILITY,
+    # physics: the models of the pile, the CMG and the loads; the sea and its sensors
+    "gyro_env.physics": PHYSICS, "gyro_env.sea": PHYSICS,
+    # control design on the linear models (PD tuning, ring gains, the MPC's QP): below the
+    # engine, which never imports it (gains reach it as numbers), and the envs, which ask it
+    # for default gains only
+    "gyro_env.control": CONTROL,
+    "gyro_env.engine": ENGINE,
+    "gyro_env.envs": ENVS, "gyro_env.runs": ENVS,
+    "gyro_env.runs.bound": BOUND,
+    "gyro_env.agents": AGENTS,                                   # baselines, learned, studies
+    "gyro_env.scripts": COMMANDS, "gyro_env.cli": COMMANDS,
 }
+# the top of gyro_env/ holds only these modules; everything else is in a layer's subpackage
+TOP_LEVEL = {"__init__", "params", "defaults", "seeds", "cli"}
 
 # (importer, imported): known back-arrows, each with the work that removes it
 KNOWN_BACK_ARROWS: dict[tuple, str] = {}
@@ -45,8 +48,11 @@ KNOWN_CIRCLES: dict[tuple, str] = {}
 def _modules() -> dict[str, Path]:
     mods = {}
     for folder, package in FOLDERS.items():
-        for f in sorted((ROOT / folder).glob("*.py")):
-            mods[package if f.stem == "__init__" else f"{package}.{f.stem}"] = f
+        for f in sorted((ROOT / folder).rglob("*.py")):
+            parts = f.relative_to(ROOT / folder).with_suffix("").parts
+            if parts[-1] == "__init__":
+                parts = parts[:-1]
+            mods[".".join((package, *parts))] = f
     return mods
 
 
@@ -56,7 +62,8 @@ MODULES = _modules()
 def _layer(module: str) -> int:
     if module == "gyro_env":     # the package's __init__: re-exports params and dynamics,
         return PHYSICS           # registers the envs by name (nothing imports it for more)
-    return LAYERS[module.split(".")[1]]
+    prefixes = [p for p in LAYERS if module == p or module.startswith(p + ".")]
+    return LAYERS[max(prefixes, key=len)]
 
 
 def _imports(module: str) -> set[str]:
@@ -84,16 +91,25 @@ GRAPH = {m: _imports(m) for m in MODULES}
 
 
 def test_every_module_has_a_layer():
-    missing = [m for m in MODULES if m != "gyro_env" and m.split(".")[1] not in LAYERS]
+    missing = [m for m in MODULES if m != "gyro_env"
+               and not any(m == p or m.startswith(p + ".") for p in LAYERS)]
     assert not missing, f"place these modules in a layer of tests/test_layers.py: {missing}"
+
+
+def test_the_top_level_holds_only_the_parameters_and_the_cli():
+    """Breaks if a module is added beside params.py instead of in its layer's subpackage."""
+    top = {f.stem for f in (ROOT / "gyro_env").glob("*.py")}
+    assert top == TOP_LEVEL, sorted(top ^ TOP_LEVEL)
+    assert not list((ROOT / "agents").glob("*.py")) or {f.stem for f in (ROOT / "agents").glob("*.py")} \
+        == {"__init__", "_pool", "episodes", "registry"}
 
 
 def test_the_parser_sees_lazy_and_relative_imports():
     """Breaks if the graph missed imports inside functions or relative ones (the test would
     then pass vacuously)."""
-    assert "gyro_env.linear" in GRAPH["gyro_env.env"]               # lazy, relative
-    assert "gyro_env.dynamics" in GRAPH["gyro_env.core"]            # top, relative
-    assert "gyro_env.agents.evaluation" in GRAPH["gyro_env.agents.workability"]
+    assert "gyro_env.control.linear" in GRAPH["gyro_env.envs.monopile"]               # lazy, relative
+    assert "gyro_env.physics.dynamics" in GRAPH["gyro_env.engine.engine"]            # top, relative
+    assert "gyro_env.agents.studies.evaluation" in GRAPH["gyro_env.agents.studies.workability"]
 
 
 def test_no_new_back_arrow():
@@ -145,10 +161,10 @@ def test_no_new_import_circle():
     assert not gone, f"fixed: remove from KNOWN_CIRCLES: {gone}"
 
 
-@pytest.mark.parametrize("module", ["gyro_env.core", "gyro_env.core2d", "gyro_env.core3d", "gyro_env.dynamics",
-                                    "gyro_env.model3d",
-                                    "gyro_env.synthesis", "gyro_env.observation",
-                                    "gyro_env.hydro"])
+@pytest.mark.parametrize("module", ["gyro_env.engine.engine", "gyro_env.engine.kernels2d", "gyro_env.engine.kernels3d", "gyro_env.physics.dynamics",
+                                    "gyro_env.physics.model3d",
+                                    "gyro_env.sea.synthesis", "gyro_env.engine.observation",
+                                    "gyro_env.physics.hydro"])
 def test_no_compiled_module_imports_control_design(module):
     """The compiled modules take gains as numbers: none imports control design or the bound
     (a tuning inside the engine would run at every reset and tie the kernels to SciPy and

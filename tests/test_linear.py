@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from gyro_env import SystemParams
-from gyro_env.linear import (linear_model, linear_model_of, natural_frequencies,
-                             numerical_jacobian, tune_pd, bode)
+from gyro_env.control.linear import (linear_model, linear_model_of, natural_frequencies, numerical_jacobian,
+    tune_pd, bode)
 
 from conftest import plant_at
 

@@ -12,12 +12,12 @@ import numpy as np
 import pytest
 
 from gyro_env import SystemParams
-from gyro_env.agents.controllers import PDController, ZeroTorque
+from gyro_env.agents.baselines.controllers import PDController, ZeroTorque
 from gyro_env.agents.episodes import rollout
-from gyro_env.lowering import winch_payout, winch_profile
-from gyro_env.env import MonopileCMGEnv
+from gyro_env.physics.lowering import winch_payout, winch_profile
+from gyro_env.envs.monopile import MonopileCMGEnv
 from gyro_env.params import max_submergence_m
-from gyro_env.vector import MonopileCMGVectorEnv
+from gyro_env.envs.vector import MonopileCMGVectorEnv
 
 P = SystemParams()
 WEIGHT_N = (P.pile_mass_kg + P.cmg_mass_kg) * P.gravity
@@ -78,7 +78,7 @@ def test_lowering_through_waves_completes_for_every_controller():
                    "passive": (ZeroTorque(), {}),
                    "PD": (PDController.thesis(MonopileCMGEnv()), {})}
     try:
-        from gyro_env.agents.saved import load_agent
+        from gyro_env.agents.learned.saved import load_agent
         agent = load_agent("ppo_thesis_cmg")
         controllers["agent"] = (agent, agent.obs_kwargs)
     except ImportError:

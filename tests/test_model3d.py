@@ -1,4 +1,4 @@
-"""The 3-D model (gyro_env.model3d, generated from gyro_env.derive3d) against the 2-D model
+"""The 3-D model (gyro_env.physics.model3d, generated from gyro_env.physics.derive3d) against the 2-D model
 and against itself: each test names the bug it catches."""
 
 import math
@@ -6,15 +6,14 @@ import math
 import numpy as np
 import pytest
 
-from gyro_env.dynamics import advance, equilibrium_state, make_plant, pd_torque
-from gyro_env.linear import linear_model, tune_pd
-from gyro_env.model3d import (CONFIGURATIONS, energy3d, equilibrium_state3d, free_motion3d,
-                              linear_model3d, make_plant3d, natural_frequencies_hz,
-                              numerical_jacobian3d, rhs3d)
-from gyro_env.simulation import wave_tables
-from gyro_env.core import Engine
-from gyro_env.hydro import HydroConfig
-from gyro_env.simulation3d import Sea3D, run3d
+from gyro_env.physics.dynamics import advance, equilibrium_state, make_plant, pd_torque
+from gyro_env.control.linear import linear_model, tune_pd
+from gyro_env.physics.model3d import (CONFIGURATIONS, energy3d, equilibrium_state3d, free_motion3d,
+    linear_model3d, make_plant3d, natural_frequencies_hz, numerical_jacobian3d, rhs3d)
+from gyro_env.runs.simulation import wave_tables
+from gyro_env.engine.engine import Engine
+from gyro_env.physics.hydro import HydroConfig
+from gyro_env.runs.simulation3d import Sea3D, run3d
 
 IN_PLANE = [0, 2, 3, 6]          # x, z, theta, phi1 of the 7-DOF state's q
 
@@ -57,15 +56,15 @@ def test_planar_3d_model_is_the_2d_model(mode):
 def test_the_engines_3d_run_converges_to_the_tabulated_kinematics():
     """The engine's 3-D run (kinematics synthesized as it goes, cubic Hermite rows inside
     the control step) against RK4 of the same model on exactly tabulated kinematics
-    (:func:`gyro_env.waves.directional_tables` at every stage time, the model's own
+    (:func:`gyro_env.sea.waves.directional_tables` at every stage time, the model's own
     rk4_step3d): ~1e-6 of the range over 60 s at the env's steps (0.05 s, control 0.1 s),
     falling with the control step (the rows' interval) as the interpolation's h^4 (at
     least 8x for half the step). Breaks if the directional split
     is wrong (cos/sin swapped: the cross-plane motion differs at once), the rows lag by a
     stage, or the 3-D kernel integrates differently from the model."""
-    from gyro_env.model3d import WORK_SIZE, equilibrium_state3d, rk4_step3d
-    from gyro_env.hydro import strips
-    from gyro_env.waves import directional_tables
+    from gyro_env.physics.model3d import WORK_SIZE, equilibrium_state3d, rk4_step3d
+    from gyro_env.physics.hydro import strips
+    from gyro_env.sea.waves import directional_tables
     plant = make_plant3d(submergence_m=15.0, configuration="orthogonal")
     sea = Sea3D(2.0, 6.5, heading_deg=35.0, spreading_s=4.0, seed=4)
     train = sea.train(n_components=100, depth=40.0, ramp_s=20.0)
@@ -154,7 +153,7 @@ def test_single_cmg_moment_split_of_spec_section_9():
         s = equilibrium_state3d(pl)
         s[6] = math.pi / 2 + math.radians(d_deg)
         s[13] = 0.1
-        from gyro_env.model3d import assemble3d
+        from gyro_env.physics.model3d import assemble3d
         _, f = assemble3d(s, pl.vector)
         s_rest = s.copy()
         s_rest[13] = 0.0
@@ -173,7 +172,7 @@ def test_scissored_pair_cancels_the_twist():
     the same way as the first (then the twist adds and the in-plane loads cancel)."""
     pl = make_plant3d(submergence_m=15.0, configuration="scissored", mode="passive",
                       rate_limit=math.inf, end_stop_deg=math.inf)
-    from gyro_env.model3d import assemble3d
+    from gyro_env.physics.model3d import assemble3d
     s = equilibrium_state3d(pl)
     s[6], s[7] = math.pi / 2 + 0.4, math.pi / 2 + 0.4
     s0 = s.copy()
@@ -213,7 +212,7 @@ def test_rhs_refuses_nothing_silently_for_two_rings():
 def test_scissored_pair_keeps_its_symmetry_in_head_seas():
     """Head seas, one PD per ring: the two gimbals move alike and the pile does not twist
     (the single ring twists it by about a degree)."""
-    from gyro_env.linear import tune_pd
+    from gyro_env.control.linear import tune_pd
     g = tune_pd(submergence_m=15.0)
     sea = Sea3D(2.0, 6.5, seed=11)
     pair = run3d(make_plant3d(configuration="scissored", ring_scale=0.5), sea,
@@ -227,12 +226,12 @@ def test_scissored_pair_keeps_its_symmetry_in_head_seas():
 
 @pytest.mark.slow                     # sympy re-derives the Lagrangian: ~13 s
 def test_generated_code_is_the_derivation():
-    """gyro_env/_eom3d.py is what gyro_env/derive3d.py generates today: breaks when the
+    """gyro_env/physics/_eom3d.py is what gyro_env/physics/derive3d.py generates today: breaks when the
     derivation changed without re-running it, or the generated file was edited by hand."""
     pytest.importorskip("sympy")
     from pathlib import Path
 
     import gyro_env
-    from gyro_env.derive3d import generate
-    text = (Path(gyro_env.__file__).with_name("_eom3d.py")).read_text()
+    from gyro_env.physics.derive3d import generate
+    text = (Path(gyro_env.__file__).parent / "physics" / "_eom3d.py").read_text()
     assert generate() == text

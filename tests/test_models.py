@@ -1,4 +1,4 @@
-"""The engine over model objects: the engine asks its model (gyro_env.models) and never
+"""The engine over model objects: the engine asks its model (gyro_env.engine.models) and never
 branches on which physics it runs; a user's model runs on the same step loop.
 
 The bugs each test would catch: a model branch creeping back into the engine (an
@@ -17,11 +17,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from gyro_env import core
-from gyro_env.core import Engine, EngineConfig, EpisodeSpec
-from gyro_env.dynamics import make_plant
-from gyro_env.model3d import Model3DConfig
-from gyro_env.models import REWARD_TERMS, PlanarPile, SpatialPile, model_for
+from gyro_env.engine import engine as core
+from gyro_env.engine.engine import Engine, EngineConfig, EpisodeSpec
+from gyro_env.physics.dynamics import make_plant
+from gyro_env.physics.model3d import Model3DConfig
+from gyro_env.engine.models import REWARD_TERMS, PlanarPile, SpatialPile, model_for
 
 
 def test_the_engine_does_not_branch_on_the_physics():
@@ -87,7 +87,7 @@ def test_a_users_model_runs_on_the_engine():
     # and the user's class must fit the configuration's kernels
     with pytest.raises(ValueError, match="must derive from SpatialPile"):
         EngineConfig(model3d=Model3DConfig(), model_class=SofteningGripper)
-    with pytest.raises(TypeError, match="subclass of gyro_env.models.Model"):
+    with pytest.raises(TypeError, match="subclass of gyro_env.engine.models.Model"):
         EngineConfig(model_class=int)
 
 

@@ -6,9 +6,9 @@ import math
 import numpy as np
 import pytest
 
-from gyro_env.env import MonopileCMGEnv
-from gyro_env.env3d import MonopileCMG3DEnv
-from gyro_env.vector import MonopileCMGVectorEnv
+from gyro_env.envs.monopile import MonopileCMGEnv
+from gyro_env.envs.monopile3d import MonopileCMG3DEnv
+from gyro_env.envs.vector import MonopileCMGVectorEnv
 
 OPTS = {"hs": 2.0, "tp": 7.0, "wave_seed": 3, "submergence_m": 12.0}
 

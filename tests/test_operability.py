@@ -11,10 +11,9 @@ import pytest
 from scipy import stats
 
 from gyro_env import cli
-from gyro_env.agents import cmg_power, operability as op
-from gyro_env.climate import (NORTH_SEA, NORTHERN_NORTH_SEA, Scatter, SyntheticSeries,
-                              read_scatter_csv, site,
-                              synthetic_series)
+from gyro_env.agents.studies import cmg_power, operability as op
+from gyro_env.sea.climate import (NORTH_SEA, NORTHERN_NORTH_SEA, Scatter, SyntheticSeries, read_scatter_csv,
+    site, synthetic_series)
 
 REPO = Path(__file__).resolve().parents[1]
 COMMITTED = REPO / "docs" / "results" / "operability" / "results.json"
@@ -298,7 +297,7 @@ def test_drive_power_in_a_sea_state():
     """Locked: no drive power. Passive: the drive only ever holds the rate limit against the
     gyroscopic reaction -- it brakes, never does work. The power never exceeds the peak
     torque times the rate limit."""
-    from gyro_env.agents.evaluation import BASELINES
+    from gyro_env.agents.studies.evaluation import BASELINES
     rows = {s.label: cmg_power.drive_power(s, [(1.0, 7.0)], duration_s=200.0)[0]
             for s in BASELINES[:3]}
     assert rows["locked"]["peak_kW"] == 0.0
@@ -333,8 +332,8 @@ def test_spin_motor_model_scales_as_stated():
 def test_locked_is_worse_than_the_pd_and_the_bound_at_least_as_good():
     """A small computed case (Tp 7 s, one held-out seed, 300-s records): the locked CMG's
     workable Hs < the PD's <= the clairvoyant bound's."""
-    from gyro_env.agents.evaluation import BASELINES
-    from gyro_env.agents.workability import WorkabilityTask, solve_task
+    from gyro_env.agents.studies.evaluation import BASELINES
+    from gyro_env.agents.studies.workability import WorkabilityTask, solve_task
     kw = dict(tps=(7.0,), n_seeds=1, duration_s=300.0)
     locked = solve_task(WorkabilityTask(BASELINES[0], **kw))["hs_limit_mean"][0]
     pd = solve_task(WorkabilityTask(BASELINES[2], **kw))
@@ -347,8 +346,8 @@ def test_locked_is_worse_than_the_pd_and_the_bound_at_least_as_good():
 
 def test_bound_root_search_on_a_known_response():
     """The search itself, on a response with a known root (MPM ~ Hs^1.3, limit at 2.2 m)."""
-    from gyro_env.agents.evaluation import BASELINES
-    from gyro_env.agents.workability import WorkabilityTask
+    from gyro_env.agents.studies.evaluation import BASELINES
+    from gyro_env.agents.studies.workability import WorkabilityTask
     task = WorkabilityTask(BASELINES[2], (8.0,))
     f = lambda h: (h / 2.2) ** 1.3 - 1.0                              # noqa: E731
     h, n, flag = op.bound_root(task, 8.0, 0, 1.0, excess=f)

@@ -49,7 +49,7 @@ def _crafted_folder(tmp_path, marker) -> Path:
 
 
 def test_crafted_pickles_do_not_run_on_the_default_path(tmp_path):
-    from gyro_env.agents.saved import UnsafeAgentError, load_agent
+    from gyro_env.agents.learned.saved import UnsafeAgentError, load_agent
     marker = tmp_path / "ran"
     folder = _crafted_folder(tmp_path, marker)
     with pytest.raises(UnsafeAgentError, match="trust_pickle=True only for files you trust"):
@@ -66,7 +66,7 @@ def test_crafted_pickles_do_not_run_on_the_default_path(tmp_path):
 def test_a_safe_agent_beside_a_crafted_pickle_loads_without_running_it(tmp_path):
     import shutil
 
-    from gyro_env.agents.saved import agent_folder, load_agent
+    from gyro_env.agents.learned.saved import agent_folder, load_agent
     marker = tmp_path / "ran"
     folder = tmp_path / "agent"
     shutil.copytree(agent_folder("ppo_thesis_cmg"), folder)
@@ -79,7 +79,7 @@ def test_a_safe_agent_beside_a_crafted_pickle_loads_without_running_it(tmp_path)
 def test_agent_json_may_name_only_allow_listed_classes(tmp_path):
     import shutil
 
-    from gyro_env.agents.saved import agent_folder, load_agent
+    from gyro_env.agents.learned.saved import agent_folder, load_agent
     folder = tmp_path / "agent"
     shutil.copytree(agent_folder("ppo_thesis_cmg"), folder)
     doc = json.loads((folder / "agent.json").read_text())
@@ -95,8 +95,8 @@ def test_shipped_agents_load_by_name_and_reproduce_their_reported_rows(name):
     """Loaded from the safe format, each shipped agent reproduces the MPM wire angles that
     the committed evaluation (docs/results/eval_*: the README's rows) reports for it, every
     case, in its own physics (the gravity lever it recorded)."""
-    from gyro_env.agents.evaluation import Case, ControllerSpec, run_controller
-    from gyro_env.agents.saved import agent_folder, load_agent, shipped_agents
+    from gyro_env.agents.studies.evaluation import Case, ControllerSpec, run_controller
+    from gyro_env.agents.learned.saved import agent_folder, load_agent, shipped_agents
     assert name in shipped_agents()
     agent = load_agent(name)
     assert agent.algo == "ppo" and agent.obs_normalizer is not None
@@ -141,7 +141,7 @@ def test_simulator_and_environment_run_without_the_optional_dependencies():
 import gymnasium as gym, numpy as np
 import gyro_env
 from gyro_env import make_plant
-from gyro_env.simulation import LoopController, run
+from gyro_env.runs.simulation import LoopController, run
 from gyro_env.agents import PDController, run_episode
 env = gym.make("MonopileCMG-v1", episode_s=30.0)
 ep = run_episode(env, PDController.thesis(env), seed=0)
@@ -149,9 +149,9 @@ assert ep.length == 300, ep.length
 r = run(make_plant(), hs=2.0, tp=7.0, seed=0, duration_s=60.0, controller=LoopController.thesis_pd())
 venv = gym.make_vec("MonopileCMG-v1", num_envs=4)
 venv.reset(seed=0); venv.step(np.zeros(4))
-from gyro_env.agents.evaluation import BASELINES, evaluate, sea_state_grid
+from gyro_env.agents.studies.evaluation import BASELINES, evaluate, sea_state_grid
 evaluate(BASELINES[:3], sea_state_grid((6.0,), n_seeds=1), duration_s=100.0, workers=1)
-for mod, extra in (("gyro_env.agents.sb3", "rl"),):
+for mod, extra in (("gyro_env.agents.learned.sb3", "rl"),):
     try:
         __import__(mod)
         raise SystemExit(f"{mod} imported with torch blocked")
@@ -163,10 +163,10 @@ try:
 except ImportError as e:
     assert "monopile-cmg[rl]" in str(e), str(e)
 # the moment programme has its own solver: the bound and the MPC need no clarabel
-from gyro_env.bound import clairvoyant_bound
+from gyro_env.runs.bound import clairvoyant_bound
 b = clairvoyant_bound(hs=2.0, tp=7.0, seed=0, duration_s=120.0)
 assert 0.0 < b.mpm_resim_deg < 10.0, b
-from gyro_env.agents.mpc import PreviewMPC
+from gyro_env.agents.baselines.mpc import PreviewMPC
 env = gym.make("MonopileCMG-v1", episode_s=20.0, wave_sensor=True, wave_preview_s=[1.0, 2.0])
 assert run_episode(env, PreviewMPC(env), seed=0).length == 200
 try:
@@ -251,11 +251,11 @@ for name in names:
     assert ep.length == 100 and np.isfinite(ep.series["wire_angle_deg"]).all()
 import importlib.util
 assert importlib.util.find_spec("agents") is None      # no generic top-level name
-from gyro_env.agents.training import hyperparams_file
+from gyro_env.agents.learned.training import hyperparams_file
 assert hyperparams_file("ppo").is_file()
 # the package data: the North Atlantic table and the NORA10 record with its licence notice
-from gyro_env.climate import site
-from gyro_env.records import nora10_record
+from gyro_env.sea.climate import site
+from gyro_env.sea.records import nora10_record
 assert abs(site("north-atlantic").mean_hs() - 3.4067) < 1e-3
 assert nora10_record().hs_m.size == 64280
 import pathlib
@@ -338,7 +338,7 @@ def test_a_damaged_agent_fails_fast_with_one_line(damage, tmp_path, capsys):
     import time
 
     from gyro_env import cli
-    from gyro_env.agents.saved import agent_folder
+    from gyro_env.agents.learned.saved import agent_folder
     folder = tmp_path / "agent"
     shutil.copytree(agent_folder("ppo_thesis_cmg"), folder)
     if damage == "weights":

@@ -1,5 +1,5 @@
 """The realistic wave sensors: radar and buoys up-wave, the deterministic wave
-prediction of the preview (:mod:`gyro_env.wave_prediction`), what the 2-D and 3-D envs
+prediction of the preview (:mod:`gyro_env.sea.prediction`), what the 2-D and 3-D envs
 observe and report with them, and the bad inputs. Each test says which bug would break it."""
 
 from __future__ import annotations
@@ -11,11 +11,10 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from gyro_env.env import MonopileCMGEnv
+from gyro_env.envs.monopile import MonopileCMGEnv
 from gyro_env.params import InputTypeError
-from gyro_env.vector import MonopileCMGVectorEnv
-from gyro_env.wave_prediction import (BuoyConfig, RadarConfig, WavePredictor,
-                                      predictable_zone, skill)
+from gyro_env.envs.vector import MonopileCMGVectorEnv
+from gyro_env.sea.prediction import BuoyConfig, RadarConfig, WavePredictor, predictable_zone, skill
 
 FIXED = {"hs": 2.0, "tp": 8.0, "wave_seed": 7, "submergence_m": 15.0}
 PREVIEW = (1.0, 2.0, 4.0)
@@ -346,8 +345,8 @@ def test_spreading_average_table_matches_the_quadrature():
     the quadrature at every separation and frequency to 1e-6, for dx of both signs and
     s from 1 to 30 (a wrong table offset, a missing conjugate for dx < 0 or a coarse step
     breaks it)."""
-    from gyro_env.waves import wave_number
-    from gyro_env.wave_prediction import _phase_factors, _phase_factors_direct
+    from gyro_env.sea.waves import wave_number
+    from gyro_env.sea.prediction import _phase_factors, _phase_factors_direct
     k = wave_number(np.linspace(0.3, 6.0, 200) * 2 * np.pi / 5.0, 40.0)
     dx = np.linspace(-700.0, 700.0, 41)
     for s in (1.0, 2.5, 8.0, 30.0):
@@ -363,9 +362,9 @@ def test_preview_mpc_with_the_radar_lies_between_none_and_the_exact_preview():
     between the blind MPC's and the exact-preview MPC's (seen: 0.84 exact, 0.89 radar,
     1.00 blind, x the PD). An MPC handed the truth would equal the exact one; a forecast
     that ignored the predictions would equal the blind one."""
-    from gyro_env.agents.benchmark import AGENT_PREVIEW_S
+    from gyro_env.agents.studies.fair_benchmark import AGENT_PREVIEW_S
     from gyro_env.agents.episodes import rollout
-    from gyro_env.agents.mpc import TUNED, PreviewMPC
+    from gyro_env.agents.baselines.mpc import TUNED, PreviewMPC
     from gyro_env.seeds import VALIDATION_SEED_BASE
     opts = {"hs": 2.0, "tp": 6.5, "wave_seed": VALIDATION_SEED_BASE + 1, "submergence_m": 15.0}
     mpm = {}

@@ -16,8 +16,7 @@ import numpy as np
 import pytest
 
 from gyro_env import cli
-from gyro_env.records import (fitted_persistence_h, monthly, nora10_record, read_record,
-                              record_series)
+from gyro_env.sea.records import fitted_persistence_h, monthly, nora10_record, read_record, record_series
 
 
 def _csv(tmp_path, rows, header="time,hs_m,tp_s,dir_deg") -> Path:
@@ -92,7 +91,7 @@ def test_the_fitted_persistence_recovers_an_ar1s_time_scale():
     e = rng.standard_normal(z.size)
     for k in range(1, z.size):
         z[k] = rho * z[k - 1] + math.sqrt(1 - rho * rho) * e[k]
-    from gyro_env.records import SeaRecord
+    from gyro_env.sea.records import SeaRecord
     t = np.datetime64("2000-01-01T00", "s") + np.arange(z.size) * np.timedelta64(3, "h")
     rec = SeaRecord("ar1", t, np.exp(0.3 * z), np.full(z.size, 7.0))
     assert fitted_persistence_h(rec) == pytest.approx(60.0, rel=0.05)
@@ -100,8 +99,8 @@ def test_the_fitted_persistence_recovers_an_ar1s_time_scale():
 
 
 def test_campaigns_on_a_record_start_at_every_state_and_see_the_seasons():
-    from gyro_env.agents.operability import record_campaign
-    from gyro_env.climate import site
+    from gyro_env.agents.studies.operability import record_campaign
+    from gyro_env.sea.climate import site
     sc = site("north-sea")
     r = nora10_record()
     lim = np.full(len(sc.tp_s), 2.0)
@@ -133,14 +132,14 @@ def test_the_operability_command_takes_a_record(tmp_path, capsys):
 
 
 def _turning_record(directions):
-    from gyro_env.records import SeaRecord
+    from gyro_env.sea.records import SeaRecord
     n = len(directions)
     t = np.datetime64("2000-01-01T00", "s") + np.arange(n) * np.timedelta64(3, "h")
     return SeaRecord("turn", t, np.ones(n), np.full(n, 7.0), np.asarray(directions, float))
 
 
 def test_relative_headings_fixed_and_weathervaning():
-    from gyro_env.records import heading_distribution, relative_headings
+    from gyro_env.sea.records import heading_distribution, relative_headings
     steady = _turning_record([250.0] * 20)
     assert np.allclose(relative_headings(steady, "weathervane"), 0.0)
     assert np.allclose(relative_headings(steady, 200.0), 50.0)
@@ -169,13 +168,13 @@ def test_bad_directions_steps_and_starts_are_refused(tmp_path):
         read_record(f)
     with pytest.raises(ValueError, match="step_h"):
         read_record(_csv(tmp_path, _rows()), step_h=float("nan"))
-    from gyro_env.agents.operability import campaign
-    from gyro_env.climate import site
+    from gyro_env.agents.studies.operability import campaign
+    from gyro_env.sea.climate import site
     s = record_series(nora10_record(), site("north-sea"))
     lim = np.full(len(site("north-sea").tp_s), 2.0)
     for bad in ([-2], [], [s.hs_m.size], [1.5]):
         with pytest.raises(ValueError, match="start_states"):
             campaign(s, lim, 12.0, 5, start_states=np.array(bad))
-    from gyro_env.records import heading_distribution
+    from gyro_env.sea.records import heading_distribution
     with pytest.raises(ValueError, match="bin_deg must divide 360"):
         heading_distribution(nora10_record(), bin_deg=7.0)

@@ -12,9 +12,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gyro_env.agents.controllers import Controller
-from gyro_env.agents.evaluation import (BASELINES, Case, ControllerSpec, _build,
-                                        controller_specs, evaluate)
+from gyro_env.agents.baselines.controllers import Controller
+from gyro_env.agents.studies.evaluation import (BASELINES, Case, ControllerSpec, _build, controller_specs,
+    evaluate)
 from gyro_env.agents.registry import CONTROLLERS, register_controller
 
 
@@ -25,7 +25,7 @@ class HalfPD(Controller):
     name = "half_pd"
 
     def __init__(self, cfg):
-        from gyro_env.agents.controllers import PDController
+        from gyro_env.agents.baselines.controllers import PDController
         self.pd = PDController.thesis(cfg)
         self.seen = []
 

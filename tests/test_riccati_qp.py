@@ -7,12 +7,12 @@ import math
 import numpy as np
 import pytest
 
-from gyro_env import bound as B
-from gyro_env import linear as L
-from gyro_env.core import EngineConfig, EpisodeSpec, episode_train
-from gyro_env.dynamics import CMGConfig, make_plant
-from gyro_env.riccati_qp import solve_moment_programme
-from gyro_env.simulation import wave_tables
+from gyro_env.runs import bound as B
+from gyro_env.control import linear as L
+from gyro_env.engine.engine import EngineConfig, EpisodeSpec, episode_train
+from gyro_env.physics.dynamics import CMGConfig, make_plant
+from gyro_env.control.riccati_qp import solve_moment_programme
+from gyro_env.runs.simulation import wave_tables
 
 DT = 0.2
 

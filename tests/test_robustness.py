@@ -20,11 +20,11 @@ import numpy as np
 import pytest
 
 from gyro_env import CMGConfig, SystemParams, scenario
-from gyro_env.core import EngineConfig
-from gyro_env.env import MonopileCMGEnv
-from gyro_env.hydro import HydroConfig
-from gyro_env.simulation import LoopController
-from gyro_env.vector import MonopileCMGVectorEnv
+from gyro_env.engine.engine import EngineConfig
+from gyro_env.envs.monopile import MonopileCMGEnv
+from gyro_env.physics.hydro import HydroConfig
+from gyro_env.runs.simulation import LoopController
+from gyro_env.envs.vector import MonopileCMGVectorEnv
 
 FIXED = {"hs": 2.0, "tp": 7.0, "wave_seed": 3, "submergence_m": 15.0}
 
@@ -78,7 +78,7 @@ SHALLOW = SystemParams(water_depth_m=5.0)        # max_submergence_m 5 m: the wa
 def simulate(**kw):
     def f():
         from gyro_env import make_plant
-        from gyro_env.simulation import run
+        from gyro_env.runs.simulation import run
         args = {"hs": 2.0, "tp": 7.0, "seed": 0, "duration_s": 10.0, **kw}
         run(make_plant(SystemParams()), **args)
     return f
@@ -202,12 +202,12 @@ BAD_INPUTS = [
     ("simulation.LoopController kp bool", lambda: LoopController("pd", True, 0.0), TypeError, "kp must be a number"),
     ("simulation.LoopController kd nan", lambda: LoopController("pd", 1.0, math.nan), ValueError, "kd"),
     # functions
-    ("simulation.run controller str", simulate(controller="pd"), TypeError, "controller must be a gyro_env.simulation.LoopController"),
+    ("simulation.run controller str", simulate(controller="pd"), TypeError, "controller must be a gyro_env.runs.simulation.LoopController"),
     ("simulation.run seed negative", simulate(seed=-3), ValueError, "seed must be an integer"),
     ("simulation.run seed float", simulate(seed=2.5), TypeError, "seed must be an integer"),
     ("jonswap gamma negative", simulate(gamma=-1.0), ValueError, "gamma must be a number"),
     ("jonswap gamma below 1", simulate(gamma=0.5), ValueError, "gamma .* must be >= 1"),
-    ("unknown agent", lambda: __import__("gyro_env.agents.saved", fromlist=["x"]).load_agent("nope"), FileNotFoundError, "neither a path nor a shipped agent"),
+    ("unknown agent", lambda: __import__("gyro_env.agents.learned.saved", fromlist=["x"]).load_agent("nope"), FileNotFoundError, "neither a path nor a shipped agent"),
 ]
 
 
@@ -305,7 +305,7 @@ def test_shallow_water_needs_only_its_own_ranges():
 def test_the_scheduled_pd_works_in_shallow_water():
     """Its gain grid always held 15 m, where a pile cannot be in shallow water: building it
     failed in tune_pd."""
-    from gyro_env.agents.controllers import ScheduledPD
+    from gyro_env.agents.baselines.controllers import ScheduledPD
     from gyro_env.params import max_submergence_m
     from gyro_env.agents.episodes import run_episode
     env = MonopileCMGEnv(params=SHALLOW, submergence_range=(1.0, 4.0), episode_s=30.0)
@@ -510,7 +510,7 @@ def test_worker_pools_survive_threads_in_the_caller(tmp_path):
 def test_an_evaluation_at_another_control_step_runs_its_whole_duration(control_dt):
     """The harnesses counted steps as duration / 0.1 s: at a 0.05 s control step the
     episode silently ended half-way (and at 0.2 s ran twice as long)."""
-    from gyro_env.agents.evaluation import Case, ControllerSpec, run_controller
+    from gyro_env.agents.studies.evaluation import Case, ControllerSpec, run_controller
     r = run_controller(ControllerSpec("pd", "PD"), [Case(2.0, 7.0, 1 << 30)], 60.0,
                        {"control_dt": control_dt})
     assert r["cases"][0]["length_steps"] == round(60.0 / control_dt)

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from gyro_env import CMGConfig, SystemParams, make_plant
-from gyro_env.simulation import LoopController, RunSpec, run, run_batch
+from gyro_env.runs.simulation import LoopController, RunSpec, run, run_batch
 
 PD = LoopController.thesis_pd()
 

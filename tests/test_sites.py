@@ -14,8 +14,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from gyro_env.climate import north_atlantic, scatter_from_tz, site
-from gyro_env.waves import dnv_gamma, jonswap, tp_from_tz, tp_over_tz
+from gyro_env.sea.climate import north_atlantic, scatter_from_tz, site
+from gyro_env.sea.waves import dnv_gamma, jonswap, tp_from_tz, tp_over_tz
 
 DATA = Path(__file__).resolve().parents[1] / "gyro_env" / "data" / \
     "north_atlantic_scatter_iacs_rec34.csv"
@@ -72,7 +72,7 @@ def test_the_dnv_joint_model_agrees_with_the_table_it_was_fitted_to():
     # the IACS table: the same climate. A variance read as a standard deviation (or the
     # reverse), or Tz taken for Tp, moves the mean Tp by 10-30 %, and a wrong Weibull
     # location the low rows by more than the tolerance here.
-    from gyro_env.climate import NORTH_ATLANTIC_JOINT
+    from gyro_env.sea.climate import NORTH_ATLANTIC_JOINT
     table, joint = site("north-atlantic"), site("north-atlantic-joint")
     assert joint.name == "north-atlantic-joint" and "Table C-4" in joint.source
     assert joint.mean_hs() == pytest.approx(table.mean_hs(), rel=0.005)
@@ -94,7 +94,7 @@ def test_tp_over_tz_is_fast_and_exact():
     assert time.perf_counter() - t0 < 1.0                  # the site tables convert cells
     # against adaptive quadrature of the same shape
     from scipy import integrate
-    from gyro_env.spectra import _shape
+    from gyro_env.sea.spectra import _shape
     f = lambda x, n: x ** n * _shape(np.array([x]), 1.0, 2.5)[0]     # noqa: E731
     m0 = integrate.quad(f, 0.0, np.inf, args=(0,), limit=400, points=None, epsrel=1e-13)[0]
     m2 = integrate.quad(f, 0.0, np.inf, args=(2,), limit=400, epsrel=1e-13)[0]

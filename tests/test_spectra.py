@@ -21,9 +21,9 @@ from scipy import integrate
 from scipy.special import gamma as gamma_fn
 
 import gyro_env  # noqa: F401
-from gyro_env import spectra
-from gyro_env.spectra import JONSWAP, PiersonMoskowitz, Spectrum, Torsethaugen
-from gyro_env.waves import irregular_waves, jonswap
+from gyro_env.sea import spectra
+from gyro_env.sea.spectra import JONSWAP, PiersonMoskowitz, Spectrum, Torsethaugen
+from gyro_env.sea.waves import irregular_waves, jonswap
 
 
 def _moment(spec, hs, tp, n, lo=1e-3, hi=None):
@@ -208,7 +208,7 @@ def test_a_users_spectrum_is_an_extension_point():
 def test_whole_runs_take_the_spectrum_too():
     from gyro_env import make_plant
     from gyro_env.params import SystemParams
-    from gyro_env.simulation import run
+    from gyro_env.runs.simulation import run
     plant = make_plant(SystemParams(), submergence_m=15.0)
     a = run(plant, hs=2.0, tp=7.0, seed=1, duration_s=120.0)
     b = run(plant, hs=2.0, tp=7.0, seed=1, duration_s=120.0, spectrum="torsethaugen")
@@ -226,7 +226,7 @@ def test_torsethaugen_near_tf_and_its_forecast_variance():
         assert 0.05 <= lo < 1.0 < hi <= 20.0
         irregular_waves(4.0, tp, np.random.default_rng(0), spectrum="torsethaugen")
     # the forecasts give the sea exactly Hs^2/16 although the formula integrates to ~1.03x
-    from gyro_env.forecast import _grid, _variance_density
+    from gyro_env.sea.forecast import _grid, _variance_density
     w = _grid(8.0, 14.0, t)
     s = _variance_density(t, w, 8.0, 14.0)
     assert s.sum() * (w[1] - w[0]) == pytest.approx(8.0 ** 2 / 16, rel=1e-12)

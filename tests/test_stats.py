@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from gyro_env import stats
+from gyro_env.runs import statistics as stats
 
 
 def test_mpm_of_a_sine_follows_the_formula():

@@ -8,10 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from gyro_env.agents import training
-from gyro_env.agents.evaluation import (BASELINES, ControllerSpec, evaluate, sea_state_grid,
-                                        summarize)
-from gyro_env.agents.saved import UnsafeAgentError, load_agent
+from gyro_env.agents.learned import training
+from gyro_env.agents.studies.evaluation import BASELINES, ControllerSpec, evaluate, sea_state_grid, summarize
+from gyro_env.agents.learned.saved import UnsafeAgentError, load_agent
 from gyro_env.scripts import evaluate as evaluate_script
 from gyro_env.scripts import train as train_script
 
@@ -90,7 +89,7 @@ def test_hyperparameter_files_parse_like_rl_zoo():
         assert run["n_envs"] >= 1 and run["n_timesteps"] > 0
         assert isinstance(run["policy_kwargs"], dict)
         assert run["normalize"]["norm_obs"] is True
-        from gyro_env.env import engine_config
+        from gyro_env.envs.monopile import engine_config
         engine_config(**{k: v for k, v in run["env_kwargs"].items()
                          if k not in ("hs_range", "submergence_range")})
 

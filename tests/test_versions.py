@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 
 import gyro_env
-from gyro_env import registration
-from gyro_env.linear import linear_model_of, numerical_jacobian
-from gyro_env.registration import ENV_VERSIONS, canonical_env_id, env_id_for, physics_of
+from gyro_env.envs import registration
+from gyro_env.control.linear import linear_model_of, numerical_jacobian
+from gyro_env.envs.registration import ENV_VERSIONS, canonical_env_id, env_id_for, physics_of
 
 ROOT = Path(__file__).resolve().parents[1]
 # the locked pile's first natural frequency at 15 m (thesis model: 0.1302 Hz)
@@ -65,8 +65,8 @@ def test_a_keyword_overrides_the_ids_lever():
     assert env.unwrapped.cfg.params.gravity_lever == "steel_cg"
 
 
-@pytest.mark.parametrize("cls, ids", [("gyro_env.env:MonopileCMGEnv", list(ENV_VERSIONS)),
-                                      ("gyro_env.env3d:MonopileCMG3DEnv", ["MonopileCMG3D-v0"])])
+@pytest.mark.parametrize("cls, ids", [("gyro_env.envs.monopile:MonopileCMGEnv", list(ENV_VERSIONS)),
+                                      ("gyro_env.envs.monopile3d:MonopileCMG3DEnv", ["MonopileCMG3D-v0"])])
 def test_env_cards_have_a_version_history_naming_each_id(cls, ids):
     import importlib
     mod, name = cls.split(":")
@@ -80,8 +80,7 @@ def test_env_cards_have_a_version_history_naming_each_id(cls, ids):
 # ---------------------------------------------------------------- agents
 
 pytest.importorskip("torch")
-from gyro_env.agents.saved import (AgentFileError, agent_folder, load_agent,  # noqa: E402
-                                   shipped_agents)
+from gyro_env.agents.learned.saved import AgentFileError, agent_folder, load_agent, shipped_agents
 
 
 @pytest.mark.parametrize("name", shipped_agents())
@@ -137,7 +136,7 @@ def test_make_env_with_another_id_runs_that_ids_physics():
 
 
 def test_save_agent_records_the_env_id(tmp_path):
-    from gyro_env.agents.saved import save_agent
+    from gyro_env.agents.learned.saved import save_agent
     agent = load_agent("ppo_3x_cmg")
     folder = save_agent(tmp_path / "copy", agent.policy, agent.obs_normalizer, algo="ppo",
                         env_kwargs=agent.env_kwargs)

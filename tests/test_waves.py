@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from gyro_env import waves
-from gyro_env.stats import hs_estimate, tz_estimate
+from gyro_env.sea import waves
+from gyro_env.runs.statistics import hs_estimate, tz_estimate
 
 THESIS_TABLE_4_1_CORRECTED = {5.0: 5.00, 5.5: 3.59, 6.0: 2.39, 6.5: 1.59, 7.0: 1.06,
                               7.5: 1.00, 8.0: 1.00}

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from gyro_env.agents.evaluation import BASELINES, Case, run_controller
-from gyro_env.agents.workability import WorkabilityTask, ring_for_scale, solve_task, workability
+from gyro_env.agents.studies.evaluation import BASELINES, Case, run_controller
+from gyro_env.agents.studies.workability import WorkabilityTask, ring_for_scale, solve_task, workability
 
 LOCKED = BASELINES[0]
 
@@ -90,7 +90,7 @@ def test_the_root_search_finds_roots_and_censors_both_ends():
     searching."""
     import numpy as np
 
-    from gyro_env.agents.workability import bracketed_roots
+    from gyro_env.agents.studies.workability import bracketed_roots
     roots = np.array([0.7, 2.3, 5.5, 0.01, 9.0])             # the last two outside [0.1, 8]
     calls = []
 

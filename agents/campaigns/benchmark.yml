@@ -4,7 +4,7 @@
 # default), on the shipped agents' training distribution (Hs 1.5-2.5 m at 15 m, Tp over
 # the DNV range). The validation set that picks each run's best checkpoint is the thesis
 # sea states on validation seeds, never the test seeds. dagger_mpc_wide is a student of the
-# preview MPC with the same sensor (gyro_env.agents.imitation), trained over the tasks'
+# preview MPC with the same sensor (gyro_env.agents.learned.imitation), trained over the tasks'
 # depths and sea states. SAC and recurrent PPO were run for
 # the committed report on shorter budgets (--timesteps 150000 / 400000; docs/benchmark.md). A first
 # try on the whole task range (Hs 1-3 m, 5-25 m) fell below the PD on the validation set

@@ -1,10 +1,10 @@
-# Students of the preview MPC with the radar's predicted preview (gyro_env.wave_prediction):
+# Students of the preview MPC with the radar's predicted preview (gyro_env.sea.prediction):
 # the value-of-preview curve with a realistic wave sensor. The recipe of the exact-preview
 # curve's students in benchmark.yml (dagger_preview0/16: DAgger from the MPC, 3 rounds of 48
 # episodes of 300 s on the shipped agents' training distribution at 15 m, then one PPO
 # iteration; the validation picks the best), the teacher reading the same radar predictions
 # as the student. Previews beyond 16 s sampled every 2 s (the MPC curve's layout,
-# gyro_env.agents.benchmark.preview_layout). The teacher's time sets the cost: per student,
+# gyro_env.agents.studies.fair_benchmark.preview_layout). The teacher's time sets the cost: per student,
 # on one of the 2 cores while the other trains too, ~3 min at 8 s, ~5 at 30 s, ~10 at 60 s
 # with the stage-wise QP solver (with Clarabel: ~12 min at 4 s, ~15 at 16 s, ~45 at 60 s).
 # Run one configuration at a time with --only; parallel runs need a --root each

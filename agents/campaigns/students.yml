@@ -1,5 +1,5 @@
 # Students of the preview MPC beyond the shipped ones (monopile-cmg campaign --campaign
-# students): DAgger from the MPC with the same wave sensor (gyro_env.agents.imitation), the
+# students): DAgger from the MPC with the same wave sensor (gyro_env.agents.learned.imitation), the
 # wide recipe of the fair benchmark's dagger_mpc_wide (4 rounds of 64 episodes of 300 s over
 # Hs 1-3 m and 3-30 m submerged, then one PPO iteration; the validation picks the best
 # round or it).

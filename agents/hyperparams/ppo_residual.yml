@@ -1,5 +1,5 @@
 # PPO for a residual policy over the scheduled PD (monopile-cmg train --residual
-# pd_scheduled; gyro_env.agents.residual): the env gets clip(PD + scale * policy, -1, 1), so
+# pd_scheduled; gyro_env.agents.learned.residual): the env gets clip(PD + scale * policy, -1, 1), so
 # the first policy is the PD. RL Zoo format (RL Zoo's own trainer has no residual option:
 # use monopile-cmg train or a campaign). What differs from ppo.yml, and why:
 # * gamma 0.998, gae_lambda 0.98: the return's horizon 1 / (1 - gamma) = 500 steps = 50 s,

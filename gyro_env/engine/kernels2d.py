@@ -1,0 +1,249 @@
+"""The 2-D model's kernels for the engine (:class:`gyro_env.engine.engine.Engine` with the planar
+pile, :data:`gyro_env.engine.models.PLANAR`): the pile of :mod:`gyro_env.physics.dynamics` in a
+long-crested sea, stepped, observed and run whole in compiled code -- the only 2-D step loop
+(the 3-D model's are in :mod:`gyro_env.engine.kernels3d`).
+
+A step: the wave phasors advanced to the end of the step (:mod:`gyro_env.sea.synthesis`), the
+strip kinematics filled in at the RK4 stage times, ``n_sub`` RK4 steps of
+:func:`gyro_env.physics.dynamics.advance` with the gimbal torque held, the roll-back of a non-finite
+state, then :func:`_finish`: the outputs, the observation, the reward terms and termination.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import prange
+
+from gyro_env._util.jit import njit
+from gyro_env.physics.dynamics import HALF_PI, advance, moment_tracking_torque, outputs, pd_torque
+from gyro_env.engine.observation import GRIPPER_SCALE_N, WIRE_SCALE_RAD, observe
+from gyro_env.sea.synthesis import (ANCHOR_EVERY, anchor, elevation_rate, fill_rows, ramp_factor, rotate,
+    sample)
+
+__all__ = ["CTRL_ZERO", "CTRL_PD", "CTRL_MOMENT", "RUN_SERIES", "pd_action"]
+
+
+
+
+# The kernels take the engine's arrays grouped into four records (tuples of arrays, one row
+# per episode; built by Engine._records):
+#   body  = (state, pvec, work, prev, s_m, ci, cd, k, sub)   the pile, its plant vector,
+#            RK4 scratch, the state before the step, the Morison strips, step count, depth
+#   sea   = (pre, pim, rre, rim, amp, omega, phase, wk, cu, raw, ku, ka, pvr, pvi)   the
+#            wave phasors, their per-step rotation, the kinematics coefficients and rows,
+#            the preview phasors (gyro_env.sea.synthesis)
+#   setup = (preview, weights, scal, iscal)   preview horizons, reward weights, the scalars
+#            (dt, max torque, ramp, wire limit, rate scale, end-stop scale) and integers
+#            (n_sub, gimbal-only, wave sensor)
+#   out   = (obs, rew, terms, term, outs, eta)   what a step leaves for the environment
+
+
+@njit(cache=True)
+def _finish(i, a, finite, raw_eta, body, sea, setup, out):
+    """Outputs, observation, reward terms and termination of episode ``i`` at its step."""
+    state, pvec, _, _, _, _, _, k, sub = body
+    pre, pim, _, _, amp, omega, _, _, _, _, _, _, pvr, pvi = sea
+    preview, weights, scal, iscal = setup
+    obs, rew, terms, term, outs, eta_out = out
+    s = state[i]
+    p = pvec[i]
+    t = k[i] * iscal[0] * scal[0]
+    ramp, dramp = ramp_factor(t, scal[2])
+    wire, fg, ten, mc = outputs(s, p)
+    outs[i, 0] = wire
+    outs[i, 1] = fg
+    outs[i, 2] = ten
+    outs[i, 3] = mc
+    eta = raw_eta * ramp
+    etad = elevation_rate(pre[i], pim[i], amp[i], omega[i], ramp, dramp)
+    eta_out[i, 0] = eta
+    eta_out[i, 1] = etad
+    observe(s, p, wire, fg, sub[i], eta, etad, pre[i], pim[i], pvr[i], pvi[i], t, preview,
+            scal[2], iscal[1] != 0, iscal[2] != 0, scal[4], obs[i])
+    # the reward: -(w_wire (wire/2 deg)^2 + w_gripper (F_g/5000 kN)^2
+    #               + w_rate (phidot/rate scale)^2 + w_torque a^2)
+    w = wire / WIRE_SCALE_RAD
+    f = fg / GRIPPER_SCALE_N
+    g = s[7] / scal[4]
+    terms[i, 0] = weights[0] * w * w
+    terms[i, 1] = weights[1] * f * f
+    terms[i, 2] = weights[2] * g * g
+    terms[i, 3] = weights[3] * a * a
+    rew[i] = -(terms[i, 0] + terms[i, 1] + terms[i, 2] + terms[i, 3])
+    term[i] = (not finite) or abs(wire) > scal[3]
+
+
+@njit(cache=True)
+def _step_one(i, act, body, sea, setup, out):
+    """One control step of episode ``i``: the physics of a step, in one place."""
+    state, pvec, work, prev, s_m, ci, cd, k, _ = body
+    pre, pim, rre, rim, amp, omega, phase, wk, cu, raw, ku, ka, _, _ = sea
+    scal, iscal = setup[2], setup[3]
+    dt = scal[0]
+    n_sub = iscal[0]
+    h = n_sub * dt
+    a = act[i]                                   # the action, clipped like an actuator
+    if a > 1.0:
+        a = 1.0
+    elif a < -1.0:
+        a = -1.0
+    s = state[i]
+    p = pvec[i]
+    # wave kinematics at the end of the step, then at the RK4 stage times in between
+    k1 = k[i] + 1
+    if k1 % ANCHOR_EVERY == 0:
+        anchor(pre[i], pim[i], omega[i], phase[i], k1 * n_sub * dt)
+    else:
+        rotate(pre[i], pim[i], rre[i], rim[i])
+    raw_eta = sample(pre[i], pim[i], amp[i], wk[i], cu[i], raw[i, 1])
+    fill_rows(raw[i, 0], raw[i, 1], h, k[i] * n_sub * dt, scal[2], ku[i], ka[i])
+    # the integration: n_sub RK4 steps with the gimbal torque held, limits inside
+    for q in range(8):
+        prev[i, q] = s[q]
+    advance(s, p, a * scal[1], dt, n_sub, ku[i], ka[i], 0, s_m[i], ci[i], cd[i], work[i])
+    k[i] = k1
+    for q in range(3):
+        for j in range(raw.shape[3]):
+            raw[i, 0, q, j] = raw[i, 1, q, j]
+    # a non-finite state is rolled back and ends the episode
+    finite = True
+    for q in range(8):
+        if not math.isfinite(s[q]):
+            finite = False
+    if not finite:
+        for q in range(8):
+            s[q] = prev[i, q]
+    _finish(i, a, finite, raw_eta, body, sea, setup, out)
+
+
+# The entry points take the records' arrays flat (Engine._flat): numba types a tuple of
+# arrays passed from Python several microseconds slower than the arrays themselves, which
+# is a third of the single env's step; inside, they are grouped again.
+
+@njit(cache=True)
+def _step_serial(active, act, state, pvec, work, prev, s_m, ci, cd, k, sub, pre, pim, rre,
+                 rim, amp, omega, phase, wk, cu, raw, ku, ka, pvr, pvi, preview, weights,
+                 scal, iscal, obs, rew, terms, term, outs, eta):
+    body = (state, pvec, work, prev, s_m, ci, cd, k, sub)
+    sea = (pre, pim, rre, rim, amp, omega, phase, wk, cu, raw, ku, ka, pvr, pvi)
+    setup = (preview, weights, scal, iscal)
+    out = (obs, rew, terms, term, outs, eta)
+    for i in range(state.shape[0]):
+        if active[i]:
+            _step_one(i, act, body, sea, setup, out)
+
+
+@njit(cache=True, parallel=True)
+def _step_parallel(active, act, state, pvec, work, prev, s_m, ci, cd, k, sub, pre, pim, rre,
+                   rim, amp, omega, phase, wk, cu, raw, ku, ka, pvr, pvi, preview, weights,
+                   scal, iscal, obs, rew, terms, term, outs, eta):
+    body = (state, pvec, work, prev, s_m, ci, cd, k, sub)
+    sea = (pre, pim, rre, rim, amp, omega, phase, wk, cu, raw, ku, ka, pvr, pvi)
+    setup = (preview, weights, scal, iscal)
+    out = (obs, rew, terms, term, outs, eta)
+    for i in prange(state.shape[0]):
+        if active[i]:
+            _step_one(i, act, body, sea, setup, out)
+
+
+@njit(cache=True)
+def _observe_one(i, body, sea, setup, out):
+    """Sample the kinematics and observe episode ``i`` at its current time without stepping
+    (after a reset or a change of submergence); the reward terms are those of the state."""
+    pre, pim, _, _, amp, _, _, wk, cu, raw, _, _, _, _ = sea
+    raw_eta = sample(pre[i], pim[i], amp[i], wk[i], cu[i], raw[i, 0])
+    _finish(i, 0.0, True, raw_eta, body, sea, setup, out)
+
+
+CTRL_ZERO, CTRL_PD, CTRL_MOMENT = 0, 1, 2   # the whole-run kernels' controllers
+RUN_SERIES = ("pile_angle_deg", "wire_angle_deg", "gripper_force_kN", "cmg_moment_kNm",
+              "gimbal_angle_deg", "gimbal_rate_rad_s", "surface_elevation_m", "torque_Nm",
+              "wire_tension_kN")
+
+
+@njit(cache=True)
+def _run_one(i, n_steps, rec_every, kind, kp, kd, m_ref, ref_every, act, rec, body, sea,
+             setup, out):
+    """A whole episode ``i`` of ``n_steps`` control steps with its controller inside the
+    compiled loop (``CTRL_PD``: :func:`gyro_env.physics.dynamics.pd_torque` on the state;
+    ``CTRL_MOMENT``: :func:`gyro_env.physics.dynamics.moment_tracking_torque` of the moment history
+    ``m_ref[i]``, one value per ``ref_every`` steps; else no torque), recording
+    :data:`RUN_SERIES` every ``rec_every`` steps; returns the steps done (fewer if the
+    state became non-finite)."""
+    state, pvec = body[0], body[1]
+    scal = setup[2]
+    outs, eta = out[4], out[5]
+    dt = scal[0] * setup[3][0]
+    j = 0
+    for k in range(n_steps + 1):
+        s = state[i]
+        if kind[i] == CTRL_PD:
+            m = pd_torque(s[3], s[7], kp[i], kd[i])
+        elif kind[i] == CTRL_MOMENT:
+            m = moment_tracking_torque(s, pvec[i], m_ref[i, min(k // ref_every,
+                                                                m_ref.shape[1] - 1)], dt)
+        else:
+            m = 0.0
+        if k % rec_every == 0:
+            rec[i, j, 0] = math.degrees(s[2])
+            rec[i, j, 1] = math.degrees(outs[i, 0])
+            rec[i, j, 2] = outs[i, 1] * 1e-3
+            rec[i, j, 3] = outs[i, 3] * 1e-3
+            rec[i, j, 4] = math.degrees(s[3] - HALF_PI)
+            rec[i, j, 5] = s[7]
+            rec[i, j, 6] = eta[i, 0]
+            rec[i, j, 7] = m
+            rec[i, j, 8] = outs[i, 2] * 1e-3
+            j += 1
+        if k == n_steps:
+            break
+        act[i] = m / scal[1]
+        _step_one(i, act, body, sea, setup, out)
+        if out[3][i]:           # whole runs have no wire limit: only a non-finite state ends
+            return k
+    return n_steps
+
+
+@njit(cache=True, parallel=True)
+def _run_parallel(n_steps, rec_every, kind, kp, kd, m_ref, ref_every, act, rec, done, state,
+                  pvec, work, prev,
+                  s_m, ci, cd, k, sub, pre, pim, rre, rim, amp, omega, phase, wk, cu, raw, ku,
+                  ka, pvr, pvi, preview, weights, scal, iscal, obs, rew, terms, term, outs,
+                  eta):
+    body = (state, pvec, work, prev, s_m, ci, cd, k, sub)
+    sea = (pre, pim, rre, rim, amp, omega, phase, wk, cu, raw, ku, ka, pvr, pvi)
+    setup = (preview, weights, scal, iscal)
+    out = (obs, rew, terms, term, outs, eta)
+    for i in prange(state.shape[0]):
+        done[i] = _run_one(i, n_steps, rec_every, kind, kp, kd, m_ref, ref_every, act, rec,
+                           body, sea, setup, out)
+
+
+@njit(cache=True)
+def _run_serial(n_steps, rec_every, kind, kp, kd, m_ref, ref_every, act, rec, done, state,
+                pvec, work, prev,
+                  s_m, ci, cd, k, sub, pre, pim, rre, rim, amp, omega, phase, wk, cu, raw, ku,
+                  ka, pvr, pvi, preview, weights, scal, iscal, obs, rew, terms, term, outs,
+                  eta):
+    body = (state, pvec, work, prev, s_m, ci, cd, k, sub)
+    sea = (pre, pim, rre, rim, amp, omega, phase, wk, cu, raw, ku, ka, pvr, pvi)
+    setup = (preview, weights, scal, iscal)
+    out = (obs, rew, terms, term, outs, eta)
+    for i in range(state.shape[0]):
+        done[i] = _run_one(i, n_steps, rec_every, kind, kp, kd, m_ref, ref_every, act, rec,
+                           body, sea, setup, out)
+
+
+# ---------------------------------------------------------------------------------------
+
+
+def pd_action(state: np.ndarray, gains: tuple, max_torque_Nm: float) -> np.ndarray:
+    """The gimbal PD ``M_phi = K_p (pi/2 - phi) - K_d phidot`` on states ``(n, 8)``, as env
+    actions (torque / ``max_torque_Nm``): the reward baseline's shadow controller."""
+    kp, kd = gains
+    return pd_torque(np.ascontiguousarray(state[:, 3]), np.ascontiguousarray(state[:, 7]),
+                     kp, kd) / max_torque_Nm
+
+
