@@ -194,7 +194,7 @@ def check_sea_state(ap: argparse.ArgumentParser, hs: float, tp: float) -> None:
     not breaking-steep): an argparse error naming the flags, before any work."""
     import numpy as np
 
-    from gyro_env.engine.engine import draw_episode
+    from gyro_env.engine.config import draw_episode
     try:
         draw_episode(np.random.default_rng(0), (hs, hs), (0.0, 0.0), {"hs": hs, "tp": tp})
     except ValueError as exc:

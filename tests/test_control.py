@@ -6,7 +6,7 @@ import time
 import numpy as np
 import pytest
 
-from gyro_env.engine.engine import EngineConfig, EpisodeSpec, episode_train
+from gyro_env.engine.config import EngineConfig, EpisodeSpec, episode_train
 from gyro_env.physics.dynamics import make_plant
 from gyro_env.envs.monopile import engine_config
 from gyro_env.sea.forecast import LoadForecast, velocity_std

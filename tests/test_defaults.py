@@ -10,7 +10,7 @@ import pytest
 
 import gyro_env  # noqa: F401
 from gyro_env import defaults as D
-from gyro_env.engine.engine import EngineConfig
+from gyro_env.engine.config import EngineConfig
 from gyro_env.envs.monopile import engine_config
 from gyro_env.runs.simulation import run, run_batch
 from gyro_env.runs.simulation3d import Sea3D, run3d, run3d_batch

@@ -11,7 +11,8 @@ import pytest
 
 import gyro_env  # noqa: F401
 from conftest import assert_single_infos_match_vector_rows
-from gyro_env.engine.engine import CTRL_PD, Engine, EngineConfig, EpisodeSpec
+from gyro_env.engine.engine import CTRL_PD, Engine
+from gyro_env.engine.config import EngineConfig, EpisodeSpec
 from gyro_env.engine.kernels3d import SERIES_3D
 from gyro_env.envs.monopile3d import MonopileCMG3DEnv, engine_config3d
 from gyro_env.physics.model3d import Model3DConfig

@@ -104,11 +104,11 @@ def test_the_top_level_holds_only_the_parameters_and_the_cli():
         == {"__init__", "_pool", "episodes", "registry"}
 
 
-def test_the_parser_sees_lazy_and_relative_imports():
-    """Breaks if the graph missed imports inside functions or relative ones (the test would
+def test_the_parser_sees_lazy_and_top_level_imports():
+    """Breaks if the graph missed imports inside functions or at the top (the test would
     then pass vacuously)."""
-    assert "gyro_env.control.linear" in GRAPH["gyro_env.envs.monopile"]               # lazy, relative
-    assert "gyro_env.physics.dynamics" in GRAPH["gyro_env.engine.engine"]            # top, relative
+    assert "gyro_env.control.linear" in GRAPH["gyro_env.envs.monopile"]               # lazy
+    assert "gyro_env.physics.hydro" in GRAPH["gyro_env.engine.engine"]               # top
     assert "gyro_env.agents.studies.evaluation" in GRAPH["gyro_env.agents.studies.workability"]
 
 

@@ -9,7 +9,7 @@ import pytest
 
 from gyro_env.runs import bound as B
 from gyro_env.control import linear as L
-from gyro_env.engine.engine import EngineConfig, EpisodeSpec, episode_train
+from gyro_env.engine.config import EngineConfig, EpisodeSpec, episode_train
 from gyro_env.physics.dynamics import CMGConfig, make_plant
 from gyro_env.control.riccati_qp import solve_moment_programme
 from gyro_env.runs.simulation import wave_tables

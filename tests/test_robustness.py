@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 
 from gyro_env import CMGConfig, SystemParams, scenario
-from gyro_env.engine.engine import EngineConfig
+from gyro_env.engine.config import EngineConfig
 from gyro_env.envs.monopile import MonopileCMGEnv
 from gyro_env.physics.hydro import HydroConfig
 from gyro_env.runs.simulation import LoopController

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gyro_env.engine.engine import EngineConfig
+from gyro_env.engine.config import EngineConfig
 from gyro_env.defaults import MAX_TORQUE_NM
 from gyro_env.physics.dynamics import HALF_PI, pd_torque
 from gyro_env.engine.observation import obs_layout

@@ -36,7 +36,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gyro_env.engine.engine import EngineConfig
+from gyro_env.engine.config import EngineConfig
 from gyro_env.physics.dynamics import HALF_PI, P_HS, equilibrium_state, make_plant, moment_tracking_torque
 
 from gyro_env.agents.baselines.controllers import Controller, _config

@@ -12,8 +12,9 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from gyro_env.engine.engine import (DEFAULT_LOWERING_TO_M, ENGINE_CHECKS, Engine, EngineConfig, EpisodeSpec,
-    check_lowering_to, draw_episode, _range)
+from gyro_env.engine.engine import Engine
+from gyro_env.engine.config import (DEFAULT_LOWERING_TO_M, ENGINE_CHECKS, EngineConfig, EpisodeSpec,
+                                    check_lowering_to, draw_episode, _range)
 from gyro_env.defaults import CONTROL_DT_S, DT_S, ENV_COMPONENTS, ENV_RAMP_S, MAX_TORQUE_NM, SUBMERGENCE_M
 from gyro_env.physics.dynamics import CMG_MODELS, CMG_MODES, CMGConfig, DEFAULT_END_STOP_DEG
 from gyro_env.physics.hydro import HydroConfig

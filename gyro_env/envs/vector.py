@@ -27,7 +27,8 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from gyro_env.engine.engine import Engine, check_reset_options, draw_episode
+from gyro_env.engine.engine import Engine
+from gyro_env.engine.config import check_reset_options, draw_episode
 from gyro_env.envs.monopile import (DEFAULT_HS_RANGE, action_space, check_action, engine_config,
     episode_ranges, observation_space)
 from gyro_env.params import MAX_NUM_ENVS, check_int, check_seed, max_submergence_m

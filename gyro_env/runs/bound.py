@@ -40,7 +40,7 @@ from gyro_env._util.jit import njit
 
 from gyro_env.runs import statistics as stats
 from gyro_env.defaults import CONTROL_DT_S, DT_S, ENV_COMPONENTS, ENV_MPM_SKIP_S, ENV_RAMP_S
-from gyro_env.engine.engine import EngineConfig, EpisodeSpec, episode_train
+from gyro_env.engine.config import EngineConfig, EpisodeSpec, episode_train
 from gyro_env.physics.dynamics import CMGConfig, HALF_PI, P_HS, P_LCG, make_plant
 from gyro_env.physics.hydro import HydroConfig, drag_damping, equivalent_drag, morison_loads
 from gyro_env.control.linear import MNM, STATE_SCALE, MomentQP, pile_model

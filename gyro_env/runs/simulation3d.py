@@ -13,7 +13,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from gyro_env.runs import statistics as stats
-from gyro_env.engine.engine import CTRL_PD, CTRL_ZERO, DIRECTION_CHECKS, SPREADING_S_MAX, Engine
+from gyro_env.engine.engine import CTRL_PD, CTRL_ZERO, Engine
+from gyro_env.engine.config import DIRECTION_CHECKS, SPREADING_S_MAX
 from gyro_env.engine.kernels3d import SERIES_3D
 from gyro_env.physics.hydro import HydroConfig
 from gyro_env.physics.model3d import Plant3D, equilibrium_state3d
