@@ -251,7 +251,7 @@ def test_every_command_answers_help(command, capsys):
 
 def test_a_radar_cell_next_to_zero_is_refused_not_overflowed():
     # 580 m / 5e-324 is inf: int() of it raised OverflowError before the cap was checked
-    from gyro_env.sea.prediction import RadarConfig
+    from gyro_env.sea.sensors import RadarConfig
     for cell in (5e-324, 1e-300):
         with pytest.raises(ValueError, match="over a billion range cells"):
             RadarConfig(cell_m=cell)

@@ -14,7 +14,9 @@ import pytest
 from gyro_env.envs.monopile import MonopileCMGEnv
 from gyro_env.params import InputTypeError
 from gyro_env.envs.vector import MonopileCMGVectorEnv
-from gyro_env.sea.prediction import BuoyConfig, RadarConfig, WavePredictor, predictable_zone, skill
+from gyro_env.sea.prediction import (WavePredictor, skill)
+from gyro_env.sea.propagation import predictable_zone
+from gyro_env.sea.sensors import (BuoyConfig, RadarConfig)
 
 FIXED = {"hs": 2.0, "tp": 8.0, "wave_seed": 7, "submergence_m": 15.0}
 PREVIEW = (1.0, 2.0, 4.0)
@@ -346,7 +348,7 @@ def test_spreading_average_table_matches_the_quadrature():
     s from 1 to 30 (a wrong table offset, a missing conjugate for dx < 0 or a coarse step
     breaks it)."""
     from gyro_env.sea.waves import wave_number
-    from gyro_env.sea.prediction import _phase_factors, _phase_factors_direct
+    from gyro_env.sea.propagation import _phase_factors, _phase_factors_direct
     k = wave_number(np.linspace(0.3, 6.0, 200) * 2 * np.pi / 5.0, 40.0)
     dx = np.linspace(-700.0, 700.0, 41)
     for s in (1.0, 2.5, 8.0, 30.0):

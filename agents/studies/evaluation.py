@@ -76,7 +76,7 @@ class ControllerSpec:
             raise ValueError("an agent needs a path, and only an agent has one")
         if self.preview_s is not None and self.kind != "mpc":
             raise ValueError("only the MPC takes preview_s (an agent has its own sensor)")
-        from gyro_env.sea.prediction import SENSOR_KINDS
+        from gyro_env.sea.sensors import SENSOR_KINDS
         if self.sensor not in SENSOR_KINDS:
             raise ValueError(f"sensor must be one of {list(SENSOR_KINDS)}; got {self.sensor!r}")
         if self.sensor != "perfect" and self.preview_s is None:

@@ -34,7 +34,7 @@ import numpy as np
 from gyro_env.defaults import ENV_MPM_SKIP_S
 from gyro_env.envs.registration import env_id_for
 from gyro_env.seeds import HELD_OUT_SEED_BASE
-from gyro_env.sea.prediction import sensor_kind
+from gyro_env.sea.sensors import sensor_kind
 
 from gyro_env.agents.studies.evaluation import (THESIS_TPS, Case, ControllerSpec, Task, _job_key,  # noqa: F401
     run_controller, run_jobs)

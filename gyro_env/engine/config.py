@@ -20,7 +20,8 @@ from gyro_env.params import (SystemParams, check_bool, check_choice, check_field
 from gyro_env.physics.dynamics import CMGConfig
 from gyro_env.physics.hydro import HydroConfig
 from gyro_env.physics.model3d import Model3DConfig
-from gyro_env.sea.prediction import BuoyConfig, RadarConfig, WavePredictor
+from gyro_env.sea.prediction import WavePredictor
+from gyro_env.sea.sensors import (BuoyConfig, RadarConfig)
 from gyro_env.sea.spectra import Spectrum, spectrum as get_spectrum
 from gyro_env.sea.waves import irregular_waves, tp_range
 from gyro_env.seeds import TRAINING_SEEDS

@@ -21,7 +21,7 @@ from gyro_env.physics.hydro import HydroConfig
 from gyro_env.params import (SystemParams, check_choice, check_instance, check_int, check_number, check_seed,
     depth_note, max_submergence_m, scale_spin)
 from gyro_env.sea.spectra import spectrum as get_spectrum
-from gyro_env.sea.prediction import sensor_config, sensor_kind
+from gyro_env.sea.sensors import (sensor_config, sensor_kind)
 
 __all__ = ["MonopileCMGEnv", "engine_config", "action_space", "check_action"]
 
