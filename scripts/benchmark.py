@@ -209,7 +209,7 @@ def bench_3d(n_envs: int = 1024) -> dict:
     import gymnasium as gym
 
     import gyro_env  # noqa: F401
-    from gyro_env.physics.model3d import make_plant3d
+    from gyro_env.physics.plant3d import make_plant3d
     from gyro_env.control.linear import ring_pd_gains
     from gyro_env.runs.simulation3d import Sea3D, run3d
     plant = make_plant3d(configuration="single")

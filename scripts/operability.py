@@ -546,7 +546,8 @@ def _run(args, scatter, tasks, out: Path, given: list | None = None) -> dict:
     from gyro_env.agents.studies.operability import (ALPHA_BASE_CASE, WorkableCurve, alpha_row,
         summarize_controller)
     from gyro_env.agents.studies.workability import solve_task
-    from gyro_env.sea.climate import STATE_H, synthetic_series
+    from gyro_env.sea.climate import synthetic_series
+    from gyro_env.sea.scatter import STATE_H
     t_start = time.perf_counter()
     here = [_sized(t.controller.label, t.spin_momentum_scale) for t in tasks]
     cache = Cache(args.cache)

@@ -85,7 +85,7 @@ CI_LEVEL = 0.95
 
 
 def _plant(cfg: Config, yaw_k: float | None = None):
-    from gyro_env.physics.model3d import DEFAULT_YAW_STIFFNESS, make_plant3d
+    from gyro_env.physics.plant3d import (DEFAULT_YAW_STIFFNESS, make_plant3d)
     return make_plant3d(configuration=cfg.configuration, ring_scale=cfg.ring_scale,
                         mode=cfg.mode, yaw_stiffness_Nm_rad=yaw_k or DEFAULT_YAW_STIFFNESS)
 

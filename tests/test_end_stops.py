@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from gyro_env.physics.dynamics import HALF_PI, CMGConfig, equilibrium_state, make_plant, rhs
-from gyro_env.physics.model3d import CONFIGURATIONS, equilibrium_state3d, make_plant3d, rhs3d
+from gyro_env.physics.model3d import (equilibrium_state3d, rhs3d)
+from gyro_env.physics.plant3d import (CONFIGURATIONS, make_plant3d)
 from gyro_env.control.linear import ring_pd_gains
 from gyro_env.runs.simulation3d import Sea3D, run3d
 

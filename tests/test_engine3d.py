@@ -15,7 +15,7 @@ from gyro_env.engine.engine import CTRL_PD, Engine
 from gyro_env.engine.config import EngineConfig, EpisodeSpec
 from gyro_env.engine.kernels3d import SERIES_3D
 from gyro_env.envs.monopile3d import MonopileCMG3DEnv, engine_config3d
-from gyro_env.physics.model3d import Model3DConfig
+from gyro_env.physics.plant3d import Model3DConfig
 from gyro_env.seeds import HELD_OUT_SEED_BASE
 from gyro_env.control.linear import ring_pd_gains
 from gyro_env.runs.simulation3d import Sea3D, run3d
@@ -95,7 +95,7 @@ def test_engine_runs_batch_3d_runs_in_parallel_bit_for_bit():
     """Several 3-D runs in one engine call (prange) equal each run alone. Breaks if
     episodes share scratch (the torque, the work arrays) across threads."""
     from gyro_env.physics.hydro import HydroConfig
-    from gyro_env.physics.model3d import make_plant3d
+    from gyro_env.physics.plant3d import make_plant3d
     plants = [make_plant3d(configuration="scissored", submergence_m=z) for z in (10.0, 15.0, 20.0)]
     seas = [Sea3D(2.0, 6.5, h, 4.0, k) for k, h in enumerate((0.0, 30.0, -60.0))]
     trains = [s.train(n_components=50, depth=40.0, ramp_s=20.0) for s in seas]
@@ -128,7 +128,7 @@ def test_model3d_config_checks_its_fields():
     with pytest.raises(TypeError, match="yaw_damping_Nms_rad"):
         Model3DConfig(yaw_damping_Nms_rad="5")
     with pytest.raises(ValueError, match="a plant with 2 rings on an engine for 1"):
-        from gyro_env.physics.model3d import make_plant3d
+        from gyro_env.physics.plant3d import make_plant3d
         eng = Engine(engine_config3d(), 1)
         eng.prepare(EpisodeSpec(2.0, 7.0, 0, 15.0), plant=make_plant3d(configuration="scissored"))
 
@@ -186,7 +186,7 @@ def test_pd_per_ring_drives_the_native_vector_env():
 
 
 def test_run3d_batch_wants_one_entry_per_plant():
-    from gyro_env.physics.model3d import make_plant3d
+    from gyro_env.physics.plant3d import make_plant3d
     p, sea = make_plant3d(), Sea3D(2.0, 7.0)
     with pytest.raises(ValueError, match="pd_gains: one entry per plant"):
         from gyro_env.runs.simulation3d import run3d_batch

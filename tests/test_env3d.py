@@ -10,7 +10,7 @@ import pytest
 import gyro_env  # noqa: F401
 from gyro_env.runs import statistics as stats
 from gyro_env.agents.baselines.controllers import PDPerCMG
-from gyro_env.physics.model3d import CONFIGURATIONS
+from gyro_env.physics.plant3d import CONFIGURATIONS
 from gyro_env.control.linear import ring_pd_gains
 from gyro_env.runs.simulation3d import Sea3D, run3d
 

@@ -21,7 +21,7 @@ from gyro_env.envs.monopile import MonopileCMGEnv
 from gyro_env.envs.monopile3d import MonopileCMG3DEnv
 from gyro_env.seeds import HELD_OUT_SEED_BASE, TRAINING_SEEDS
 from gyro_env.runs.simulation3d import Sea3D, run3d
-from gyro_env.physics.model3d import make_plant3d
+from gyro_env.physics.plant3d import make_plant3d
 
 FIXED = {"hs": 2.0, "tp": 7.0, "wave_seed": 3, "heading_deg": 20.0, "spreading_s": 8.0}
 SHORT = {"episode_s": 1.0}                   # short episodes: quick tests
@@ -279,6 +279,6 @@ def test_make_vec_builds_the_native_vector_env_equal_to_single_envs():
 def test_the_3d_plant_checks_its_fields_outside_the_env(kw, field):
     """make_plant3d (the study's and run3d's way in) refused none of these: a NaN rate limit
     let the gimbal reach 13 rad/s, a negative stop acted as its absolute value."""
-    from gyro_env.physics.model3d import make_plant3d
+    from gyro_env.physics.plant3d import make_plant3d
     with pytest.raises((ValueError, TypeError), match=field):
         make_plant3d(**kw)

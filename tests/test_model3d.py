@@ -8,8 +8,9 @@ import pytest
 
 from gyro_env.physics.dynamics import advance, equilibrium_state, make_plant, pd_torque
 from gyro_env.control.linear import linear_model, tune_pd
-from gyro_env.physics.model3d import (CONFIGURATIONS, energy3d, equilibrium_state3d, free_motion3d,
-    linear_model3d, make_plant3d, natural_frequencies_hz, numerical_jacobian3d, rhs3d)
+from gyro_env.physics.model3d import (energy3d, equilibrium_state3d, free_motion3d, linear_model3d,
+                                      natural_frequencies_hz, numerical_jacobian3d, rhs3d)
+from gyro_env.physics.plant3d import (CONFIGURATIONS, make_plant3d)
 from gyro_env.runs.simulation import wave_tables
 from gyro_env.engine.engine import Engine
 from gyro_env.physics.hydro import HydroConfig

@@ -21,7 +21,7 @@ from gyro_env.engine import engine as core
 from gyro_env.engine.engine import Engine
 from gyro_env.engine.config import EngineConfig, EpisodeSpec
 from gyro_env.physics.dynamics import make_plant
-from gyro_env.physics.model3d import Model3DConfig
+from gyro_env.physics.plant3d import Model3DConfig
 from gyro_env.engine.models import REWARD_TERMS, PlanarPile, SpatialPile, model_for
 
 

@@ -12,8 +12,8 @@ from scipy import stats
 
 from gyro_env import cli
 from gyro_env.agents.studies import cmg_power, operability as op
-from gyro_env.sea.climate import (NORTH_SEA, NORTHERN_NORTH_SEA, Scatter, SyntheticSeries, read_scatter_csv,
-    site, synthetic_series)
+from gyro_env.sea.climate import (NORTH_SEA, NORTHERN_NORTH_SEA, SyntheticSeries, site, synthetic_series)
+from gyro_env.sea.scatter import (Scatter, read_scatter_csv)
 
 REPO = Path(__file__).resolve().parents[1]
 COMMITTED = REPO / "docs" / "results" / "operability" / "results.json"

@@ -44,7 +44,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gyro_env.sea.climate import STATE_H, Scatter, SyntheticSeries
+from gyro_env.sea.climate import SyntheticSeries
+from gyro_env.sea.scatter import (STATE_H, Scatter)
 from gyro_env.params import check_choice, check_int, check_number, check_numbers
 
 __all__ = ["AlphaTable", "ALPHA_BASE_CASE", "alpha", "alpha_row", "limit_hs", "WorkableCurve",

@@ -19,7 +19,7 @@ from gyro_env.params import (SystemParams, check_bool, check_choice, check_field
                              check_seed, check_sequence, depth_note, max_submergence_m, optional)
 from gyro_env.physics.dynamics import CMGConfig
 from gyro_env.physics.hydro import HydroConfig
-from gyro_env.physics.model3d import Model3DConfig
+from gyro_env.physics.plant3d import Model3DConfig
 from gyro_env.sea.prediction import WavePredictor
 from gyro_env.sea.sensors import (BuoyConfig, RadarConfig)
 from gyro_env.sea.spectra import Spectrum, spectrum as get_spectrum

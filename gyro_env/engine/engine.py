@@ -28,7 +28,7 @@ import numpy as np
 
 from gyro_env.physics.hydro import HydroConfig, strips
 from gyro_env.physics.lowering import winch_payout, winch_profile
-from gyro_env.physics.model3d import Model3DConfig
+from gyro_env.physics.plant3d import Model3DConfig
 from gyro_env.engine.observation import GRIPPER_SCALE_N, OBS_BASE, PILE_ONLY, WIRE_SCALE_RAD, obs_names
 from gyro_env.params import wire_length_for
 from gyro_env.seeds import HELD_OUT_SEED_BASE, TRAINING_SEEDS

@@ -29,7 +29,8 @@ import numpy as np
 
 from gyro_env.engine import kernels2d as core2d, kernels3d as core3d
 from gyro_env.physics.dynamics import HALF_PI, N_P, P_L0, P_L0DOT, P_LCG, equilibrium_state, make_plant
-from gyro_env.physics.model3d import N_P3, P3_L0, P3_L0DOT, P3_LCG, WORK_SIZE, equilibrium_state3d
+from gyro_env.physics.model3d import (WORK_SIZE, equilibrium_state3d)
+from gyro_env.physics.plant3d import (N_P3, P3_L0, P3_L0DOT, P3_LCG)
 from gyro_env.engine.observation import obs_layout, obs_layout_3d
 from gyro_env.sea.waves import spreading_directions
 

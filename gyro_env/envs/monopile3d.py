@@ -12,7 +12,7 @@ import numpy as np
 from gyro_env.engine.config import (DIRECTION_CHECKS, RESET_OPTIONS_3D, REWARD_WEIGHT_MAX, EngineConfig,
                                     EpisodeSpec, _range, draw_episode)
 from gyro_env.envs.monopile import MonopileCMGEnv, engine_config
-from gyro_env.physics.model3d import DEFAULT_YAW_STIFFNESS, Model3DConfig
+from gyro_env.physics.plant3d import (DEFAULT_YAW_STIFFNESS, Model3DConfig)
 from gyro_env.engine.observation import obs_layout_3d, obs_names_3d
 from gyro_env.params import check_number, check_numbers, depth_note, max_submergence_m
 from gyro_env.envs.vector import MonopileCMGVectorEnv

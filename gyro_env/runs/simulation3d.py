@@ -17,7 +17,8 @@ from gyro_env.engine.engine import CTRL_PD, CTRL_ZERO, Engine
 from gyro_env.engine.config import DIRECTION_CHECKS, SPREADING_S_MAX
 from gyro_env.engine.kernels3d import SERIES_3D
 from gyro_env.physics.hydro import HydroConfig
-from gyro_env.physics.model3d import Plant3D, equilibrium_state3d
+from gyro_env.physics.model3d import equilibrium_state3d
+from gyro_env.physics.plant3d import Plant3D
 from gyro_env.params import check_fields, check_instance, check_number, check_positive, check_seed
 from gyro_env.defaults import CONTROL_DT_S, DT_S, RUN_COMPONENTS, RUN_RAMP_S
 from gyro_env.sea.waves import WaveTrain, irregular_waves, spreading_directions
