@@ -83,7 +83,8 @@ def _curves(args, camp, root) -> dict:
     from gyro_env.agents.learned.campaign import learning_curves, plot_learning_curves
     from gyro_env.agents.baselines.controllers import PDController
     from gyro_env.agents.baselines.mpc import PreviewMPC
-    from gyro_env.agents.learned.training import EvalOnGrid, prepare
+    from gyro_env.agents.learned.training import prepare
+    from gyro_env.agents.learned.callbacks import EvalOnGrid
     cli.check_out(args, args.curves, command="campaign-curves")
     curves = learning_curves(camp, root)
     if not curves:

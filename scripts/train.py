@@ -50,7 +50,8 @@ import json
 from pathlib import Path
 
 from gyro_env import cli
-from gyro_env.agents.learned.training import ENV_ID, TRAINABLE, TrainSettings, json_safe, train
+from gyro_env.agents.learned.training import (ENV_ID, TRAINABLE, TrainSettings, train)
+from gyro_env.agents.learned.callbacks import json_safe
 
 
 def parse(argv=None):

@@ -29,8 +29,10 @@ from gyro_env.params import (check_bool, check_choice, check_fields, check_insta
     check_positive, optional)
 from gyro_env.envs.registration import NAMESPACE, canonical_env_id, physics_of
 from gyro_env.seeds import VALIDATION_SEED_BASE
-
 from gyro_env.agents.learned.zoo import parse_python_literal, read_yaml
+from gyro_env.agents.learned.callbacks import (CHECKPOINTS, EvalOnGrid, VALIDATION_TPS, json_safe,  # noqa: F401
+                                               latest_checkpoint, learning_curve, make_callbacks,
+                                               save_checkpoint, write_json)
 
 __all__ = ["ENV_ID", "ZOO_KEYS", "VALIDATION_SEED_BASE", "VALIDATION_TPS", "TRAINABLE",
            "TrainSettings", "prepare", "train", "hyperparams_file", "load_hyperparams",
@@ -40,8 +42,6 @@ __all__ = ["ENV_ID", "ZOO_KEYS", "VALIDATION_SEED_BASE", "VALIDATION_TPS", "TRAI
 ENV_ID = f"{NAMESPACE}/{registration.ENV_ID}"   # RL Zoo's form of the default env id
 ZOO_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "policy_kwargs", "env_kwargs",
             "env_wrapper", "frame_stack", "callback", "vec_env_wrapper", "monitor_kwargs")
-VALIDATION_TPS = (5.0, 6.5, 8.0)
-
 
 def hyperparams_file(algo: str) -> Path:
     """The shipped RL-Zoo YAML for ``algo`` (package data: ``gyro_env/agents/hyperparams``)."""
@@ -102,166 +102,6 @@ def resolve(hp: dict, overrides: dict | None = None) -> tuple[dict, dict]:
         hp["train_freq"] = tuple(hp["train_freq"])
     return run, hp
 
-
-class EvalOnGrid:
-    """Mean episode reward and MPM wire angle of a policy on the validation sea states
-    (Hs 2 m, 15 m, Tp 5.0 / 6.5 / 8.0 s, seeds apart from training and test, 300 s)."""
-
-    def __init__(self, env_kwargs: dict, episode_s: float = 300.0):
-        from gyro_env.agents.studies.evaluation import sea_state_grid
-        self.cases = sea_state_grid(VALIDATION_TPS, n_seeds=1, seed_base=VALIDATION_SEED_BASE)
-        self.env_kwargs = {k: v for k, v in env_kwargs.items()
-                           if k not in ("hs_range", "submergence_range", "episode_s")}
-        self.episode_s = episode_s
-
-    def __call__(self, predictor) -> tuple[float, float]:
-        from gyro_env.envs.vector import MonopileCMGVectorEnv
-
-        from gyro_env.agents.episodes import rollout
-        venv = MonopileCMGVectorEnv(len(self.cases), episode_s=self.episode_s, **self.env_kwargs)
-        opts = {"hs": [c.hs for c in self.cases], "tp": [c.tp for c in self.cases],
-                "wave_seed": [c.seed for c in self.cases],
-                "submergence_m": [c.submergence_m for c in self.cases]}
-        eps = rollout(venv, predictor, seed=0, options=opts)
-        return (float(np.mean([e.total_reward for e in eps])),
-                float(np.mean([e.mpm("wire_angle_deg") for e in eps])))
-
-
-def make_callbacks(out: Path, env_kwargs: dict, eval_every: int, ckpt_every: int, n_envs: int,
-                   venv_norm, algo: str, policy_name: str = "MlpPolicy", residual=None,
-                   resumed: dict | None = None, elapsed_s: float = 0.0):
-    """The validation callback (keeps the validation-best policy in ``out/best`` in the safe
-    agent format) and the checkpoint callback (``out/checkpoints/step-<n>``: SB3's
-    pickle-based model file, the normalization's statistics and the validation records so
-    far, for resuming only). ``resumed``: a checkpoint's state to continue from."""
-    from stable_baselines3.common.callbacks import BaseCallback
-
-    from gyro_env.agents.learned.saved import Agent, save_agent
-
-    evaluator = EvalOnGrid(env_kwargs)
-    resumed = resumed or {}
-
-    class GridEval(BaseCallback):
-        def __init__(self):
-            super().__init__()
-            self.records: list[tuple] = [tuple(r) for r in resumed.get("records", [])]
-            self.best = resumed.get("best", -np.inf)
-            self.t0 = time.time() - elapsed_s
-
-        def _evaluate(self):
-            agent = Agent(self.model.policy, venv_norm, env_kwargs, residual=residual)
-            r, mpm = evaluator(agent)
-            self.records.append((self.num_timesteps, r, mpm, time.time() - self.t0))
-            self.logger.record("eval/mean_reward", r)
-            self.logger.record("eval/mpm_wire_deg", mpm)
-            if r > self.best:
-                self.best = r
-                save_agent(out / "best", self.model, venv_norm, algo=algo, env_kwargs=env_kwargs,
-                           policy_name=policy_name, residual=residual,
-                           metadata={"num_timesteps": int(self.num_timesteps),
-                                     "validation_reward": r, "validation_mpm_wire_deg": mpm})
-            np.savez(out / "evaluations.npz", records=np.array(self.records))
-
-        def _on_training_start(self):
-            if not resumed:
-                self._evaluate()
-
-        def _on_step(self) -> bool:
-            if self.n_calls % max(1, eval_every // n_envs) == 0:
-                self._evaluate()
-            return True
-
-    class Checkpoint(BaseCallback):
-        def _on_step(self) -> bool:
-            if self.n_calls % max(1, ckpt_every // n_envs) == 0:
-                save_checkpoint(out, self.model, venv_norm,
-                                {"num_timesteps": int(self.model.num_timesteps),
-                                 "elapsed_s": time.time() - grid.t0,
-                                 "records": [list(map(float, r)) for r in grid.records],
-                                 "best": float(grid.best)})
-            return True
-
-    grid = GridEval()
-    return grid, Checkpoint()
-
-
-CHECKPOINTS = "checkpoints"
-
-
-def save_checkpoint(out: Path, model, norm, state: dict) -> Path:
-    """``out/checkpoints/step-<n>``: the model (SB3's own file), the normalization's running
-    statistics and ``state.json`` (written last: a folder without it is incomplete), then the
-    older checkpoints removed."""
-    folder = out / CHECKPOINTS / f"step-{state['num_timesteps']:012d}"
-    folder.mkdir(parents=True, exist_ok=True)
-    model.save(folder / "model.zip")
-    if hasattr(model, "replay_buffer") and model.replay_buffer is not None:
-        model.save_replay_buffer(folder / "replay_buffer.pkl")
-    if norm is not None:
-        np.savez(folder / "normalization.npz", obs_mean=norm.obs_rms.mean,
-                 obs_var=norm.obs_rms.var, obs_count=norm.obs_rms.count,
-                 ret_mean=norm.ret_rms.mean, ret_var=norm.ret_rms.var,
-                 ret_count=norm.ret_rms.count)
-    tmp = folder / "state.json.tmp"
-    tmp.write_text(json.dumps(state) + "\n")
-    tmp.replace(folder / "state.json")
-    import shutil
-    for old in (out / CHECKPOINTS).iterdir():
-        if old != folder and old.name.startswith("step-"):
-            shutil.rmtree(old, ignore_errors=True)
-    return folder
-
-
-def latest_checkpoint(out: Path) -> Path | None:
-    """The newest complete checkpoint in a run folder (``state.json`` present), or None."""
-    found = sorted(d for d in (out / CHECKPOINTS).glob("step-*")
-                   if (d / "state.json").is_file() and (d / "model.zip").is_file()) \
-        if (out / CHECKPOINTS).is_dir() else []
-    return found[-1] if found else None
-
-
-def learning_curve(out: Path, records: np.ndarray, pd_reward: float, pd_mpm: float,
-                   title: str) -> None:
-    """``learning_curve.png``: validation reward and MPM wire angle against steps."""
-    if records.size == 0:
-        return
-    matplotlib = require("matplotlib", "the learning-curve plot")
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(1, 2, figsize=(10, 3.6))
-    ax[0].plot(records[:, 0], records[:, 1], "o-", ms=3, label="agent")
-    ax[0].axhline(pd_reward, color="k", ls="--", lw=1, label="thesis PD")
-    ax[0].set_ylabel("mean episode reward (validation)")
-    ax[1].plot(records[:, 0], records[:, 2], "o-", ms=3, label="agent")
-    ax[1].axhline(pd_mpm, color="k", ls="--", lw=1, label="thesis PD")
-    ax[1].set_ylabel("MPM wire angle (deg, validation)")
-    for a in ax:
-        a.set_xlabel("environment steps")
-        a.grid(alpha=0.3)
-        a.legend(fontsize=8)
-    fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
-    fig.savefig(out / "learning_curve.png", dpi=110)
-    plt.close(fig)
-
-
-def json_safe(obj):
-    """Settings for config files: callables (schedules) by their YAML value, tuples as lists."""
-    if isinstance(obj, dict):
-        return {str(k): json_safe(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [json_safe(v) for v in obj]
-    if isinstance(obj, type):
-        return f"{obj.__module__}.{obj.__qualname__}"
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return str(obj)
-    if isinstance(obj, (np.floating, np.integer)):
-        return obj.item()
-    return obj
-
-
-def write_json(path: Path, data: dict) -> None:
-    path.write_text(json.dumps(json_safe(data), indent=1) + "\n")
 
 
 # ---------------------------------------------------------------- training as a library
@@ -492,11 +332,9 @@ def train(s: TrainSettings, *, prepared: dict | None = None) -> tuple[Path, dict
     torch = require("torch", "training")
     require("stable_baselines3", "training")
     from stable_baselines3.common.utils import set_random_seed
-    from stable_baselines3.common.vec_env import VecNormalize
 
     from gyro_env.agents.baselines.controllers import PDController
-    from gyro_env.agents.learned.saved import ALGORITHMS, save_agent
-    from gyro_env.agents.learned.sb3 import make_sb3_vec_env
+    from gyro_env.agents.learned.saved import save_agent
 
     yaml = require("yaml", "training")
     torch.set_num_threads(s.threads)
@@ -512,44 +350,8 @@ def train(s: TrainSettings, *, prepared: dict | None = None) -> tuple[Path, dict
         ckpt = latest_checkpoint(out) if resumable else None
         state = json.loads((ckpt / "state.json").read_text()) if ckpt else None
         set_random_seed(s.seed)
-        venv = make_sb3_vec_env(n_envs, **env_kwargs)
-        # a resumed run draws new episodes (the seed advanced by the steps done)
-        venv.seed(s.seed if state is None else s.seed + int(state["num_timesteps"]))
-        if residual is not None:
-            from gyro_env.agents.learned.residual import ResidualVecEnv
-            venv = ResidualVecEnv(venv, residual, venv.get_attr("cfg")[0])
-        norm = None
-        if run["normalize"] is not False:
-            nk = dict(run["normalize"])
-            if "gamma" in algo_kwargs:
-                nk.setdefault("gamma", algo_kwargs["gamma"])
-            venv = norm = VecNormalize(venv, **nk)
-            if state is not None and (ckpt / "normalization.npz").is_file():
-                with np.load(ckpt / "normalization.npz") as z:
-                    norm.obs_rms.mean, norm.obs_rms.var = z["obs_mean"], z["obs_var"]
-                    norm.obs_rms.count = float(z["obs_count"])
-                    norm.ret_rms.mean, norm.ret_rms.var = z["ret_mean"], z["ret_var"]
-                    norm.ret_rms.count = float(z["ret_count"])
-        tb = None
-        try:
-            import tensorboard  # noqa: F401
-            tb = str(out / "tb")
-        except ImportError:
-            pass
-        module, name = ALGORITHMS[s.algo]
-        cls = getattr(require(module, f"training {name}"), name)
-        if state is None:
-            model = cls(policy_name, venv, seed=s.seed, verbose=0, tensorboard_log=tb,
-                        device=s.device, policy_kwargs=run.get("policy_kwargs"), **algo_kwargs)
-        else:
-            # SB3's own file, from this run's private partial folder (output_dir checks that
-            # it is this user's and writable by nobody else before continuing in it)
-            schedules = {k: algo_kwargs[k] for k in ("learning_rate", "clip_range")
-                         if k in algo_kwargs}
-            model = cls.load(ckpt / "model.zip", env=venv, device=s.device,
-                             custom_objects=schedules, tensorboard_log=tb)
-            if (ckpt / "replay_buffer.pkl").is_file():
-                model.load_replay_buffer(ckpt / "replay_buffer.pkl")
+        venv, norm = _training_env(s, p, state, ckpt)
+        model = _model(s, p, venv, state, ckpt, out)
         resolved = {"algo": s.algo, "env_id": f"{NAMESPACE}/{p['env_id']}", "seed": s.seed,
                     "n_envs": n_envs, "n_timesteps": total, "normalize": run["normalize"],
                     "policy": policy_name, "policy_kwargs": p["hp"].get("policy_kwargs"),
@@ -602,6 +404,59 @@ def train(s: TrainSettings, *, prepared: dict | None = None) -> tuple[Path, dict
         (out / "training.json").write_text(json.dumps(info, indent=1))
         venv.close()
     return p["out"], info
+
+
+def _training_env(s: TrainSettings, p: dict, state: dict | None, ckpt: Path | None):
+    """The run's vector env: SB3's adapter, the residual wrapper, the normalization (its
+    statistics from the checkpoint when resuming). Returns the env and the normalization."""
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from gyro_env.agents.learned.sb3 import make_sb3_vec_env
+    run, algo_kwargs = p["run"], p["algo_kwargs"]
+    venv = make_sb3_vec_env(p["n_envs"], **p["env_kwargs"])
+    # a resumed run draws new episodes (the seed advanced by the steps done)
+    venv.seed(s.seed if state is None else s.seed + int(state["num_timesteps"]))
+    if p["residual"] is not None:
+        from gyro_env.agents.learned.residual import ResidualVecEnv
+        venv = ResidualVecEnv(venv, p["residual"], venv.get_attr("cfg")[0])
+    norm = None
+    if run["normalize"] is not False:
+        nk = dict(run["normalize"])
+        if "gamma" in algo_kwargs:
+            nk.setdefault("gamma", algo_kwargs["gamma"])
+        venv = norm = VecNormalize(venv, **nk)
+        if state is not None and (ckpt / "normalization.npz").is_file():
+            with np.load(ckpt / "normalization.npz") as z:
+                norm.obs_rms.mean, norm.obs_rms.var = z["obs_mean"], z["obs_var"]
+                norm.obs_rms.count = float(z["obs_count"])
+                norm.ret_rms.mean, norm.ret_rms.var = z["ret_mean"], z["ret_var"]
+                norm.ret_rms.count = float(z["ret_count"])
+    return venv, norm
+
+
+def _model(s: TrainSettings, p: dict, venv, state: dict | None, ckpt: Path | None, out: Path):
+    """A new SB3 model of the run's algorithm, or the checkpoint's when resuming."""
+    from gyro_env.agents.learned.saved import ALGORITHMS
+    run, algo_kwargs = p["run"], p["algo_kwargs"]
+    tb = None
+    try:
+        import tensorboard  # noqa: F401
+        tb = str(out / "tb")
+    except ImportError:
+        pass
+    module, name = ALGORITHMS[s.algo]
+    cls = getattr(require(module, f"training {name}"), name)
+    if state is None:
+        return cls(run.get("policy", "MlpPolicy"), venv, seed=s.seed, verbose=0, tensorboard_log=tb,
+                   device=s.device, policy_kwargs=run.get("policy_kwargs"), **algo_kwargs)
+    # SB3's own file, from this run's private partial folder (output_dir checks that it is
+    # this user's and writable by nobody else before continuing in it)
+    schedules = {k: algo_kwargs[k] for k in ("learning_rate", "clip_range") if k in algo_kwargs}
+    model = cls.load(ckpt / "model.zip", env=venv, device=s.device, custom_objects=schedules,
+                     tensorboard_log=tb)
+    if (ckpt / "replay_buffer.pkl").is_file():
+        model.load_replay_buffer(ckpt / "replay_buffer.pkl")
+    return model
 
 
 def _imitate(model, norm, env_kwargs: dict, p: dict, s: TrainSettings, out: Path) -> dict:

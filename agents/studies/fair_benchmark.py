@@ -447,7 +447,7 @@ def tune_weights(kind: str, grid: dict | None = None, *, duration_s: float = 600
 
     from gyro_env.seeds import VALIDATION_SEED_BASE
 
-    from gyro_env.agents.learned.training import VALIDATION_TPS
+    from gyro_env.agents.learned.callbacks import VALIDATION_TPS
     if kind not in TUNING_GRID:
         raise ValueError(f"kind must be one of {list(TUNING_GRID)}; got {kind!r}")
     grid = grid or TUNING_GRID[kind]
