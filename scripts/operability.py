@@ -55,15 +55,14 @@ import os
 import shlex
 import sys
 import time
-from dataclasses import replace
 from pathlib import Path
 
-import numpy as np
 
 from gyro_env import cli
 from gyro_env.agents.studies.operability_report import plots as write_plots, report, row_t
 from gyro_env.agents.studies.task_cache import Cache, run_cached
-from gyro_env.agents.studies.operability import check_earlier_controller, check_earlier_provenance
+from gyro_env.agents.studies.operability_tasks import (bound_results, cmg_sizes, drive_power, earlier_records, json_default,
+                                                   record_headings, share_outside, sized_label, task_key)
 
 DEFAULT_TPS = (4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0, 11.0, 12.0, 13.0, 14.0, 16.0)
 BEYOND = ("unworkable", "error", "nearest")
@@ -247,11 +246,6 @@ def _checked(ap: argparse.ArgumentParser, args: argparse.Namespace) -> argparse.
 
 # ---------------------------------------------------------------- what to run
 
-def _sized(label: str, scale: float) -> str:
-    """A controller's name at a CMG size: ``PD``, ``PD (2x)``."""
-    return label if scale == 1.0 else f"{label} ({scale:g}x)"
-
-
 def _controller_list(names: str, flag: str) -> list:
     by = _specs()
     out = []
@@ -295,40 +289,6 @@ def build_tasks(args) -> list:
     return [t for i, t in enumerate(tasks) if keys.index(keys[i]) == i]
 
 
-def _key(kind: str, task, extra=None) -> str:
-    from gyro_env.agents.studies.workability import _task_dict
-    return json.dumps([kind, _task_dict(task), extra], sort_keys=True)
-
-
-
-
-def _solve_bound_tp(task, starts):
-    from gyro_env.agents.studies.operability import solve_bound_task
-    return solve_bound_task(task, starts)
-
-
-def _drive(spec, sea_states, scale, duration, submergence):
-    from gyro_env.agents.studies.cmg_power import drive_power
-    return drive_power(spec, sea_states, spin_momentum_scale=scale, duration_s=duration,
-                       submergence_m=submergence)
-
-
-def _start_for_bound(results: list, scale: float, tp: float, n_seeds: int):
-    """Per seed, where the bound's search starts at ``tp``: the roots of the best
-    controller at this size (the largest mean workable Hs at ``tp``, interpolated)."""
-    best, h_best = None, -1.0
-    for r in results:
-        tk = r["task"]
-        if tk["spin_momentum_scale"] != scale:
-            continue
-        per = np.array(r["hs_limit_per_seed"])
-        tps = np.array(tk["tps"])
-        row = np.array([np.interp(tp, tps, per[:, k]) for k in range(per.shape[1])])
-        if row.mean() > h_best and per.shape[1] >= n_seeds:
-            best, h_best = row[:n_seeds], row.mean()
-    return None if best is None else [best.tolist()]
-
-
 # ---------------------------------------------------------------- main
 
 def main(argv=None) -> dict:
@@ -369,8 +329,8 @@ def _added_tasks(args, given: list) -> list:
     sub = argparse.Namespace(**vars(args))
     sub.controllers, sub.agent, sub.scales = args.add_controllers, args.add_agents, [1.0]
     tasks = build_tasks(sub)
-    have = {_sized(r["label"], float(r["task"]["spin_momentum_scale"])) for r in given}
-    clash = sorted({_sized(t.controller.label, t.spin_momentum_scale) for t in tasks} & have)
+    have = {sized_label(r["label"], float(r["task"]["spin_momentum_scale"])) for r in given}
+    clash = sorted({sized_label(t.controller.label, t.spin_momentum_scale) for t in tasks} & have)
     if clash:
         raise ValueError(f"--from-results {args.from_results} already has {clash}: add only "
                          "controllers it lacks")
@@ -388,9 +348,16 @@ def earlier_results(args) -> list[dict]:
     path = Path(args.from_results)
     doc = read_json(path, "--from-results")
     try:
-        settings, controllers = doc["settings"], doc["controllers"]
+        settings = doc["settings"]
         _check_settings(args, path, settings)
-        return _earlier(args, path, doc, settings, controllers)
+        for k in ROOT_SEARCH_ARGS:
+            if k in settings:
+                setattr(args, k, settings[k])
+        args.tp_list = list(args.tps)
+        records, provenance = earlier_records(path, doc)
+        args.earlier_command, args.earlier_added = provenance["command"], provenance["added"]
+        args.earlier_version, args.earlier_compute_s = provenance["version"], provenance["compute_s"]
+        return records
     except InputFileError:
         raise
     except (OSError, ValueError, KeyError, TypeError, AttributeError) as exc:
@@ -435,134 +402,29 @@ def _check_settings(args, path, settings) -> None:
                                  f"valid --{k.replace('_', '-')}")
 
 
-
-
-def _earlier(args, path, doc, settings, controllers) -> list[dict]:
-    import numpy as np
-    for k in ROOT_SEARCH_ARGS:
-        if k in settings:
-            setattr(args, k, settings[k])
-    args.tp_list = list(args.tps)
-    out = []
-    from gyro_env._util.files import check_label
-    if not isinstance(controllers, dict) or not controllers:
-        raise ValueError(f"--from-results {path}: no controllers' curves in it")
-    for name, c in controllers.items():
-        check_label(name, f"--from-results {path}: controllers")
-        check_earlier_controller(path, name, c)
-        if "hs_limit_per_seed" not in c:
-            raise ValueError(f"--from-results {path}: {name!r} has no per-seed workable Hs "
-                             "(hs_limit_per_seed)")
-        tps = [float(t) for t in c.get("tp_s", c["workable_hs_m"])]
-        per_seed = np.array(c["hs_limit_per_seed"], float)
-        if not (np.all(np.isfinite(per_seed)) and np.all(per_seed >= 0)):
-            raise ValueError(f"--from-results {path}: {name!r}'s per-seed workable Hs must be "
-                             "finite numbers >= 0")
-        scale = float(c["spin_momentum_scale"])
-        base = name[:-len(f" ({scale:g}x)")] if scale != 1.0 else name
-        label = base if _sized(base, scale) == name else name     # "PD (2x)" -> "PD"
-        r = {"label": label, "kind": c["kind"],
-             "task": {"tps": tps, "n_seeds": int(c["n_seeds"]), "spin_momentum_scale": scale,
-                      "controller": {"kind": c["kind"],
-                                     "gravity_lever": c.get("gravity_lever")}},
-             "hs_limit_per_seed": per_seed.tolist(),
-             "hs_limit_mean": [float(c["workable_hs_m"][k]) for k in c["workable_hs_m"]],
-             "hs_limit_std": [float(c["workable_hs_std_m"][k])
-                              for k in c["workable_hs_std_m"]],
-             "censored_low": c["censored_low"], "censored_high": c["censored_high"],
-             "evaluations": c.get("evaluations", 0), "power": c.get("power"),
-             "from": str(path)}
-        if per_seed.shape != (len(tps), r["task"]["n_seeds"]) or not np.allclose(
-                per_seed.mean(axis=1), r["hs_limit_mean"], rtol=1e-9, atol=1e-12):
-            raise ValueError(f"--from-results {path}: {name!r}'s per-seed workable Hs do not "
-                             "match its curve (a file edited by hand?)")
-        out.append(r)
-    # the simulation's command, also through a chain of re-weightings, and the runs that
-    # added rows on the way
-    check_earlier_provenance(path, doc)
-    base = doc.get("from_results") or {}
-    args.earlier_command = base.get("command") or doc.get("command")
-    args.earlier_added = list(base.get("added", []))
-    args.earlier_version = base.get("version") if base else doc.get("package_version")
-    # what the simulation cost (its own record, kept through the chain)
-    args.earlier_compute_s = base.get("compute_s") if base else doc.get("compute_s")
-    return out
-
-
-def _bound_results(args, tasks, results, cache) -> list[dict]:
-    """The clairvoyant bound's workable curves: one root-search task per (size, Tp), each
-    started from the best controller's roots, merged into one curve per size."""
-    from gyro_env.agents.studies.operability import BOUND_LABEL
-    btps = list(args.bound_tps or args.tps)
-    bscales = sorted(set(args.bound_scales))
-    nb = args.bound_seeds or args.seeds
-    base = tasks[0]
-    jobs, keys = [], []
-    for scale in bscales:
-        for tp in btps:
-            tk = replace(base, tps=(tp,), spin_momentum_scale=scale, n_seeds=nb)
-            start = _start_for_bound(results, scale, tp, nb)
-            jobs.append((tk, start))
-            keys.append(_key("bound", tk, start))
-    parts = run_cached(cache, _solve_bound_tp, jobs, keys, args.workers, "bound")
-    out = []
-    for scale in bscales:
-        ps = [p for (tk, _), p in zip(jobs, parts) if tk.spin_momentum_scale == scale]
-        merged = dict(ps[0])
-        merged["task"] = dict(ps[0]["task"], tps=btps)
-        for k in ("hs_limit_per_seed", "hs_limit_mean", "hs_limit_std", "censored_low",
-                  "censored_high"):
-            merged[k] = [x for p in ps for x in p[k]]
-        merged["evaluations"] = sum(p["evaluations"] for p in ps)
-        merged["label"] = BOUND_LABEL
-        merged["kind"] = "bound"
-        out.append(merged)
-    return out
-
-
-def _drive_power(args, tasks, solved, cache) -> dict:
-    """The gimbal drive's power in the most demanding workable sea states of each
-    controller this run solved (its mean workable Hs per Tp), by the controller's name."""
-    from gyro_env.agents.studies.cmg_power import power_summary
-    jobs, keys, names = [], [], []
-    for t, r in zip(tasks, solved):
-        if t.controller.kind == "locked":
-            continue
-        scale = t.spin_momentum_scale
-        states = [(round(float(h), 3), float(tp)) for h, tp in
-                  zip(r["hs_limit_mean"], t.tps) if h >= 0.1]
-        if not states:
-            continue
-        jobs.append((t.controller, states, scale, args.duration, args.submergence))
-        keys.append(_key("power", t, states))
-        names.append(_sized(r["label"], scale))
-    rows = run_cached(cache, _drive, jobs, keys, args.workers, "drive power")
-    return {name: {"per_sea_state": rr, "max": power_summary(rr)}
-            for name, rr in zip(names, rows)}
-
-
 def _run(args, scatter, tasks, out: Path, given: list | None = None) -> dict:
-    from gyro_env.agents.studies.cmg_power import size_power
     from gyro_env.agents.studies.operability import (ALPHA_BASE_CASE, WorkableCurve, alpha_row,
         summarize_controller)
     from gyro_env.agents.studies.workability import solve_task
     from gyro_env.sea.climate import synthetic_series
     from gyro_env.sea.scatter import STATE_H
     t_start = time.perf_counter()
-    here = [_sized(t.controller.label, t.spin_momentum_scale) for t in tasks]
+    here = [sized_label(t.controller.label, t.spin_momentum_scale) for t in tasks]
     cache = Cache(args.cache)
     timing = {}
     t0 = time.perf_counter()
     solved = []
     if tasks:
         solved = run_cached(cache, solve_task, [(t,) for t in tasks],
-                             [_key("workability", t) for t in tasks], args.workers,
+                             [task_key("workability", t) for t in tasks], args.workers,
                              "root searches")
         timing["root searches"] = time.perf_counter() - t0
     results = (list(given) if given is not None else []) + solved
     if args.bound and given is None:
         t0 = time.perf_counter()
-        results += _bound_results(args, tasks, results, cache)
+        results += bound_results(tasks, results, cache, tps=args.bound_tps or args.tps,
+                                 scales=args.bound_scales, n_seeds=args.bound_seeds or args.seeds,
+                                 workers=args.workers)
         timing["bound"] = time.perf_counter() - t0
     # the sea-state sequences
     n_states = int(round(args.years * 365.25 * 24 / STATE_H))
@@ -581,7 +443,7 @@ def _run(args, scatter, tasks, out: Path, given: list | None = None) -> dict:
     for r in results:
         tk = r["task"]
         scale = float(tk["spin_momentum_scale"])
-        name = _sized(r["label"], scale)
+        name = sized_label(r["label"], scale)
         curve = WorkableCurve.from_workability(r, name)
         s = summarize_controller(scatter, curve, args.t_pop_h, series, args.piles,
                                  beyond=args.beyond, day_rate_usd=args.day_rate,
@@ -597,28 +459,19 @@ def _run(args, scatter, tasks, out: Path, given: list | None = None) -> dict:
         controllers[name] = s
     if tasks and not args.no_power:
         t0 = time.perf_counter()
-        for name, power in _drive_power(args, tasks, solved, cache).items():
+        for name, power in drive_power(tasks, solved, cache, duration_s=args.duration,
+                                       submergence_m=args.submergence, workers=args.workers).items():
             controllers[name]["power"] = power
         timing["drive power"] = time.perf_counter() - t0
     # sizes: ring, spin motor (bearing load from the PD's moments, else the largest)
-    sizes = []
-    for scale in sorted(set(args.scales) | {float(t.spin_momentum_scale) for t in tasks}
-                        | {float(c["spin_momentum_scale"]) for c in controllers.values()}):
-        at = {n: c for n, c in controllers.items() if c["spin_momentum_scale"] == scale}
-        if not at:
-            continue
-        mom = [c["power"]["max"]["mean_abs_moment_kNm"] for c in at.values() if "power" in c]
-        pd = next((c for c in at.values() if c["kind"] == "pd" and "power" in c), None)
-        m = pd["power"]["max"]["mean_abs_moment_kNm"] if pd else (max(mom) if mom else 0.0)
-        sizes.append({**size_power(None, scale, m), "bearing_moment_kNm": m,
-                      "controllers": sorted(at)})
+    sizes = cmg_sizes(controllers, set(args.scales) | {float(t.spin_momentum_scale) for t in tasks})
     locked = next((n for n, c in controllers.items() if c["kind"] == "locked"), None)
     row = alpha_row(args.t_pop_h)
     doc = {"site": {"name": scatter.name, "source": scatter.source, "argument": args.site,
                     "mean_hs_m": scatter.mean_hs(), "p_hs_above_2m": scatter.prob_hs_above(2.0),
                     "p_hs_at_most_1_5m": scatter.prob_hs_below(1.5),
                     "p_hs_at_most_2_5m": scatter.prob_hs_below(2.5),
-                    "tp_outside_computed_range": _outside(scatter, args.tps)},
+                    "tp_outside_computed_range": share_outside(scatter, args.tps)},
            "alpha": {"table": ALPHA_BASE_CASE.name, "t_pop_h": args.t_pop_h,
                      "hs_columns_m": list(ALPHA_BASE_CASE.hs_m), "row": list(row),
                      "applied": "once: a sea state is workable when Hs <= alpha(T_POP, "
@@ -635,7 +488,7 @@ def _run(args, scatter, tasks, out: Path, given: list | None = None) -> dict:
            "record": None if record is None else {
                "name": record.name, "summary": record.describe(), "source": record.source,
                "fitted_persistence_h": fitted, "assumed_persistence_h": args.persistence_h,
-               "headings": _headings(record)},
+               "headings": record_headings(record)},
            "controllers": controllers, "sizes": sizes, "locked_reference": locked,
            "settings": {k: v for k, v in vars(args).items() if k not in ("tp_list", "sea_record")},
            "command": _command_line(), "timing_s": timing,
@@ -652,40 +505,12 @@ def _run(args, scatter, tasks, out: Path, given: list | None = None) -> dict:
            "environment": {k: os.environ[k] for k in ("NUMBA_NUM_THREADS",) if k in os.environ}}
     doc["timing_s"]["total"] = time.perf_counter() - t_start
     (out / "results.json").write_text(json.dumps(doc, indent=1, sort_keys=False,
-                                                 default=_json_default))
+                                                 default=json_default))
     made = write_plots(doc, scatter, out)
     text = report(doc, args, made)
     (out / "report.md").write_text(text)
     print(text)
     return doc
-
-
-def _headings(record) -> dict | None:
-    """The record's waves relative to a vessel's bow: weathervaning (DP) and on the fixed
-    heading of the record's mean direction (the 3-D and floating studies' heading range)."""
-    if record.dir_deg is None:
-        return None
-    import numpy as np
-    from gyro_env.sea.records import heading_distribution
-    d = np.radians(record.dir_deg)
-    mean = float(np.degrees(np.arctan2(np.sin(d).mean(), np.cos(d).mean())) % 360.0)
-    return {"weathervane": heading_distribution(record, "weathervane"),
-            "fixed": heading_distribution(record, mean), "fixed_heading_deg": mean}
-
-
-def _json_default(o):
-    if isinstance(o, (np.floating, np.integer)):
-        return o.item()
-    if isinstance(o, np.ndarray):
-        return o.tolist()
-    if isinstance(o, Path):
-        return str(o)
-    raise TypeError(type(o).__name__)
-
-
-def _outside(scatter, tps) -> float:
-    tp = np.asarray(scatter.tp_s)
-    return float(scatter.tp_marginal[(tp < min(tps) - 1e-9) | (tp > max(tps) + 1e-9)].sum())
 
 
 def _command_line() -> str:

@@ -346,8 +346,15 @@ def _report(r: dict) -> str:
               "Gaussian-process conditional std; no model-error term is added. A predictor "
               "that assumes a long-crested sea in a short-crested one (s = 8) states too "
               "small an error: the row so labelled.", ""]
+    lines += _report_env_cost_limits(r)
+    return "\n".join(lines)
+
+
+def _report_env_cost_limits(r: dict) -> list[str]:
+    """The report's sections on the sensors in the env, their cost, the published figures
+    and the model's limits."""
     env = r["env_check"]
-    lines += ["## In the environment", "",
+    lines = ["## In the environment", "",
               "One 900 s episode per sensor (Hs 2 m, Tp 8 s, wave seed 0, the first 30 s "
               "left out): the preview entries against the elevation at the pile `tau` later "
               "as the env reports it.", "",
@@ -389,7 +396,7 @@ def _report(r: dict) -> str:
               "predicts far beyond the 1-3 wave periods of Fisher et al.'s drifting arrays "
               "in directionally spread seas; with spreading (the short-crested row) the "
               "horizon shrinks towards theirs.", ""]
-    return "\n".join(lines)
+    return lines
 
 
 def _plot(r: dict, path: Path) -> None:

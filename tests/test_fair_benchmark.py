@@ -62,7 +62,7 @@ def test_targets_cover_every_sensor_configuration_and_the_preview_curve():
     and the best realistic configuration against 0.90x the PD. Breaks if only the first
     configuration is checked, a preview-16 agent is held to the 4 s MPC, or a radar
     student is held to the exact-preview MPC (0.92 would fail it; its own MPC is 0.95)."""
-    from gyro_env.scripts.fair_benchmark import targets
+    from gyro_env.agents.studies.fair_benchmark_report import targets
 
     def cfg(ratio, preview, teacher=None, sensor="perfect"):
         return {"wave_sensor": True, "sensor": sensor, "preview_s": preview, "algo": "ppo",

@@ -179,3 +179,24 @@ def test_no_script_imports_a_script():
     bad = [(m, d) for m, deps in GRAPH.items() if m.startswith("gyro_env.scripts.")
            for d in deps if d.startswith("gyro_env.scripts.") and d != m]
     assert not bad, bad
+
+
+GENERATED = {"gyro_env.physics._eom3d"}     # the 3-D equations, written by physics/derive3d.py
+
+
+def test_no_module_over_600_lines_and_no_function_over_120():
+    """Breaks when a module grows past 600 lines or a function past 120 (split by what they
+    hold, as engine/config.py and learned/agent_file.py were); the generated 3-D equations
+    are exempt."""
+    long_modules, long_functions = [], []
+    for module, path in MODULES.items():
+        if module in GENERATED:
+            continue
+        text = path.read_text()
+        if len(text.splitlines()) > 600:
+            long_modules.append((module, len(text.splitlines())))
+        for node in ast.walk(ast.parse(text)):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) \
+                    and node.end_lineno - node.lineno + 1 > 120:
+                long_functions.append((module, node.name, node.end_lineno - node.lineno + 1))
+    assert not long_modules and not long_functions, (long_modules, long_functions)
