@@ -18,3 +18,7 @@ configs:
   ppo_radar4:              # the same PPO without the residual (the control: from scratch)
     algo: ppo
     conf_file: ../hyperparams/ppo_residual.yml
+  residual_ppo_radar4_sde: # the residual recipe with gSDE (smooth exploration, 0.8 s)
+    algo: ppo
+    conf_file: ../hyperparams/ppo_residual_sde.yml
+    residual: {base: pd_scheduled, scale: 1.0}
