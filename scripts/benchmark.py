@@ -211,9 +211,9 @@ def bench_3d(n_envs: int = 1024) -> dict:
     import gyro_env  # noqa: F401
     from gyro_env.physics.plant3d import make_plant3d
     from gyro_env.control.linear import ring_pd_gains
-    from gyro_env.runs.simulation3d import Sea3D, run3d
+    from gyro_env.runs.simulation3d import Sea, run3d
     plant = make_plant3d(configuration="single")
-    sea = Sea3D(2.0, 6.5, 30.0, 8.0, 1)
+    sea = Sea(2.0, 6.5, 30.0, 8.0, 1)
     g = ring_pd_gains(plant)
     n_ctrl = 6000
     run3d(plant, sea, duration_s=1.0, pd_gains=g, n_components=100)

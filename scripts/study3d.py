@@ -113,12 +113,12 @@ def run_cases(cases: list[tuple], duration: float, bar=None) -> list[dict]:
     batches of :data:`BATCH` (:func:`gyro_env.runs.simulation3d.run3d_batch`: in parallel over
     the runs); the metrics of :func:`_metrics` per case."""
     from gyro_env.control.linear import ring_pd_gains
-    from gyro_env.runs.simulation3d import Sea3D, run3d_batch
+    from gyro_env.runs.simulation3d import Sea, run3d_batch
     out = []
     for k in range(0, len(cases), BATCH):
         chunk = cases[k:k + BATCH]
         plants = [_plant(c[0], c[6]) for c in chunk]
-        seas = [Sea3D(hs, tp, h, sp, seed) for _, hs, tp, h, sp, seed, _ in chunk]
+        seas = [Sea(hs, tp, h, sp, seed) for _, hs, tp, h, sp, seed, _ in chunk]
         gains = [ring_pd_gains(p) if c[0].mode == "active" else None
                  for p, c in zip(plants, chunk)]
         runs = run3d_batch(plants, seas, duration_s=duration, pd_gains=gains)

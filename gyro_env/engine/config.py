@@ -58,7 +58,7 @@ def _range(name: str, v, lo: float, hi: float, what: str = "") -> tuple[float, f
 SPREADING_S_MAX = 1e6
 
 
-#: the sea's direction (3-D): its checks, for the env's arguments, reset options and Sea3D
+#: the sea's direction (3-D): its checks, for the env's arguments, reset options and Sea
 DIRECTION_CHECKS = {
     "heading_deg": functools.partial(check_number, low=-360.0, strict=False, high=360.0,
                                      finite=True, what=" (deg from the gripper's axis x)"),

@@ -21,23 +21,27 @@ from gyro_env.physics.model3d import equilibrium_state3d
 from gyro_env.physics.plant3d import Plant3D
 from gyro_env.params import check_fields, check_instance, check_number, check_positive, check_seed
 from gyro_env.defaults import CONTROL_DT_S, DT_S, RUN_COMPONENTS, RUN_RAMP_S
+from gyro_env.sea.spectra import spectrum
 from gyro_env.sea.waves import WaveTrain, irregular_waves, spreading_directions
 
-__all__ = ["Sea3D", "Run3D", "run3d", "run3d_batch", "SERIES_3D", "SEA3D_CHECKS",
+__all__ = ["Sea", "Sea3D", "SHARED_NAMES", "Run3D", "run3d", "run3d_batch", "SERIES_3D", "SEA3D_CHECKS",
            "SPREADING_S_MAX"]
 
 
 @dataclass(frozen=True)
-class Sea3D:
-    """A short-crested JONSWAP sea: ``hs`` (m), ``tp`` (s), ``heading_deg`` (the mean
-    direction from the gripper's axis ``x``), ``spreading_s`` (cos-2s exponent; ``None``
-    long-crested), ``seed``."""
+class Sea:
+    """A sea state for whole runs of either model: ``hs`` (m), ``tp`` (s), ``seed``;
+    ``heading_deg`` (the mean direction from the gripper's axis ``x``) and ``spreading_s``
+    (the cos-2s exponent, dimensionless; ``None``: long-crested) for the 3-D pile (the 2-D
+    pile needs 0 and ``None``); ``spectrum`` (a :mod:`gyro_env.sea.spectra` name or object;
+    ``None``: JONSWAP with the DNV peak enhancement). ``Sea3D`` is its name before 0.3.0."""
 
     hs: float
     tp: float
     heading_deg: float = 0.0
     spreading_s: float | None = None
     seed: int = 0
+    spectrum: object = None
 
     def __post_init__(self) -> None:
         check_fields(self, SEA3D_CHECKS)
@@ -46,18 +50,27 @@ class Sea3D:
               ramp_s: float = RUN_RAMP_S) -> tuple[WaveTrain, np.ndarray]:
         """The wave train (the 2-D model's for the same seed) and one direction per
         component (drawn from a separate stream, so the long-crested limit is the 2-D sea;
-        the env's :func:`gyro_env.engine.engine.episode_directions`)."""
+        the env's :func:`gyro_env.engine.models.episode_directions`)."""
         rng = np.random.default_rng(self.seed)
         tr = irregular_waves(self.hs, self.tp, rng, n_components=n_components, depth=depth,
-                             ramp_s=ramp_s)
+                             ramp_s=ramp_s, spectrum=self.spectrum)
         d = spreading_directions(tr.omega.size, self.heading_deg, self.spreading_s,
                                  np.random.default_rng([self.seed, 3]))
         return tr, d
 
 
+Sea3D = Sea                 # the name before 0.3.0
+
+
 #: every field's check (check_fields): the direction's are the env's (core.DIRECTION_CHECKS)
 SEA3D_CHECKS = {
-    "hs": check_positive, "tp": check_positive, **DIRECTION_CHECKS, "seed": check_seed}
+    "hs": check_positive, "tp": check_positive, **DIRECTION_CHECKS, "seed": check_seed,
+    "spectrum": lambda name, v: None if v is None else spectrum(v)}
+
+#: the series names the 2-D runs use -> this model's own name for the same quantity
+#: (:class:`Run3D` answers to both)
+SHARED_NAMES = {"wire_tension_kN": "tension_kN", "pile_angle_deg": "theta_deg",
+                "gimbal_angle_deg": "gimbal1_deg", "gimbal_rate_rad_s": "gimbal1_rate"}
 
 
 @dataclass
@@ -71,17 +84,18 @@ class Run3D:
     meta: dict = field(default_factory=dict)
 
     def __getitem__(self, name: str) -> np.ndarray:
-        return self.series[name]
+        """A series by this model's name or the 2-D runs' name (:data:`SHARED_NAMES`)."""
+        return self.series[SHARED_NAMES.get(name, name)]
 
     def mpm(self, name: str, skip_s: float | None = None, *, absolute: bool = False) -> float:
         """Most probable maximum of a series (of its magnitude with ``absolute``) from
         ``skip_s`` on (default: twice the ramp)."""
         skip = 2.0 * self.meta["ramp_s"] if skip_s is None else skip_s
-        x = self.series[name][int(round(skip / self.dt)):]
+        x = self[name][int(round(skip / self.dt)):]
         return stats.mpm(np.abs(x) if absolute else x, self.dt)
 
 
-def run3d(plant: Plant3D, sea: Sea3D, *, duration_s: float = 600.0, dt: float = DT_S,
+def run3d(plant: Plant3D, sea: Sea, *, duration_s: float = 600.0, dt: float = DT_S,
           control_dt: float = CONTROL_DT_S, pd_gains: tuple[float, float] | list | None = None,
           n_components: int = RUN_COMPONENTS, ramp_s: float = RUN_RAMP_S,
           hydro: HydroConfig = HydroConfig(), s0: np.ndarray | None = None,
@@ -119,7 +133,7 @@ def run3d_batch(plants: list, seas: list, *, duration_s: float = 600.0, dt: floa
             raise ValueError(f"{name}: one entry per plant ({len(plants)}); got {len(v)}")
     for plant, sea in zip(plants, seas):
         check_instance("plant", plant, Plant3D)
-        check_instance("sea", sea, Sea3D)
+        check_instance("sea", sea, Sea)
     n_ctrl = int(round(duration_s / control_dt))
     gains = [_ring_gains(p, g) for p, g in zip(plants, pd_gains)]
     if trains is None:
