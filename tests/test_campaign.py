@@ -106,7 +106,7 @@ def test_shipped_campaign_and_bad_files(tmp_path):
 def test_a_campaigns_training_settings_get_the_command_lines_checks(imitation, field, tmp_path):
     """Settings given to the library (a campaign's YAML) skipped argparse's checks: a
     negative learning-rate scale trained by gradient ascent, a negative warm-up ran longer."""
-    from gyro_env.agents.learned.campaign import RunSpec
+    from gyro_env.agents.learned.campaign import TrainingRun as RunSpec
     spec = RunSpec(config="c", seed=0, algo="ppo", timesteps=1000, imitation=imitation)
     with pytest.raises((ValueError, TypeError), match=field):
         spec.settings(tmp_path)

@@ -32,7 +32,7 @@ from pathlib import Path
 
 from gyro_env.params import check_int
 
-__all__ = ["RunSpec", "Campaign", "load_campaign", "campaign_file", "train_run", "run_campaign",
+__all__ = ["TrainingRun", "RunSpec", "Campaign", "load_campaign", "campaign_file", "train_run", "run_campaign",
            "check_runs",
            "run_records", "learning_curves", "plot_learning_curves"]
 
@@ -46,7 +46,7 @@ _IMITATION_KEYS = {"teacher": "teacher", "episodes": "teacher_episodes",
 
 
 @dataclass(frozen=True)
-class RunSpec:
+class TrainingRun:
     """One training run of a campaign."""
     config: str
     seed: int
@@ -75,10 +75,13 @@ class RunSpec:
                              **{_IMITATION_KEYS[k]: v for k, v in self.imitation.items()})
 
 
+RunSpec = TrainingRun         # its name before 0.3.0 (gyro_env.runs.simulation.RunSpec is a whole run's)
+
+
 @dataclass(frozen=True)
 class Campaign:
     path: str
-    runs: tuple[RunSpec, ...]
+    runs: tuple[TrainingRun, ...]
 
     def configs(self) -> list[str]:
         return list(dict.fromkeys(r.config for r in self.runs))
@@ -174,7 +177,7 @@ def load_campaign(path: str | Path, *, only: list[str] | None = None,
         if conf is not None:
             conf = str((path.parent / conf).resolve()) if not Path(conf).is_absolute() else conf
         for seed in run_seeds:
-            runs.append(RunSpec(config=name, seed=seed, algo=algo, timesteps=steps,
+            runs.append(TrainingRun(config=name, seed=seed, algo=algo, timesteps=steps,
                                 env_kwargs=dict(env_kwargs), conf_file=conf,
                                 n_envs=cfg.get("n_envs"), imitation=dict(imitation),
                                 residual=dict(residual),
@@ -184,7 +187,7 @@ def load_campaign(path: str | Path, *, only: list[str] | None = None,
     return Campaign(str(path), tuple(runs))
 
 
-def train_run(spec: RunSpec, root: str) -> dict:
+def train_run(spec: TrainingRun, root: str) -> dict:
     """Train one run (in a worker); returns its ``training.json`` figures and wall time."""
     from gyro_env.agents.learned.training import train
     t0 = time.time()
@@ -192,7 +195,7 @@ def train_run(spec: RunSpec, root: str) -> dict:
     return {**info, "wall_s": time.time() - t0}
 
 
-def _is_finished(root: Path, spec: RunSpec) -> bool:
+def _is_finished(root: Path, spec: TrainingRun) -> bool:
     return (root / spec.folder / "training.json").is_file()
 
 
@@ -274,7 +277,7 @@ def run_campaign(campaign: Campaign, root: str | Path, *, backend: str = "local"
 
 # ---------------------------------------------------------------- learning curves
 
-def run_records(root: str | Path, spec: RunSpec) -> dict | None:
+def run_records(root: str | Path, spec: TrainingRun) -> dict | None:
     """A run's validation records so far, ``(steps, reward, MPM wire deg, wall s)`` rows:
     a finished run's ``evaluations.npz``, or an unfinished one's last checkpoint (in the
     partial folder it left beside its target); None before its first checkpoint."""
