@@ -90,6 +90,7 @@ nav:
       - Workability and sizing: studies/workability.md
       - Operability: studies/operability.md
       - Three dimensions: studies/3d.md
+      - The installation vessel: vessel.md
   - Results:
       - results-overview.md
       - "Thesis experiment, physical lever": results/thesis/summary.md

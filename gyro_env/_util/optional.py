@@ -19,7 +19,7 @@ EXTRA_OF = {
     "torch": "rl", "stable_baselines3": "rl", "safetensors": "rl", "yaml": "rl",
     "sb3_contrib": "rl", "clarabel": "bound", "matplotlib": "plot", "tqdm": "progress",
     "pygame": "render", "moviepy": "render", "rl_zoo3": "zoo", "ray": "ray",
-    "tensorboard": "train",
+    "tensorboard": "train", "capytaine": "bem", "xarray": "bem", "minari": "dataset",
 }
 
 
