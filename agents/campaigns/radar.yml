@@ -41,3 +41,11 @@ configs:
     algo: ppo             # benchmark.yml's dagger_mpc_wide: 4 rounds of 64 episodes over
     env_kwargs: {wave_sensor: radar, wave_preview_s: [1, 2, 3, 4], hs_range: [1.0, 3.0], submergence_range: [3.0, 30.0]}
     imitation: {teacher: mpc, episodes: 64, rounds: 4}   # Hs 1-3 m, 3-30 m; ~7 min a seed)
+  dagger_radar8_wide:     # the wide recipe at the radar's longer previews: within 1 % of
+    algo: ppo             # the same-sensor MPC at 8-60 s is the target
+    env_kwargs: {wave_sensor: radar, wave_preview_s: [1, 2, 3, 4, 5, 6, 7, 8], hs_range: [1.0, 3.0], submergence_range: [3.0, 30.0]}
+    imitation: {teacher: mpc, episodes: 64, rounds: 4}
+  dagger_radar16_wide:
+    algo: ppo
+    env_kwargs: {wave_sensor: radar, wave_preview_s: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16], hs_range: [1.0, 3.0], submergence_range: [3.0, 30.0]}
+    imitation: {teacher: mpc, episodes: 64, rounds: 4}
