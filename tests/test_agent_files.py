@@ -294,10 +294,14 @@ def test_obs_normalizer_refuses_statistics_that_give_nan_or_a_constant(field, va
     assert ObsNormalizer(np.zeros(3), np.zeros(3), clip_obs=math.inf).clip_obs == math.inf
 
 
-@pytest.mark.parametrize("algo", ["sac", "td3", "a2c", "recurrentppo"])
+@pytest.mark.parametrize("algo", ["sac", "td3", "a2c", "recurrentppo", "ppo_sde"])
 def test_other_algorithms_round_trip_through_the_checks(algo, tmp_path):
     """The meta-device comparison with the weights' header holds for the off-policy and
-    recurrent policies too (twin critics, target networks, LSTMs)."""
+    recurrent policies too (twin critics, target networks, LSTMs), and for gSDE's
+    exploration (it samples a matrix while the policy is built, which a meta tensor's
+    argument check refused: a gSDE-trained agent did not load)."""
+    sde = algo == "ppo_sde"
+    algo = "ppo" if sde else algo
     from gymnasium import spaces
     from gyro_env.agents.learned.saved import ALGORITHMS, save_agent
     if algo == "recurrentppo":
@@ -308,7 +312,8 @@ def test_other_algorithms_round_trip_through_the_checks(algo, tmp_path):
     policy = policy_cls(spaces.Box(-np.inf, np.inf, (15,), np.float32),
                         spaces.Box(-1.0, 1.0, (1,), np.float32), lambda _: 1e-3,
                         net_arch=[8, 8], **({"lstm_hidden_size": 8}
-                                            if algo == "recurrentppo" else {}))
+                                            if algo == "recurrentppo" else {}),
+                        **({"use_sde": True, "log_std_init": -5.0} if sde else {}))
     name = "MlpLstmPolicy" if algo == "recurrentppo" else "MlpPolicy"
     assert algo in ALGORITHMS
     folder = save_agent(tmp_path / algo, policy, ObsNormalizer(np.zeros(15), np.ones(15)),

@@ -72,7 +72,7 @@ def test_an_edited_callee_in_another_module_is_recompiled(tmp_path):
 
 # ---------------------------------------------------------------- a private cache
 
-_USE = ("from gyro_env import dynamics; "
+_USE = ("from gyro_env.physics import dynamics; "
         "print(dynamics.pd_torque(1.0, 0.0, 2.0, 0.0), dynamics.pd_torque.stats.cache_path)")
 
 

@@ -77,3 +77,25 @@ def test_the_package_uses_no_old_path():
                 for f in (ROOT / folder).rglob("*.py")
                 if any(isinstance(n, ast.ImportFrom) and n.level for n in ast.walk(ast.parse(f.read_text())))]
     assert not relative, relative
+
+
+def test_python_dash_m_of_an_old_path_runs_the_new_modules_code():
+    """``python -m gyro_env.derive3d`` (0.2.0's documented command) goes through the
+    loader's get_code and needs the new file as the origin (``__file__``)."""
+    import importlib.util
+    sys.modules.pop("gyro_env.stats", None)             # as in a fresh ``python -m``
+    spec = importlib.util.find_spec("gyro_env.stats")
+    assert spec.origin.endswith("runs/statistics.py")
+    with pytest.warns(DeprecationWarning, match="gyro_env.stats is deprecated"):
+        code = spec.loader.get_code("gyro_env.stats")
+    assert code.co_filename.endswith("runs/statistics.py")
+
+
+def test_an_old_attribute_blames_the_callers_line():
+    """The warning must point at the user's line, not at importlib (the default filters
+    show a DeprecationWarning only where it is attributed to __main__ or the caller)."""
+    sys.modules.pop("gyro_env.forecast", None)
+    gyro_env.__dict__.pop("forecast", None)             # as before the first access
+    with pytest.warns(DeprecationWarning) as record:
+        gyro_env.forecast  # noqa: B018
+    assert record[0].filename == __file__

@@ -195,3 +195,109 @@ def test_the_bem_computation_runs_on_a_coarse_mesh():
     with pytest.raises(ValueError, match="unstable"):
         compute_raos(Hull(), Loading(kg_m=40.0), panel_m=25.0, periods_s=(9.0, 10.0),
                      directions_deg=(180.0,))
+    # a Capytaine dataset with one wave direction reads back (its direction axis kept)
+    import capytaine as cpt
+    import xarray as xr
+    from gyro_env.physics.vessel import from_capytaine
+    mesh = cpt.mesh_parallelepiped(size=(20.0, 10.0, 4.0), center=(0, 0, -2.0), resolution=(4, 2, 2),
+                                   missing_sides={"top"})
+    body = cpt.FloatingBody(mesh, dofs=cpt.rigid_body_dofs(rotation_center=(0, 0, 0)),
+                            center_of_mass=(0, 0, -1.0))
+    body.inertia_matrix = body.compute_rigid_body_inertia()
+    body.hydrostatic_stiffness = body.compute_hydrostatic_stiffness()
+    ds = cpt.BEMSolver().fill_dataset(xr.Dataset(coords={
+        "omega": [0.8, 1.2], "wave_direction": [np.pi], "radiating_dof": list(body.dofs),
+        "water_depth": [np.inf]}), body)
+    one = from_capytaine(ds, name="box")
+    assert one.rao.shape == (2, 1, 6) and one.direction_deg.tolist() == [180.0]
+
+
+def test_the_mass_matrix_is_the_rigid_bodys_about_the_reference_point(fine):
+    """M from the loading by the general rigid-body formula (the mass at r_G = (0, 0, zg),
+    the parallel-axis theorem, the coupling -m S(r_G)): breaks with a sign flipped or a
+    term left out in the surge-pitch or sway-roll coupling or the m zg^2 inertia."""
+    v = fine.vessel
+    m, zg = v["mass_kg"], v["zg_m"]
+    hull, load = v["hull"], v["loading"]
+    r = np.array([0.0, 0.0, zg])
+    s = np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
+    i_g = m * np.diag([(load["roll_gyration_beam"] * hull["beam_m"]) ** 2,
+                       (load["pitch_gyration_length"] * hull["length_m"]) ** 2,
+                       (load["yaw_gyration_length"] * hull["length_m"]) ** 2])
+    i_o = i_g + m * (r @ r * np.eye(3) - np.outer(r, r))
+    expected = np.block([[m * np.eye(3), -m * s], [m * s, i_o]])
+    np.testing.assert_allclose(fine.mass, expected, rtol=1e-12, atol=1e-6)
+
+
+def test_the_raos_solve_the_tables_own_equations(fine):
+    """[-w^2 (M + A) - i w (B + B_visc) + C + C_DP] RAO = F at every frequency and direction
+    (to the CSV's six digits): a RAO computed with other matrices than those shipped, or
+    with a coupling dropped, breaks it."""
+    w = fine.omega
+    for i in range(0, w.size, 4):
+        h = (-w[i] ** 2 * (fine.mass + fine.added_mass[i])
+             - 1j * w[i] * (fine.radiation_damping[i] + fine.viscous_damping)
+             + fine.hydrostatic_stiffness + fine.dp_stiffness)
+        lhs = fine.rao[i] @ h.T
+        scale = np.abs(fine.excitation[i]).max()
+        np.testing.assert_allclose(lhs, fine.excitation[i], atol=2e-4 * scale)
+
+
+def test_interpolation_between_grid_points(fine):
+    """A point between the grid's frequencies and directions against the hand-written
+    bilinear weights of its four neighbours."""
+    i, k = 30, 7
+    w = 0.3 * fine.omega[i] + 0.7 * fine.omega[i + 1]
+    d = 0.6 * fine.direction_deg[k] + 0.4 * fine.direction_deg[k + 1]
+    r = fine.rao
+    expected = (0.3 * 0.6 * r[i, k] + 0.7 * 0.6 * r[i + 1, k] + 0.3 * 0.4 * r[i, k + 1]
+                + 0.7 * 0.4 * r[i + 1, k + 1])
+    np.testing.assert_allclose(fine.rao_at(w, d), expected, rtol=1e-10)
+
+
+def test_a_table_of_directions_round_the_circle(fine):
+    """Directions as Capytaine's [-180, 180) go onto [0, 360); such a table interpolates
+    across 345 -> 360 (a table without the wrap would refuse or extrapolate there)."""
+    half = fine.rao
+    full = np.concatenate([half, half[:, -2:0:-1] * np.array([1, -1, 1, -1, 1, -1])], axis=1)
+    dirs = np.r_[fine.direction_deg, 360.0 - fine.direction_deg[-2:0:-1]]      # 0..345
+    shifted = np.where(dirs >= 180.0, dirs - 360.0, dirs)                       # -180..165
+    t = VesselTable("circle", fine.omega, shifted, full)
+    assert t.direction_deg[0] == 0.0 and t.direction_deg[-1] == 345.0
+    mid = t.rao_at(fine.omega[20], 352.5)
+    np.testing.assert_allclose(mid, 0.5 * (full[20, -1] + full[20, 0]), rtol=1e-12)
+    np.testing.assert_allclose(t.rao_at(fine.omega[20], 240.0), fine.rao_at(fine.omega[20], 240.0),
+                               rtol=1e-12)
+
+
+@pytest.mark.parametrize("edit,match", [
+    (lambda d: d.update(hydrostatic_stiffness="stiff"), "hydrostatic_stiffness must be finite numbers"),
+    (lambda d: d.update(mass=[[1.0] * 6] * 5), r"mass must be finite numbers of the shape \(6, 6\)"),
+    (lambda d: d.update(added_mass=[[[0.0] * 6] * 6]), "added_mass must be finite numbers"),
+    (lambda d: d.update(vessel=[1, 2]), "vessel must be an object"),
+    (lambda d: d.update(provenance=3), "provenance must be an object"),
+    (lambda d: d.update(excitation=[[0.0]]), "excitation must be"),
+])
+def test_a_malformed_sidecar_is_refused_naming_the_json(fine, tmp_path, edit, match):
+    import json
+    f = write_rao_csv(fine, tmp_path / "t.csv")
+    side = json.loads(f.with_suffix(".json").read_text())
+    edit(side)
+    f.with_suffix(".json").write_text(json.dumps(side))
+    with pytest.raises(VesselTableError, match=match) as e:
+        read_rao_csv(f)
+    assert str(e.value).startswith(str(f.with_suffix(".json")))
+
+
+def test_a_table_of_many_pairs_with_rows_missing_is_refused_before_allocating(tmp_path):
+    """A short file naming thousands of (frequency, direction) pairs, one row each: refused
+    by counting, not after allocating the full grid."""
+    rows = [f"{0.1 + 1e-4 * n},{n % 360},heave,1.0,0.0,m/m" for n in range(3000)]
+    with pytest.raises(VesselTableError, match="no row for omega"):
+        read_rao_csv(_csv(tmp_path, rows))
+
+
+def test_the_dp_system_needs_three_periods():
+    from gyro_env.physics.vessel_bem import Loading
+    with pytest.raises(ValueError, match="three periods"):
+        Loading(dp_periods_s=(150.0, 150.0))

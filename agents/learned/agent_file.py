@@ -452,5 +452,12 @@ def _shapes_on_meta(build) -> dict[str, tuple]:
                 return args[0]
             return func(*args, **(kwargs or {}))
 
-    with torch.device("meta"), StayOnMeta():
-        return {k: tuple(v.shape) for k, v in build().state_dict().items()}
+    # a meta tensor has no values: the distributions' argument checks (gSDE samples its
+    # exploration matrix while the policy is built) would ask for them
+    validate = torch.distributions.Distribution._validate_args
+    torch.distributions.Distribution.set_default_validate_args(False)
+    try:
+        with torch.device("meta"), StayOnMeta():
+            return {k: tuple(v.shape) for k, v in build().state_dict().items()}
+    finally:
+        torch.distributions.Distribution.set_default_validate_args(validate)

@@ -65,6 +65,7 @@ from gyro_env.envs.registration import ENV_ID, canonical_env_id, env_id_for, phy
 from gyro_env.agents.learned.zoo import parse_python_literal, read_yaml  # noqa: F401 (read_yaml: API)
 from gyro_env.agents.learned.agent_file import (AGENT_FILE, ALGORITHMS, AgentFileError, FORMAT,  # noqa: F401
                                                 FORMAT_VERSION, MAX_AGENT_FILE_BYTES, MAX_DEPTH,
+                                                MAX_HEADER_BYTES, MAX_SPACE_SIZE, MAX_WIDTH, MAX_LAYERS,
                                                 MAX_PARAMETERS, OBS_KWARGS, ObsNormalizer,
                                                 PHYSICS_KWARGS, PICKLE_FILES, UnsafeAgentError,
                                                 WEIGHTS_FILE, _SKIP_CTOR, _algorithm, _check_doc,

@@ -12,6 +12,7 @@ from __future__ import annotations
 import importlib
 import importlib.abc
 import importlib.machinery
+import importlib.util
 import sys
 import warnings
 
@@ -57,11 +58,27 @@ class _Alias(importlib.abc.Loader):
 
     def exec_module(self, module) -> None:
         old = module.__name__
-        warnings.warn(f"{old} is deprecated: it moved to {self.new} in 0.3.0 (the old path goes "
-                      "in 0.4.0)", DeprecationWarning, stacklevel=2)
+        if not _QUIET.get(old):
+            warnings.warn(_message(old, self.new), DeprecationWarning, stacklevel=2)
         # the import system returns what sys.modules holds under the old name after this:
         # the new module itself, not a copy
         sys.modules[old] = importlib.import_module(self.new)
+
+    # ``python -m <old name>`` (runpy asks the loader for the code): the new module's code
+    def get_code(self, fullname):
+        warnings.warn(_message(fullname, self.new), DeprecationWarning, stacklevel=2)
+        spec = importlib.util.find_spec(self.new)
+        return spec.loader.get_code(self.new)
+
+    def is_package(self, fullname) -> bool:
+        return False
+
+
+def _message(old: str, new: str) -> str:
+    return f"{old} is deprecated: it moved to {new} in 0.3.0 (the old path goes in 0.4.0)"
+
+
+_QUIET: dict = {}
 
 
 class _Finder(importlib.abc.MetaPathFinder):
@@ -69,7 +86,11 @@ class _Finder(importlib.abc.MetaPathFinder):
         new = MOVED.get(fullname)
         if new is None:
             return None
-        return importlib.machinery.ModuleSpec(fullname, _Alias(new))
+        # the new module's file as the origin: code run as ``python -m <old name>`` sees
+        # its own ``__file__``
+        found = importlib.util.find_spec(new)
+        return importlib.machinery.ModuleSpec(fullname, _Alias(new),
+                                              origin=None if found is None else found.origin)
 
 
 _FINDER = _Finder()
@@ -83,7 +104,15 @@ def install() -> None:
 
 def attribute(package: str, name: str):
     """``gyro_env.<old name>`` as an attribute (a package's ``__getattr__``): the new module,
-    imported under the old name (so with the warning)."""
-    if f"{package}.{name}" in MOVED:
-        return importlib.import_module(f"{package}.{name}")
+    imported under the old name, the warning blamed on the caller's line."""
+    old = f"{package}.{name}"
+    if old in MOVED:
+        if old not in sys.modules:
+            warnings.warn(_message(old, MOVED[old]), DeprecationWarning, stacklevel=3)
+            _QUIET[old] = True
+            try:
+                return importlib.import_module(old)
+            finally:
+                _QUIET.pop(old, None)
+        return sys.modules[old]
     raise AttributeError(f"module {package!r} has no attribute {name!r}")

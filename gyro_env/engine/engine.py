@@ -51,7 +51,9 @@ PARALLEL_FROM = 64                      # prange pays from about this many episo
 
 # the 2-D model's compiled kernels live in gyro_env.engine.kernels2d (the 3-D model's in core3d)
 from gyro_env.engine.kernels2d import CTRL_MOMENT, CTRL_PD, CTRL_ZERO, RUN_SERIES, pd_action  # noqa: E402
-# the configuration and the episode draws live in gyro_env.engine.config
+# the configuration and the episode draws live in gyro_env.engine.config; the models in
+# gyro_env.engine.models (both re-exported: their 0.2.0 home was gyro_env.core)
+from gyro_env.engine.models import REWARD_TERMS, Model, episode_directions, model_for  # noqa: F401, E402
 from gyro_env.engine.config import (DEFAULT_LOWERING_TO_M, DIRECTION_CHECKS, ENGINE_CHECKS,  # noqa: F401, E402
     RESET_OPTIONS, RESET_OPTIONS_3D, REWARD_WEIGHT_MAX, SPREADING_S_MAX, EngineConfig, EpisodeSpec, check_lowering_to,
     check_reset_options, draw_episode, episode_train)

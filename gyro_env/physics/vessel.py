@@ -79,6 +79,9 @@ class VesselTable:
     hydrostatic_stiffness: np.ndarray | None = None
     dp_stiffness: np.ndarray | None = None
     viscous_damping: np.ndarray | None = None
+    #: the wave excitation per metre of wave amplitude (``(frequencies, directions, 6)``,
+    #: complex; N/m and N m/m): with the matrices, what the RAOs solve
+    excitation: np.ndarray | None = None
     vessel: dict = field(default_factory=dict)
     provenance: dict = field(default_factory=dict)
     source: str = ""
@@ -106,6 +109,14 @@ class VesselTable:
             port = d > 180.0 + 1e-9
             d = np.where(port, 360.0 - d, d)
             sign[port] = (1.0, -1.0, 1.0, -1.0, 1.0, -1.0)   # sway, roll, yaw change sign
+        grid, table = self.direction_deg, self.rao
+        step = np.diff(grid).max() if grid.size > 1 else 360.0
+        if not mirror and grid.size > 1 and 360.0 - (hi - lo) <= step + 1e-9:
+            # the table goes round the circle: close it (the first direction again at +360)
+            grid = np.r_[grid, grid[0] + 360.0]
+            table = np.concatenate([table, table[:, :1]], axis=1)
+            d = np.where(d < lo, d + 360.0, d)
+            hi = lo + 360.0
         if np.any((d < lo - 1e-9) | (d > hi + 1e-9)):
             raise ValueError(f"{self.name}: the table covers wave directions {lo:g}-{hi:g} deg; "
                              f"asked for {np.unique(np.round(d, 3))[:5].tolist()}")
@@ -113,8 +124,8 @@ class VesselTable:
         ww, dd = np.broadcast_arrays(w, d)
         for j in range(6):
             for part in ("real", "imag"):
-                tab = getattr(self.rao[:, :, j], part)
-                v = _bilinear(self.omega, self.direction_deg, tab, ww, dd)
+                tab = getattr(table[:, :, j], part)
+                v = _bilinear(self.omega, grid, tab, ww, dd)
                 if part == "real":
                     out[..., j] = v
                 else:
@@ -125,7 +136,8 @@ class VesselTable:
         """Heave, roll and pitch natural periods from the table's own matrices: the root of
         ``w^2 (M_jj + A_jj(w)) = C_jj`` on the frequency grid (A interpolated linearly)."""
         if self.mass is None or self.added_mass is None or self.hydrostatic_stiffness is None:
-            raise ValueError(f"{self.name}: the table has no matrices (its .json is missing)")
+            raise ValueError(f"{self.name}: the table lacks the matrices for natural periods "
+                             "(mass, added_mass, hydrostatic_stiffness in the .json beside it)")
         out = {}
         for j, name in ((2, "heave"), (3, "roll"), (4, "pitch")):
             f = self.hydrostatic_stiffness[j, j] - self.omega ** 2 * (
@@ -171,6 +183,13 @@ def _check_table(t: VesselTable, where: str) -> None:
     t.omega = np.asarray(t.omega, float)
     t.direction_deg = np.asarray(t.direction_deg, float)
     t.rao = np.asarray(t.rao, complex)
+    if t.direction_deg.ndim == 1 and np.all(np.isfinite(t.direction_deg)) and (
+            np.any(t.direction_deg < 0.0) or np.any(t.direction_deg >= 360.0)) \
+            and t.rao.ndim == 3 and t.rao.shape[1] == t.direction_deg.size:
+        # directions as Capytaine's [-pi, pi) or any other turn: onto [0, 360), sorted
+        d = np.mod(t.direction_deg, 360.0)
+        order = np.argsort(d, kind="stable")
+        t.direction_deg, t.rao = d[order], t.rao[:, order]
     if t.omega.ndim != 1 or t.omega.size < 2:
         bad("omega_rad_s", "must hold at least two frequencies")
     if not np.all(np.isfinite(t.omega)) or np.any(t.omega <= 0):
@@ -192,6 +211,10 @@ def _check_table(t: VesselTable, where: str) -> None:
             if v.shape != (6, 6) or not np.all(np.isfinite(v)):
                 bad(name, "must be a finite 6 x 6 matrix")
             setattr(t, name, v)
+    if t.excitation is not None:
+        t.excitation = np.asarray(t.excitation, complex)
+        if t.excitation.shape != t.rao.shape or not np.all(np.isfinite(t.excitation)):
+            bad("excitation", f"must be finite, of the RAOs' shape {t.rao.shape}")
     for name in ("added_mass", "radiation_damping"):
         v = getattr(t, name)
         if v is not None:
@@ -222,6 +245,8 @@ def write_rao_csv(table: VesselTable, path: str | Path) -> Path:
     for name in MATRICES + ("added_mass", "radiation_damping"):
         v = getattr(table, name)
         side[name] = None if v is None else np.asarray(v).tolist()
+    side["excitation"] = None if table.excitation is None else [
+        np.asarray(table.excitation).real.tolist(), np.asarray(table.excitation).imag.tolist()]
     _atomic_write(path.with_suffix(".json"), json.dumps(side, indent=0) + "\n")
     return path
 
@@ -274,6 +299,16 @@ def read_rao_csv(path: str | Path) -> VesselTable:
         entries[key] = amp * UNITS[unit] * complex(math.cos(math.radians(ph)), math.sin(math.radians(ph)))
     omega = np.array(sorted({k[0] for k in entries}))
     dirs = np.array(sorted({k[1] for k in entries}))
+    if len(entries) != omega.size * dirs.size * 6:        # before allocating the grid
+        have = {(w, d) for w, d, _ in entries}
+        for w in omega:
+            for d in dirs:
+                for dof in DOFS:
+                    if (w, d, dof) not in entries:
+                        raise VesselTableError(
+                            f"{path}: no row for omega {w:g}, direction {d:g}, {dof} (every "
+                            f"dof at every frequency and direction; {len(have)} of "
+                            f"{omega.size * dirs.size} pairs given)")
     rao = np.full((omega.size, dirs.size, 6), np.nan, complex)
     for (w, d, dof), z in entries.items():
         rao[np.searchsorted(omega, w), np.searchsorted(dirs, d), DOFS.index(dof)] = z
@@ -285,20 +320,51 @@ def read_rao_csv(path: str | Path) -> VesselTable:
     side = {}
     sp = path.with_suffix(".json")
     if sp.is_file():
-        side = read_json(sp, "vessel RAO matrices")
-        if not isinstance(side, dict):
-            raise VesselTableError(f"{sp}: must be a JSON object")
+        side = _read_sidecar(sp, read_json(sp, "vessel RAO matrices"), omega.size)
     name = next((line[len("# vessel:"):].strip() for line in text.splitlines()
                  if line.startswith("# vessel:")), path.stem)
-    try:
-        return VesselTable(name=name, omega=omega, direction_deg=dirs, rao=rao,
-                           **{k: side.get(k) for k in MATRICES + ("added_mass", "radiation_damping")},
-                           vessel=side.get("vessel") or {}, provenance=side.get("provenance") or {},
-                           source=str(path))
-    except (TypeError, ValueError) as exc:
-        if isinstance(exc, VesselTableError):
-            raise
-        raise VesselTableError(f"{sp}: {exc}") from None
+    return VesselTable(name=name, omega=omega, direction_deg=dirs, rao=rao,
+                       **{k: side.get(k) for k in MATRICES + ("added_mass", "radiation_damping")},
+                       excitation=side.get("excitation"),
+                       vessel=side.get("vessel") or {}, provenance=side.get("provenance") or {},
+                       source=str(path))
+
+
+def _read_sidecar(sp: Path, side, n_omega: int) -> dict:
+    """The matrices and provenance beside a CSV, each field checked, errors naming the .json."""
+    if not isinstance(side, dict):
+        raise VesselTableError(f"{sp}: must be a JSON object")
+    out = {}
+    for key in ("vessel", "provenance"):
+        v = side.get(key)
+        if v is not None and not isinstance(v, dict):
+            raise VesselTableError(f"{sp}: {key} must be an object")
+        out[key] = v
+    shapes = {**{k: (6, 6) for k in MATRICES},
+              "added_mass": (n_omega, 6, 6), "radiation_damping": (n_omega, 6, 6)}
+    for key, shape in shapes.items():
+        v = side.get(key)
+        if v is None:
+            continue
+        try:
+            a = np.array(v, dtype=float)
+        except (TypeError, ValueError):
+            a = None
+        if a is None or a.shape != shape or not np.all(np.isfinite(a)):
+            raise VesselTableError(f"{sp}: {key} must be finite numbers of the shape {shape}")
+        out[key] = a
+    v = side.get("excitation")
+    if v is not None:
+        try:
+            a = np.array(v, dtype=float)
+        except (TypeError, ValueError):
+            a = None
+        if a is None or a.ndim != 4 or a.shape[0] != 2 or a.shape[1] != n_omega or a.shape[3] != 6 \
+                or not np.all(np.isfinite(a)):
+            raise VesselTableError(f"{sp}: excitation must be [real, imaginary] parts of the "
+                                   f"shape (frequencies {n_omega}, directions, 6)")
+        out["excitation"] = a[0] + 1j * a[1]
+    return out
 
 
 def load_vessel(name_or_path: str | Path = "box230") -> VesselTable:
@@ -320,8 +386,10 @@ def from_capytaine(dataset, *, name: str = "capytaine", rao=None) -> VesselTable
     from gyro_env._util.optional import require
     cpt = require("capytaine", "reading a Capytaine dataset")
     r = cpt.post_pro.rao(dataset) if rao is None else rao
-    r = r.squeeze().transpose("omega", "wave_direction", "radiating_dof")
-    ds = dataset.squeeze()
+    keep = ("omega", "wave_direction", "radiating_dof", "influenced_dof")
+    r = r.squeeze([d for d in r.dims if r.sizes[d] == 1 and d not in keep])
+    r = r.transpose("omega", "wave_direction", "radiating_dof")
+    ds = dataset.squeeze([d for d in dataset.dims if dataset.sizes[d] == 1 and d not in keep])
     return VesselTable(
         name=name, omega=np.asarray(r["omega"].values, float),
         direction_deg=np.degrees(np.asarray(r["wave_direction"].values, float)),

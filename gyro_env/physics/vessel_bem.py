@@ -11,8 +11,8 @@ rectangular waterplane) at the main dimensions of today's monopile-installation 
 (DEME Orion 216.5 x 49 m, Jan De Nul Les Alizes 236 x 52 m): 230 x 50 m at a 10.5 m draft.
 A box displaces more than a ship of the same dimensions (block coefficient 1 against about
 0.75) and has sharper bilges; its hydrostatics have closed forms (the checks of
-:mod:`gyro_env.physics.vessel`), and its heave, roll and pitch natural periods (about 9, 13
-and 8 s) lie in the band of the waves that matter. The loading condition: KG 16 m above the
+:mod:`gyro_env.physics.vessel`), and its heave, roll and pitch natural periods (10.5, 15.2
+and 9.7 s from the shipped table) lie in the band of the waves that matter. The loading condition: KG 16 m above the
 keel with the pile on the hook (a few thousand tonnes at the crane's boom tip raise it);
 radii of gyration 0.35 B in roll and 0.25 L in pitch and yaw, the usual estimates. The
 irregular frequencies of the box (from about 1.0 rad/s) are removed with a lid on the
@@ -81,7 +81,14 @@ class Loading:
                             "pitch_gyration_length": check_positive,
                             "yaw_gyration_length": check_positive,
                             "roll_damping_ratio": lambda n, v: check_number(n, v, strict=False, high=1.0),
-                            "dp_periods_s": lambda n, v: tuple(check_positive(n, x) for x in v)})
+                            "dp_periods_s": _three_periods})
+
+
+def _three_periods(name: str, value) -> tuple:
+    v = tuple(value) if isinstance(value, (tuple, list)) else None
+    if v is None or len(v) != 3:
+        raise ValueError(f"{name} must be three periods (s): surge, sway, yaw; got {value!r}")
+    return tuple(check_positive(name, x) for x in v)
 
 
 def _mesh(hull: Hull, panel_m: float):
@@ -167,7 +174,7 @@ def compute_raos(hull: Hull = Hull(), loading: Loading = Loading(), *, panel_m: 
     return VesselTable(
         name=hull.name, omega=omega, direction_deg=np.degrees(dirs), rao=rao,
         mass=m, added_mass=A, radiation_damping=B, hydrostatic_stiffness=stiffness,
-        dp_stiffness=dp, viscous_damping=visc,
+        dp_stiffness=dp, viscous_damping=visc, excitation=F,
         vessel={"hull": asdict(hull), "loading": {**asdict(loading),
                                                   "dp_periods_s": list(loading.dp_periods_s)},
                 "mass_kg": mass, "zg_m": zg, "reference_point": "amidships on the waterline"},

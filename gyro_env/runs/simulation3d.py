@@ -62,7 +62,8 @@ class Sea:
 Sea3D = Sea                 # the name before 0.3.0
 
 
-#: every field's check (check_fields): the direction's are the env's (core.DIRECTION_CHECKS)
+#: every field's check (check_fields): the direction's are the env's
+#: (gyro_env.engine.config.DIRECTION_CHECKS)
 SEA3D_CHECKS = {
     "hs": check_positive, "tp": check_positive, **DIRECTION_CHECKS, "seed": check_seed,
     "spectrum": lambda name, v: None if v is None else spectrum(v)}

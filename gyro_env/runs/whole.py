@@ -15,9 +15,15 @@ The model is looked up from the plant's type (:data:`MODELS`), never branched on
 caller. Both results give the series by the same names for the same quantities
 (:data:`SERIES`: ``wire_angle_deg``, ``gripper_force_kN``, ``wire_tension_kN``,
 ``pile_angle_deg``, ``surface_elevation_m``, ...); the 3-D run adds its own
-(``wire_crossplane_deg``, ``yaw_deg``, the rings'). The same seed gives the same wave
-train in both models (the 3-D sea's directions come from a separate stream, so the
-long-crested 3-D sea at heading 0 is the 2-D sea).
+(``wire_inplane_deg``, ``wire_crossplane_deg``, ``yaw_deg``, the rings'). Two of the
+shared names mean a magnitude in the 3-D run and a signed in-plane value in the 2-D one:
+``wire_angle_deg`` (the wire's angle from the vertical, whichever way it leans) and
+``gripper_force_kN`` (the gripper force's size); their MPMs compare (the largest
+excursions), their time series differ in sign (the 3-D in-plane ones are
+``wire_inplane_deg`` and ``gripper_x_kN``). The same seed gives the same wave train in both
+models (the 3-D sea's directions come from a separate stream, so the long-crested 3-D sea
+at heading 0 is the 2-D sea). The models keep their own time steps: the 2-D run records
+every 0.05 s with the PD at every step, the 3-D run every control step of 0.1 s.
 
 ``controller``: ``None`` (no gimbal torque), ``"pd"`` (the thesis' PD tuned at the plant's
 submergence; per ring for the 3-D pile) or the model's own form
@@ -28,6 +34,8 @@ older :func:`~gyro_env.runs.simulation.run` defaults to 3 hours, the thesis' rec
 :func:`~gyro_env.runs.simulation3d.run3d_batch` stay as the models' own entry points."""
 
 from __future__ import annotations
+
+import numpy as np
 
 from gyro_env.defaults import RUN_COMPONENTS, RUN_RAMP_S
 from gyro_env.physics.dynamics import Plant
@@ -62,9 +70,14 @@ def _controller_3d(plant: Plant3D, controller):
     if isinstance(controller, str) and controller == "pd":
         from gyro_env.control.linear import ring_pd_gains
         return ring_pd_gains(plant)
-    if isinstance(controller, (str, LoopController)):
-        raise TypeError(f"controller for the 3-D pile: None, 'pd' or (K_p, K_d) gains (one "
-                        f"pair or one per ring); got {controller!r}")
+    try:
+        g = np.asarray(controller, dtype=float)
+    except (TypeError, ValueError):
+        g = None
+    if isinstance(controller, (str, LoopController)) or g is None \
+            or g.shape not in ((2,), (1, 2), (plant.n_cmg, 2)) or not np.all(np.isfinite(g)):
+        raise TypeError(f"controller for the 3-D pile: None, 'pd' or finite (K_p, K_d) gains "
+                        f"(one pair or one per ring, {plant.n_cmg}); got {controller!r}")
     return controller
 
 
@@ -92,8 +105,8 @@ def run_batch(plants: list, seas: list, *, controllers: list | None = None,
               duration_s: float = 600.0, n_components: int = RUN_COMPONENTS,
               ramp_s: float = RUN_RAMP_S) -> list[RunResult | Run3D]:
     """Whole runs, ``plants[i]`` in ``seas[i]`` under ``controllers[i]`` (default: no
-    torque), the plants of either model mixed; the runs of each model go in one compiled
-    call, in parallel. Results in the order given."""
+    torque), the plants of either model mixed; the runs of each model go in compiled calls
+    in parallel (the 3-D model's one per ring count). Results in the order given."""
     if len(seas) != len(plants) or (controllers is not None and len(controllers) != len(plants)):
         raise ValueError(f"one sea and one controller per plant: {len(plants)} plants, "
                          f"{len(seas)} seas, {'no' if controllers is None else len(controllers)} "

@@ -81,7 +81,7 @@ from pathlib import Path
 import numpy as np
 
 from gyro_env.params import check_int, check_number, check_numbers
-from gyro_env.sea.scatter import STATE_H, Scatter, read_scatter_csv  # noqa: F401
+from gyro_env.sea.scatter import STATE_H, SUM_TOL, Scatter, read_scatter_csv  # noqa: F401
 
 __all__ = ["Scatter", "JointModel", "HaverModel", "NORTH_SEA", "NORTHERN_NORTH_SEA", "SITES", "site", "read_scatter_csv",
            "synthetic_series", "SyntheticSeries", "DEFAULT_PERSISTENCE_H", "STATE_H"]

@@ -131,8 +131,9 @@ from gyro_env._util.jit import njit
 from gyro_env.sea.synthesis import ramp_factor
 from gyro_env.sea.spectra import JONSWAP, Spectrum, sea_spectrum
 from gyro_env.sea.waves import irregular_waves, wave_number
-from gyro_env.sea.sensors import BuoyConfig, RadarConfig, SENSOR_KINDS, sensor_config, sensor_kind  # noqa: F401
-from gyro_env.sea.propagation import (BAND, N_FREQ, _TRIM_SHARE, _band, _phase_factors, _prior, _times,
+from gyro_env.sea.sensors import (BUOY_CHECKS, MAX_SENSOR_SAMPLES, RADAR_CHECKS, BuoyConfig,  # noqa: F401
+                                  RadarConfig, SENSOR_KINDS, sensor_config, sensor_kind)
+from gyro_env.sea.propagation import (BAND, MAX_SPREAD_CACHE_BYTES, N_FREQ, _TRIM_SHARE, _band, _phase_factors, _prior, _times,
                                       group_velocity, predictable_zone)
 
 __all__ = ["RadarConfig", "BuoyConfig", "SENSOR_KINDS", "sensor_kind", "sensor_config",
