@@ -93,7 +93,7 @@ def check_int(name: str, value, *, low: int = 0, high: int | None = None) -> int
                              f"({type(value).__name__})")
     v = int(value)
     if v < low or (high is not None and v >= high):
-        rng = f"in [{low}, {high})" if high is not None else f">= {low}"
+        rng = f"in [{low}, {high - 1}]" if high is not None else f">= {low}"   # inclusive, as the CLI's
         raise ValueError(f"{name} must be an integer {rng}; got {v}")
     return v
 

@@ -112,7 +112,7 @@ BAD_INPUTS_3D = [
     ("action nan", step_with([0.1, math.nan]), ValueError, "actions must be finite"),
     ("action one for two rings", step_with([0.1]), ValueError, r"expected 2 action values \(one gimbal torque per ring\)"),
     # the vector form
-    ("make_vec num_envs 0", lambda: gym.make_vec("MonopileCMG3D-v0", num_envs=0), ValueError, r"num_envs must be an integer in \[1, 4097\); got 0"),
+    ("make_vec num_envs 0", lambda: gym.make_vec("MonopileCMG3D-v0", num_envs=0), ValueError, r"num_envs must be an integer in \[1, 4096\]; got 0"),
     ("make_vec num_envs float", lambda: gym.make_vec("MonopileCMG3D-v0", num_envs=2.0), TypeError, "num_envs must be an integer"),
     # the sea of whole runs (Sea3D checks every field)
     ("Sea3D hs str", lambda: Sea3D("2", 7.0), TypeError, "hs must be a number"),
