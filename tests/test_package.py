@@ -260,6 +260,14 @@ assert abs(site("north-atlantic").mean_hs() - 3.4067) < 1e-3
 assert nora10_record().hs_m.size == 64280
 import pathlib
 assert (pathlib.Path(gyro_env.__file__).parent / "data" / "nora10_test_record.LICENSE.txt").is_file()
+# the vessel's RAO table with its matrices (the .json beside the .csv)
+from gyro_env.physics.vessel import load_vessel
+assert abs(load_vessel("box230").natural_periods_s()["heave"] - 10.52) < 0.01
+# a 0.2.0 import path still works from the wheel
+import warnings
+with warnings.catch_warnings():
+    warnings.simplefilter("ignore", DeprecationWarning)
+    from gyro_env.core import Engine
 print("user ok")
 """
 
