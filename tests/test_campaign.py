@@ -24,21 +24,32 @@ def _tensors(folder):
     return load_file(str(folder / "policy.safetensors"))
 
 
-def test_campaign_trains_identically_on_both_backends_and_resumes(tmp_path):
+@pytest.mark.slow                  # Ray's start-up: ~100 s on 2 cores
+def test_campaign_trains_identically_on_both_backends(tmp_path):
     """One tiny run on local processes and on Ray gives bit-identical policies (a seed not
-    passed through, or a thread count left to torch, breaks it); a second call after the
-    run finished trains nothing (its files are untouched) and reports it resumed."""
+    passed through, or a thread count left to torch, breaks it)."""
     pytest.importorskip("ray")
     conf = tmp_path / "tiny.yml"
     conf.write_text(TINY)
     camp = load_campaign(conf)
-    assert [r.folder for r in camp.runs] == ["blind/seed0"]
     local = run_campaign(camp, tmp_path / "local", backend="local", workers=1, progress=False)
     ray_ = run_campaign(camp, tmp_path / "ray", backend="ray", workers=1, progress=False)
     assert local["runs"]["blind/seed0"]["status"] == ray_["runs"]["blind/seed0"]["status"] \
         == "finished"
     a, b = _tensors(tmp_path / "local/blind/seed0"), _tensors(tmp_path / "ray/blind/seed0")
     assert a.keys() == b.keys() and all(np.array_equal(a[k], b[k]) for k in a)
+
+
+def test_campaign_trains_and_resumes(tmp_path):
+    """A tiny run on local processes; a second call after the run finished trains nothing
+    (its files are untouched) and reports it resumed; a later configuration keeps the
+    finished run in the manifest."""
+    conf = tmp_path / "tiny.yml"
+    conf.write_text(TINY)
+    camp = load_campaign(conf)
+    assert [r.folder for r in camp.runs] == ["blind/seed0"]
+    local = run_campaign(camp, tmp_path / "local", backend="local", workers=1, progress=False)
+    assert local["runs"]["blind/seed0"]["status"] == "finished"
     weights = tmp_path / "local/blind/seed0/policy.safetensors"
     stamp = weights.stat().st_mtime_ns
     again = run_campaign(camp, tmp_path / "local", backend="local", workers=1, progress=False)
