@@ -78,6 +78,9 @@ def test_what_a_model_cannot_do_is_refused_in_one_line(plants):
         run(p2, Sea(hs=2.0, tp=6.5), controller=(1.0, 2.0), duration_s=10.0)
     with pytest.raises(TypeError, match="controller for the 3-D pile"):
         run(p3, Sea(hs=2.0, tp=6.5), controller=LoopController(), duration_s=10.0)
+    for gains in (5.0, (1.0, 2.0, 3.0), (float("nan"), 1.0), {"kp": 1.0}):
+        with pytest.raises(ValueError, match="pd_gains: finite"):
+            run(p3, Sea(hs=2.0, tp=6.5), controller=gains, duration_s=10.0)
     with pytest.raises(TypeError, match="must be a Plant"):
         run(object(), Sea(hs=2.0, tp=6.5), duration_s=10.0)
     with pytest.raises(TypeError, match="seas must be"):

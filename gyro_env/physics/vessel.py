@@ -42,7 +42,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["VesselTable", "load_vessel", "read_rao_csv", "write_rao_csv", "from_capytaine",
+__all__ = ["VesselTable", "natural_frequency", "load_vessel", "read_rao_csv", "write_rao_csv", "from_capytaine",
            "box_hydrostatics", "DOFS", "UNITS", "VESSELS", "VesselTableError"]
 
 DOFS = ("surge", "sway", "heave", "roll", "pitch", "yaw")
@@ -140,21 +140,26 @@ class VesselTable:
                              "(mass, added_mass, hydrostatic_stiffness in the .json beside it)")
         out = {}
         for j, name in ((2, "heave"), (3, "roll"), (4, "pitch")):
-            f = self.hydrostatic_stiffness[j, j] - self.omega ** 2 * (
-                self.mass[j, j] + self.added_mass[:, j, j])
-            k = np.flatnonzero(np.sign(f[:-1]) != np.sign(f[1:]))
-            if not k.size:
-                out[name] = math.nan
-                continue
-            i = int(k[0])
-            w = self.omega[i] - f[i] * (self.omega[i + 1] - self.omega[i]) / (f[i + 1] - f[i])
-            out[name] = 2.0 * math.pi / float(w)
+            w = natural_frequency(self.omega, self.mass[j, j] + self.added_mass[:, j, j],
+                                  self.hydrostatic_stiffness[j, j])
+            out[name] = math.nan if w is None else 2.0 * math.pi / w
         return out
 
     def peak_period_s(self, dof: str, direction_deg: float) -> float:
         """The period of the largest RAO amplitude of ``dof`` at a tabulated direction."""
         j, k = DOFS.index(dof), _index(self.direction_deg, direction_deg, self.name)
         return float(self.periods_s[int(np.argmax(np.abs(self.rao[:, k, j])))])
+
+
+def natural_frequency(omega: np.ndarray, inertia: np.ndarray, stiffness: float) -> float | None:
+    """The first frequency of the grid ``omega`` where ``w^2 inertia(w) = stiffness``
+    (``inertia`` per frequency; linear between the grid's points), or None without a root."""
+    f = stiffness - omega ** 2 * inertia
+    k = np.flatnonzero(np.sign(f[:-1]) != np.sign(f[1:]))
+    if not k.size:
+        return None
+    i = int(k[0])
+    return float(omega[i] - f[i] * (omega[i + 1] - omega[i]) / (f[i + 1] - f[i]))
 
 
 def _index(grid: np.ndarray, value: float, name: str) -> int:
@@ -207,8 +212,8 @@ def _check_table(t: VesselTable, where: str) -> None:
     for name in MATRICES:
         v = getattr(t, name)
         if v is not None:
-            v = np.asarray(v, float)
-            if v.shape != (6, 6) or not np.all(np.isfinite(v)):
+            v = _finite(v, (6, 6))
+            if v is None:
                 bad(name, "must be a finite 6 x 6 matrix")
             setattr(t, name, v)
     if t.excitation is not None:
@@ -218,8 +223,8 @@ def _check_table(t: VesselTable, where: str) -> None:
     for name in ("added_mass", "radiation_damping"):
         v = getattr(t, name)
         if v is not None:
-            v = np.asarray(v, float)
-            if v.shape != (t.omega.size, 6, 6) or not np.all(np.isfinite(v)):
+            v = _finite(v, (t.omega.size, 6, 6))
+            if v is None:
                 bad(name, f"must be finite, one 6 x 6 matrix per frequency ({t.omega.size})")
             setattr(t, name, v)
 
@@ -309,14 +314,9 @@ def read_rao_csv(path: str | Path) -> VesselTable:
                             f"{path}: no row for omega {w:g}, direction {d:g}, {dof} (every "
                             f"dof at every frequency and direction; {len(have)} of "
                             f"{omega.size * dirs.size} pairs given)")
-    rao = np.full((omega.size, dirs.size, 6), np.nan, complex)
+    rao = np.empty((omega.size, dirs.size, 6), complex)         # every entry given (counted)
     for (w, d, dof), z in entries.items():
         rao[np.searchsorted(omega, w), np.searchsorted(dirs, d), DOFS.index(dof)] = z
-    missing = np.argwhere(np.isnan(rao.real))
-    if missing.size:
-        i, k, j = missing[0]
-        raise VesselTableError(f"{path}: no row for omega {omega[i]:g}, direction {dirs[k]:g}, "
-                               f"{DOFS[j]} (every dof at every frequency and direction)")
     side = {}
     sp = path.with_suffix(".json")
     if sp.is_file():
@@ -343,28 +343,30 @@ def _read_sidecar(sp: Path, side, n_omega: int) -> dict:
     shapes = {**{k: (6, 6) for k in MATRICES},
               "added_mass": (n_omega, 6, 6), "radiation_damping": (n_omega, 6, 6)}
     for key, shape in shapes.items():
-        v = side.get(key)
-        if v is None:
-            continue
-        try:
-            a = np.array(v, dtype=float)
-        except (TypeError, ValueError):
-            a = None
-        if a is None or a.shape != shape or not np.all(np.isfinite(a)):
-            raise VesselTableError(f"{sp}: {key} must be finite numbers of the shape {shape}")
-        out[key] = a
+        if side.get(key) is not None:
+            out[key] = _finite(side[key], shape)
+            if out[key] is None:
+                raise VesselTableError(f"{sp}: {key} must be finite numbers of the shape {shape}")
     v = side.get("excitation")
     if v is not None:
-        try:
-            a = np.array(v, dtype=float)
-        except (TypeError, ValueError):
-            a = None
-        if a is None or a.ndim != 4 or a.shape[0] != 2 or a.shape[1] != n_omega or a.shape[3] != 6 \
-                or not np.all(np.isfinite(a)):
+        a = _finite(v)
+        if a is None or a.ndim != 4 or a.shape[0] != 2 or a.shape[1] != n_omega or a.shape[3] != 6:
             raise VesselTableError(f"{sp}: excitation must be [real, imaginary] parts of the "
                                    f"shape (frequencies {n_omega}, directions, 6)")
         out["excitation"] = a[0] + 1j * a[1]
     return out
+
+
+def _finite(value, shape: tuple | None = None) -> np.ndarray | None:
+    """``value`` as a float array of ``shape`` (any, if None) with only finite numbers, or
+    None (not numbers, ragged, another shape, NaN or inf)."""
+    try:
+        a = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        return None
+    if (shape is not None and a.shape != shape) or not np.all(np.isfinite(a)):
+        return None
+    return a
 
 
 def load_vessel(name_or_path: str | Path = "box230") -> VesselTable:

@@ -128,7 +128,7 @@ def compute_raos(hull: Hull = Hull(), loading: Loading = Loading(), *, panel_m: 
     deep water, the waterline origin amidships as the reference point."""
     cpt = require("capytaine", "the vessel's BEM computation")
     xr = require("xarray", "the vessel's BEM computation")
-    from gyro_env.physics.vessel import VesselTable
+    from gyro_env.physics.vessel import VesselTable, natural_frequency
     t0 = time.perf_counter()
     mesh, lid = _mesh(hull, panel_m)
     zg = loading.kg_m - hull.draft_m                  # z up from the waterline
@@ -156,7 +156,9 @@ def compute_raos(hull: Hull = Hull(), loading: Loading = Loading(), *, panel_m: 
         dp[j, j] = (m[j, j] + a0[j, j]) * (2.0 * math.pi / T) ** 2
     # viscous roll damping: a fraction of critical at the roll natural frequency
     c44 = stiffness[3, 3]
-    w_roll = _natural_omega(omega, m[3, 3] + A[:, 3, 3], c44)
+    w_roll = natural_frequency(omega, m[3, 3] + A[:, 3, 3], c44)
+    if w_roll is None:                               # no root on the grid: its nearer end
+        w_roll = float(omega[0] if c44 < omega[0] ** 2 * (m[3, 3] + A[0, 3, 3]) else omega[-1])
     visc = np.zeros((6, 6))
     visc[3, 3] = 2.0 * loading.roll_damping_ratio * math.sqrt(c44 * (m[3, 3] + np.interp(
         w_roll, omega, A[:, 3, 3])))
@@ -179,14 +181,3 @@ def compute_raos(hull: Hull = Hull(), loading: Loading = Loading(), *, panel_m: 
                                                   "dp_periods_s": list(loading.dp_periods_s)},
                 "mass_kg": mass, "zg_m": zg, "reference_point": "amidships on the waterline"},
         provenance=provenance)
-
-
-def _natural_omega(omega: np.ndarray, inertia: np.ndarray, stiffness: float) -> float:
-    """The frequency where ``w^2 inertia(w) = stiffness`` (linear between the grid's
-    points; the grid's end when it has no root)."""
-    f = stiffness - omega ** 2 * inertia
-    k = np.flatnonzero(np.sign(f[:-1]) != np.sign(f[1:]))
-    if not k.size:
-        return float(omega[0] if f[0] < 0 else omega[-1])
-    i = int(k[0])
-    return float(omega[i] - f[i] * (omega[i + 1] - omega[i]) / (f[i + 1] - f[i]))

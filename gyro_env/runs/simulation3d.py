@@ -181,8 +181,11 @@ def _ring_gains(plant: Plant3D, pd_gains) -> np.ndarray | None:
     """``(n_cmg, 2)`` gains from one ``(K_p, K_d)`` pair or one per ring (or None)."""
     if pd_gains is None:
         return None
-    g = np.asarray(pd_gains, float).reshape(-1, 2)
-    if g.shape[0] not in (1, plant.n_cmg):
-        raise ValueError(f"pd_gains: one (K_p, K_d) pair or one per ring ({plant.n_cmg}); got "
-                         f"{g.shape[0]}")
-    return np.broadcast_to(g, (plant.n_cmg, 2)).copy()
+    try:
+        g = np.asarray(pd_gains, float)
+    except (TypeError, ValueError):
+        g = None
+    if g is None or g.shape not in ((2,), (1, 2), (plant.n_cmg, 2)) or not np.all(np.isfinite(g)):
+        raise ValueError(f"pd_gains: finite (K_p, K_d) gains, one pair or one per ring "
+                         f"({plant.n_cmg}); got {pd_gains!r}")
+    return np.broadcast_to(g.reshape(-1, 2), (plant.n_cmg, 2)).copy()

@@ -35,8 +35,6 @@ older :func:`~gyro_env.runs.simulation.run` defaults to 3 hours, the thesis' rec
 
 from __future__ import annotations
 
-import numpy as np
-
 from gyro_env.defaults import RUN_COMPONENTS, RUN_RAMP_S
 from gyro_env.physics.dynamics import Plant
 from gyro_env.physics.plant3d import Plant3D
@@ -70,15 +68,10 @@ def _controller_3d(plant: Plant3D, controller):
     if isinstance(controller, str) and controller == "pd":
         from gyro_env.control.linear import ring_pd_gains
         return ring_pd_gains(plant)
-    try:
-        g = np.asarray(controller, dtype=float)
-    except (TypeError, ValueError):
-        g = None
-    if isinstance(controller, (str, LoopController)) or g is None \
-            or g.shape not in ((2,), (1, 2), (plant.n_cmg, 2)) or not np.all(np.isfinite(g)):
+    if isinstance(controller, (str, LoopController)):
         raise TypeError(f"controller for the 3-D pile: None, 'pd' or finite (K_p, K_d) gains "
                         f"(one pair or one per ring, {plant.n_cmg}); got {controller!r}")
-    return controller
+    return controller                   # the gains' numbers checked by the 3-D runs themselves
 
 
 def _batch_2d(plants, seas, controllers, *, duration_s, n_components, ramp_s):
