@@ -46,9 +46,10 @@ def test_each_id_has_its_own_gravity_model(env_id, form):
 
 
 def test_ids_and_physics_map_both_ways():
-    assert set(ENV_VERSIONS) == {"MonopileCMG-v0", "MonopileCMG-v1"}
+    assert set(ENV_VERSIONS) == {"MonopileCMG-v0", "MonopileCMG-v1", "MonopileCMGFloating-v0"}
     for env_id, physics in ENV_VERSIONS.items():
-        assert env_id_for(physics["gravity_lever"]) == env_id
+        if "vessel" not in physics:              # the lever names a jack-up id
+            assert env_id_for(physics["gravity_lever"]) == env_id
         assert gym.spec(env_id).kwargs == physics == gym.spec(f"gyro_env/{env_id}").kwargs
         assert physics_of(f"gyro_env/{env_id}") == physics
     assert env_id_for(None) == registration.ENV_ID == "MonopileCMG-v1"

@@ -18,6 +18,7 @@ from gyro_env.params import (SystemParams, check_bool, check_choice, check_field
                              check_int, check_nonnegative, check_number, check_numbers, check_positive,
                              check_seed, check_sequence, depth_note, max_submergence_m, optional)
 from gyro_env.physics.dynamics import CMGConfig
+from gyro_env.physics.floating import FloatingSetup
 from gyro_env.physics.hydro import HydroConfig
 from gyro_env.physics.plant3d import Model3DConfig
 from gyro_env.sea.prediction import WavePredictor
@@ -197,6 +198,9 @@ class EngineConfig:
     #: a model class of the user's (a subclass of :class:`gyro_env.engine.models.PlanarPile` or
     #: :class:`gyro_env.engine.models.SpatialPile`); None: the physics ``model3d`` selects
     model_class: type | None = None
+    #: the floating vessel (:class:`gyro_env.physics.floating.FloatingSetup`): the crane tip
+    #: and the gripper move with it; None, a jack-up (still supports)
+    vessel: FloatingSetup | None = None
 
     def __post_init__(self) -> None:
         check_fields(self, ENGINE_CHECKS)
@@ -319,4 +323,5 @@ ENGINE_CHECKS = {
     "model3d": optional(functools.partial(check_instance, cls=Model3DConfig)),
     "wave_spectrum": functools.partial(check_instance, cls=Spectrum),
     "model_class": optional(lambda name, v: _check_model_class(name, v)),
+    "vessel": optional(functools.partial(check_instance, cls=FloatingSetup)),
 }

@@ -17,10 +17,12 @@ import numpy as np
 from numba import prange
 
 from gyro_env._util.jit import njit
-from gyro_env.physics.dynamics import HALF_PI, advance, moment_tracking_torque, outputs, pd_torque
+from gyro_env.physics.dynamics import (HALF_PI, N_SUPPORTS, P_SUPPORTS, advance,
+    moment_tracking_torque, outputs, pd_torque)
+from gyro_env.physics.floating import compensate
 from gyro_env.engine.observation import GRIPPER_SCALE_N, WIRE_SCALE_RAD, observe
 from gyro_env.sea.synthesis import (ANCHOR_EVERY, anchor, elevation_rate, fill_rows, ramp_factor, rotate,
-    sample)
+    sample, sample_supports)
 
 __all__ = ["CTRL_ZERO", "CTRL_PD", "CTRL_MOMENT", "RUN_SERIES", "pd_action"]
 
@@ -38,10 +40,57 @@ __all__ = ["CTRL_ZERO", "CTRL_PD", "CTRL_MOMENT", "RUN_SERIES", "pd_action"]
 #            (dt, max torque, ramp, wire limit, rate scale, end-stop scale) and integers
 #            (n_sub, gimbal-only, wave sensor)
 #   out   = (obs, rew, terms, term, outs, eta)   what a step leaves for the environment
+#   ves   = (vr, vi, rawv, sup, supv, stroke, mru, servo)   the moving supports (a floating
+#            vessel): each component's complex displacement of the four support channels,
+#            their raw samples [start, end of step], the support rows at the RK4 stage times
+#            (positions, the gripper's with its stroke) and their velocities, the
+#            compensator's stroke, what the vessel's motion reference unit reads at the
+#            gripper, the compensator's settings. On a jack-up the channel axes are empty
+#            (zero size): the same compiled code, the supports never touched.
 
 
 @njit(cache=True)
-def _finish(i, a, finite, raw_eta, body, sea, setup, out):
+def _place(i, sup, supv, stroke, mru, row, p):
+    """The supports at support row ``row`` into the plant vector and what the motion
+    reference unit reads there (the vessel's own motion at the gripper: the stroke taken
+    off)."""
+    for j in range(N_SUPPORTS):
+        p[P_SUPPORTS + j] = sup[i, row, j]
+    mru[i, 0] = sup[i, row, 2] - stroke[i, 0]
+    mru[i, 1] = sup[i, row, 3]
+    mru[i, 2] = supv[i, row, 2]
+    mru[i, 3] = supv[i, row, 3]
+
+
+@njit(cache=True)
+def _support_rows(i, t0, h, ramp_s, pre, pim, omega, ves, p):
+    """The moving supports over the coming step: their raw samples at its end, the rows at
+    the stage times, the compensator's stroke; leaves the supports at the step's end in
+    ``p``."""
+    vr, vi, rawv, sup, supv, stroke, mru, servo = ves
+    sample_supports(pre, pim, omega, vr[i], vi[i], rawv[i, 1])
+    fill_rows(rawv[i, 0], rawv[i, 1], h, t0, ramp_s, sup[i], supv[i])
+    if servo[0] > 0.0:
+        compensate(sup[i], stroke[i], servo)
+    _place(i, sup, supv, stroke, mru, sup.shape[1] - 1, p)
+
+
+@njit(cache=True)
+def _supports_now(i, t, ramp_s, pre, pim, omega, ves, p):
+    """The supports at the current time without stepping (a reset, a new submergence)."""
+    vr, vi, rawv, sup, supv, stroke, mru, servo = ves
+    sample_supports(pre, pim, omega, vr[i], vi[i], rawv[i, 0])
+    ramp, _ = ramp_factor(t, ramp_s)
+    last = sup.shape[1] - 1
+    for j in range(sup.shape[2]):
+        sup[i, last, j] = rawv[i, 0, 0, j] * ramp
+        supv[i, last, j] = rawv[i, 0, 1, j] * ramp
+    sup[i, last, 2] += stroke[i, 0]
+    _place(i, sup, supv, stroke, mru, last, p)
+
+
+@njit(cache=True)
+def _finish(i, a, finite, raw_eta, body, sea, setup, out, ves):
     """Outputs, observation, reward terms and termination of episode ``i`` at its step."""
     state, pvec, _, _, _, _, _, k, sub = body
     pre, pim, _, _, amp, omega, _, _, _, _, _, _, pvr, pvi = sea
@@ -61,7 +110,7 @@ def _finish(i, a, finite, raw_eta, body, sea, setup, out):
     eta_out[i, 0] = eta
     eta_out[i, 1] = etad
     observe(s, p, wire, fg, sub[i], eta, etad, pre[i], pim[i], pvr[i], pvi[i], t, preview,
-            scal[2], iscal[1] != 0, iscal[2] != 0, scal[4], obs[i])
+            scal[2], iscal[1] != 0, iscal[2] != 0, scal[4], ves[6][i], obs[i])
     # the reward: -(w_wire (wire/2 deg)^2 + w_gripper (F_g/5000 kN)^2
     #               + w_rate (phidot/rate scale)^2 + w_torque a^2)
     w = wire / WIRE_SCALE_RAD
@@ -76,7 +125,7 @@ def _finish(i, a, finite, raw_eta, body, sea, setup, out):
 
 
 @njit(cache=True)
-def _step_one(i, act, body, sea, setup, out):
+def _step_one(i, act, body, sea, setup, out, ves):
     """One control step of episode ``i``: the physics of a step, in one place."""
     state, pvec, work, prev, s_m, ci, cd, k, _ = body
     pre, pim, rre, rim, amp, omega, phase, wk, cu, raw, ku, ka, _, _ = sea
@@ -99,14 +148,20 @@ def _step_one(i, act, body, sea, setup, out):
         rotate(pre[i], pim[i], rre[i], rim[i])
     raw_eta = sample(pre[i], pim[i], amp[i], wk[i], cu[i], raw[i, 1])
     fill_rows(raw[i, 0], raw[i, 1], h, k[i] * n_sub * dt, scal[2], ku[i], ka[i])
+    rawv, sup = ves[2], ves[3]
+    if rawv.shape[3] > 0:                        # a floating vessel: the supports move
+        _support_rows(i, k[i] * n_sub * dt, h, scal[2], pre[i], pim[i], omega[i], ves, p)
     # the integration: n_sub RK4 steps with the gimbal torque held, limits inside
     for q in range(8):
         prev[i, q] = s[q]
-    advance(s, p, a * scal[1], dt, n_sub, ku[i], ka[i], 0, s_m[i], ci[i], cd[i], work[i])
+    advance(s, p, a * scal[1], dt, n_sub, ku[i], ka[i], 0, s_m[i], ci[i], cd[i], work[i],
+            sup[i])
     k[i] = k1
     for q in range(3):
         for j in range(raw.shape[3]):
             raw[i, 0, q, j] = raw[i, 1, q, j]
+        for j in range(rawv.shape[3]):
+            rawv[i, 0, q, j] = rawv[i, 1, q, j]
     # a non-finite state is rolled back and ends the episode
     finite = True
     for q in range(8):
@@ -115,7 +170,7 @@ def _step_one(i, act, body, sea, setup, out):
     if not finite:
         for q in range(8):
             s[q] = prev[i, q]
-    _finish(i, a, finite, raw_eta, body, sea, setup, out)
+    _finish(i, a, finite, raw_eta, body, sea, setup, out, ves)
 
 
 # The entry points take the records' arrays flat (Engine._flat): numba types a tuple of
@@ -125,36 +180,43 @@ def _step_one(i, act, body, sea, setup, out):
 @njit(cache=True)
 def _step_serial(active, act, state, pvec, work, prev, s_m, ci, cd, k, sub, pre, pim, rre,
                  rim, amp, omega, phase, wk, cu, raw, ku, ka, pvr, pvi, preview, weights,
-                 scal, iscal, obs, rew, terms, term, outs, eta):
+                 scal, iscal, obs, rew, terms, term, outs, eta, vr, vi, rawv, sup, supv,
+                 stroke, mru, servo):
     body = (state, pvec, work, prev, s_m, ci, cd, k, sub)
     sea = (pre, pim, rre, rim, amp, omega, phase, wk, cu, raw, ku, ka, pvr, pvi)
     setup = (preview, weights, scal, iscal)
     out = (obs, rew, terms, term, outs, eta)
+    ves = (vr, vi, rawv, sup, supv, stroke, mru, servo)
     for i in range(state.shape[0]):
         if active[i]:
-            _step_one(i, act, body, sea, setup, out)
+            _step_one(i, act, body, sea, setup, out, ves)
 
 
 @njit(cache=True, parallel=True)
 def _step_parallel(active, act, state, pvec, work, prev, s_m, ci, cd, k, sub, pre, pim, rre,
                    rim, amp, omega, phase, wk, cu, raw, ku, ka, pvr, pvi, preview, weights,
-                   scal, iscal, obs, rew, terms, term, outs, eta):
+                   scal, iscal, obs, rew, terms, term, outs, eta, vr, vi, rawv, sup, supv,
+                   stroke, mru, servo):
     body = (state, pvec, work, prev, s_m, ci, cd, k, sub)
     sea = (pre, pim, rre, rim, amp, omega, phase, wk, cu, raw, ku, ka, pvr, pvi)
     setup = (preview, weights, scal, iscal)
     out = (obs, rew, terms, term, outs, eta)
+    ves = (vr, vi, rawv, sup, supv, stroke, mru, servo)
     for i in prange(state.shape[0]):
         if active[i]:
-            _step_one(i, act, body, sea, setup, out)
+            _step_one(i, act, body, sea, setup, out, ves)
 
 
 @njit(cache=True)
-def _observe_one(i, body, sea, setup, out):
+def _observe_one(i, body, sea, setup, out, ves):
     """Sample the kinematics and observe episode ``i`` at its current time without stepping
     (after a reset or a change of submergence); the reward terms are those of the state."""
-    pre, pim, _, _, amp, _, _, wk, cu, raw, _, _, _, _ = sea
+    pre, pim, _, _, amp, omega, _, wk, cu, raw, _, _, _, _ = sea
     raw_eta = sample(pre[i], pim[i], amp[i], wk[i], cu[i], raw[i, 0])
-    _finish(i, 0.0, True, raw_eta, body, sea, setup, out)
+    if ves[2].shape[3] > 0:
+        t = body[7][i] * setup[3][0] * setup[2][0]
+        _supports_now(i, t, setup[2][2], pre[i], pim[i], omega[i], ves, body[1][i])
+    _finish(i, 0.0, True, raw_eta, body, sea, setup, out, ves)
 
 
 CTRL_ZERO, CTRL_PD, CTRL_MOMENT = 0, 1, 2   # the whole-run kernels' controllers
@@ -165,7 +227,7 @@ RUN_SERIES = ("pile_angle_deg", "wire_angle_deg", "gripper_force_kN", "cmg_momen
 
 @njit(cache=True)
 def _run_one(i, n_steps, rec_every, kind, kp, kd, m_ref, ref_every, act, rec, body, sea,
-             setup, out):
+             setup, out, ves):
     """A whole episode ``i`` of ``n_steps`` control steps with its controller inside the
     compiled loop (``CTRL_PD``: :func:`gyro_env.physics.dynamics.pd_torque` on the state;
     ``CTRL_MOMENT``: :func:`gyro_env.physics.dynamics.moment_tracking_torque` of the moment history
@@ -200,7 +262,7 @@ def _run_one(i, n_steps, rec_every, kind, kp, kd, m_ref, ref_every, act, rec, bo
         if k == n_steps:
             break
         act[i] = m / scal[1]
-        _step_one(i, act, body, sea, setup, out)
+        _step_one(i, act, body, sea, setup, out, ves)
         if out[3][i]:           # whole runs have no wire limit: only a non-finite state ends
             return k
     return n_steps
@@ -211,14 +273,15 @@ def _run_parallel(n_steps, rec_every, kind, kp, kd, m_ref, ref_every, act, rec, 
                   pvec, work, prev,
                   s_m, ci, cd, k, sub, pre, pim, rre, rim, amp, omega, phase, wk, cu, raw, ku,
                   ka, pvr, pvi, preview, weights, scal, iscal, obs, rew, terms, term, outs,
-                  eta):
+                  eta, vr, vi, rawv, sup, supv, stroke, mru, servo):
     body = (state, pvec, work, prev, s_m, ci, cd, k, sub)
     sea = (pre, pim, rre, rim, amp, omega, phase, wk, cu, raw, ku, ka, pvr, pvi)
     setup = (preview, weights, scal, iscal)
     out = (obs, rew, terms, term, outs, eta)
+    ves = (vr, vi, rawv, sup, supv, stroke, mru, servo)
     for i in prange(state.shape[0]):
         done[i] = _run_one(i, n_steps, rec_every, kind, kp, kd, m_ref, ref_every, act, rec,
-                           body, sea, setup, out)
+                           body, sea, setup, out, ves)
 
 
 @njit(cache=True)
@@ -226,14 +289,15 @@ def _run_serial(n_steps, rec_every, kind, kp, kd, m_ref, ref_every, act, rec, do
                 pvec, work, prev,
                   s_m, ci, cd, k, sub, pre, pim, rre, rim, amp, omega, phase, wk, cu, raw, ku,
                   ka, pvr, pvi, preview, weights, scal, iscal, obs, rew, terms, term, outs,
-                  eta):
+                  eta, vr, vi, rawv, sup, supv, stroke, mru, servo):
     body = (state, pvec, work, prev, s_m, ci, cd, k, sub)
     sea = (pre, pim, rre, rim, amp, omega, phase, wk, cu, raw, ku, ka, pvr, pvi)
     setup = (preview, weights, scal, iscal)
     out = (obs, rew, terms, term, outs, eta)
+    ves = (vr, vi, rawv, sup, supv, stroke, mru, servo)
     for i in range(state.shape[0]):
         done[i] = _run_one(i, n_steps, rec_every, kind, kp, kd, m_ref, ref_every, act, rec,
-                           body, sea, setup, out)
+                           body, sea, setup, out, ves)
 
 
 # ---------------------------------------------------------------------------------------

@@ -29,12 +29,14 @@ import numpy as np
 
 from gyro_env.engine import kernels2d as core2d, kernels3d as core3d
 from gyro_env.physics.dynamics import HALF_PI, N_P, P_L0, P_L0DOT, P_LCG, equilibrium_state, make_plant
+from gyro_env.physics.floating import CHANNELS, support_transfer
 from gyro_env.physics.model3d import (WORK_SIZE, equilibrium_state3d)
 from gyro_env.physics.plant3d import (N_P3, P3_L0, P3_L0DOT, P3_LCG)
 from gyro_env.engine.observation import obs_layout, obs_layout_3d
 from gyro_env.sea.waves import spreading_directions
 
-__all__ = ["Model", "PlanarPile", "SpatialPile", "REWARD_TERMS", "model_for", "episode_directions"]
+__all__ = ["Model", "PlanarPile", "FloatingPlanarPile", "SpatialPile", "REWARD_TERMS", "model_for",
+           "episode_directions"]
 
 #: the reward's terms, in ``reward_weights``' order: both models' kernels compute these
 #: four (the engine sizes ``terms`` and ``reward_weights`` by them); a model with other
@@ -146,11 +148,15 @@ class PlanarPile(Model):
     capabilities = frozenset({"reward_baseline", "gimbal_only_obs", "moment_runs"})
     p_lcg, p_l0, p_l0dot = P_LCG, P_L0, P_L0DOT
     wire_out = 0
+    #: the moving supports' channels the kernels synthesize (none: still supports, a
+    #: jack-up; :class:`FloatingPlanarPile`: the supports and the vessel's motions)
+    n_channels = 0
 
     def obs_layout(self):
         cfg = self.cfg
         return obs_layout(end_stop_rad=cfg.end_stop_rad, rate_scale=cfg.rate_scale,
-                          wave_sensor=cfg.wave_sensor, preview_s=tuple(cfg.preview_s))
+                          wave_sensor=cfg.wave_sensor, preview_s=tuple(cfg.preview_s),
+                          vessel=self.n_channels > 0)
 
     def allocate(self, eng, n, nc, ns, rows):
         eng.state = np.zeros((n, 8))
@@ -161,6 +167,24 @@ class PlanarPile(Model):
         eng.ku = np.zeros((n, rows, ns))
         eng.ka = np.zeros((n, rows, ns))
         eng.outs = np.zeros((n, 4))
+        # the moving supports (kernels2d's ``ves`` record): zero channels on a jack-up
+        c = self.n_channels
+        eng.vr = np.zeros((n, c, nc))
+        eng.vi = np.zeros((n, c, nc))
+        eng.rawv = np.zeros((n, 2, 3, c))
+        eng.sup = np.zeros((n, rows, c))
+        eng.supv = np.zeros((n, rows, c))
+        eng.stroke = np.zeros((n, 1))
+        eng.mru = np.zeros((n, 4 if c else 0))
+        eng.servo = self.servo()
+
+    def servo(self) -> np.ndarray:
+        """The motion-compensated gripper's settings (none: a fixed gripper)."""
+        return np.zeros(4)
+
+    def records(self, eng):
+        return super().records(eng) + ((eng.vr, eng.vi, eng.rawv, eng.sup, eng.supv,
+                                        eng.stroke, eng.mru, eng.servo),)
 
     def kinematics(self, eng):
         return (eng.raw, eng.ku, eng.ka)
@@ -261,6 +285,67 @@ class PlanarPile(Model):
                 & (np.abs(s[:, 3] - HALF_PI) >= cfg.end_stop_rad * (1 - 1e-9)),
                 "preview_elevation_m": eng.preview_elevation().copy(),
                 "preview_std_m": eng.preview_std().copy()}
+
+
+class FloatingPlanarPile(PlanarPile):
+    """The 2-D pile installed from a floating vessel (:mod:`gyro_env.physics.floating`): the
+    crane tip and the gripper point move with the vessel's first-order motions (the RAO
+    table of ``cfg.vessel``, projected into the wave plane), synthesized from the same wave
+    components as the loads; the gripper fixed to the vessel or motion-compensated. The
+    observation adds what the vessel's motion reference unit reads at the gripper; ``info``
+    the supports' displacements, the stroke and the vessel's six motions. With
+    ``motion_scale=0`` it is the jack-up, bit for bit."""
+
+    name = "2-D floating"
+    n_channels = len(CHANNELS)
+
+    @property
+    def vessel(self):
+        return self.cfg.vessel
+
+    def servo(self):
+        return self.vessel.servo(self.cfg.dt / 2.0)        # support rows every dt/2
+
+    def prepare(self, spec, prep):
+        train = prep["train"]
+        prep["supports"] = support_transfer(self.vessel, self.cfg.params, train.omega,
+                                            train.k) * train.amplitude
+
+    def load(self, eng, i, prep):
+        eng.vr[i] = prep["supports"].real
+        eng.vi[i] = prep["supports"].imag
+        eng.rawv[i] = 0.0
+        eng.sup[i] = 0.0
+        eng.supv[i] = 0.0
+        eng.stroke[i] = 0.0
+
+    def info_one(self, eng, i):
+        info = super().info_one(eng, i)
+        v = eng.sup[i, -1].tolist()
+        m = eng.mru[i].tolist()
+        info.update({"crane_tip_x_m": v[0], "crane_tip_z_m": v[1],
+                     "vessel_gripper_x_m": m[0], "vessel_gripper_z_m": m[1],
+                     "gripper_stroke_m": float(eng.stroke[i, 0]),
+                     "vessel_surge_m": v[4], "vessel_sway_m": v[5], "vessel_heave_m": v[6],
+                     "vessel_roll_deg": math.degrees(v[7]),
+                     "vessel_pitch_deg": math.degrees(v[8]),
+                     "vessel_yaw_deg": math.degrees(v[9])})
+        return info
+
+    def info_arrays(self, eng):
+        info = super().info_arrays(eng)
+        v = eng.sup[: eng.n, -1]
+        m = eng.mru[: eng.n]
+        info.update({"crane_tip_x_m": v[:, 0].copy(), "crane_tip_z_m": v[:, 1].copy(),
+                     "vessel_gripper_x_m": m[:, 0].copy(),
+                     "vessel_gripper_z_m": m[:, 1].copy(),
+                     "gripper_stroke_m": eng.stroke[: eng.n, 0].copy(),
+                     "vessel_surge_m": v[:, 4].copy(), "vessel_sway_m": v[:, 5].copy(),
+                     "vessel_heave_m": v[:, 6].copy(),
+                     "vessel_roll_deg": np.degrees(v[:, 7]),
+                     "vessel_pitch_deg": np.degrees(v[:, 8]),
+                     "vessel_yaw_deg": np.degrees(v[:, 9])})
+        return info
 
 
 class SpatialPile(Model):
@@ -459,11 +544,19 @@ def model_for(cfg) -> Model:
     """The model object of an engine configuration: the user's ``cfg.model_class`` where
     given, else the 3-D pile where ``cfg.model3d`` is, else the 2-D pile (the one place
     that tells them apart)."""
+    floating = getattr(cfg, "vessel", None) is not None
+    if floating and cfg.model3d is not None:
+        raise ValueError("vessel: the floating vessel is in the 2-D model only so far (the "
+                         "3-D model's supports do not move yet); leave vessel=None with "
+                         "model3d")
     if cfg.model_class is not None:
-        want = SpatialPile if cfg.model3d is not None else PlanarPile
+        want = SpatialPile if cfg.model3d is not None else (
+            FloatingPlanarPile if floating else PlanarPile)
         if not issubclass(cfg.model_class, want):
             raise ValueError(f"model_class {cfg.model_class.__name__} must derive from "
                              f"{want.__name__} for this configuration (its kernels and "
                              "arrays are that model's)")
         return cfg.model_class(cfg)
-    return PlanarPile(cfg) if cfg.model3d is None else SpatialPile(cfg)
+    if cfg.model3d is not None:
+        return SpatialPile(cfg)
+    return FloatingPlanarPile(cfg) if floating else PlanarPile(cfg)

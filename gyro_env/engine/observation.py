@@ -6,6 +6,7 @@ Each entry is scaled to order one (the env card in :mod:`gyro_env.envs.monopile`
     pile tilt / 2 deg, pile tilt rate / (1 deg/s), x / 1 m, xdot / (0.5 m/s),
     (phi - pi/2) / end stop, phidot / rate scale, wire angle / 2 deg,
     gripper force / 5000 kN, submergence / 30 m
+    [, vessel x, z at the gripper / 1 m, their rates / (1 m/s)]     (floating)
     [, eta / 1 m, deta/dt / (1 m/s), eta(t + tau_j) / 1 m ...]
 
 ``gimbal_only_obs`` zeroes the pile entries :data:`PILE_ONLY` (the thesis' sensor set).
@@ -25,13 +26,17 @@ from gyro_env._util.jit import njit
 from gyro_env.physics.dynamics import HALF_PI, P_STOP
 from gyro_env.sea.synthesis import ramp_factor
 
-__all__ = ["OBS_BASE", "PILE_ONLY", "WIRE_SCALE_RAD", "RATE_SCALE_RAD_S", "GRIPPER_SCALE_N",
+__all__ = ["OBS_BASE", "OBS_VESSEL", "PILE_ONLY", "WIRE_SCALE_RAD", "RATE_SCALE_RAD_S", "GRIPPER_SCALE_N",
            "SUBMERGENCE_SCALE_M", "XDOT_SCALE_M_S", "YAW_SCALE_RAD", "ObsLayout", "obs_layout",
            "obs_names", "observe", "observe_preview", "OBS_BASE_3D", "obs_names_3d",
            "obs_layout_3d", "observe3d"]
 
 OBS_BASE = ("pile_angle", "pile_rate", "x", "xdot", "gimbal_offset", "gimbal_rate",
             "wire_angle", "gripper_force", "submergence")
+#: what a floating vessel's motion reference unit adds (its motion at the gripper, in the
+#: wave plane; the compensator's stroke not included), after OBS_BASE
+OBS_VESSEL = ("vessel_gripper_x", "vessel_gripper_z", "vessel_gripper_xdot",
+              "vessel_gripper_zdot")
 PILE_ONLY = (0, 1, 2, 3, 6, 7)          # zeroed by gimbal_only_obs
 WIRE_SCALE_RAD = math.radians(2.0)
 RATE_SCALE_RAD_S = math.radians(1.0)
@@ -71,22 +76,27 @@ class ObsLayout:
 
 
 def obs_layout(*, end_stop_rad: float, rate_scale: float, wave_sensor: bool = False,
-               preview_s: tuple = ()) -> ObsLayout:
+               preview_s: tuple = (), vessel: bool = False) -> ObsLayout:
     """The 2-D envs' layout (:func:`observe` writes it), for the gimbal's finite end stop
-    and rate scale (the env's ``EngineConfig.end_stop_rad`` and ``rate_scale``)."""
+    and rate scale (the env's ``EngineConfig.end_stop_rad`` and ``rate_scale``); ``vessel``:
+    with the floating vessel's entries (:data:`OBS_VESSEL`)."""
     scales = (WIRE_SCALE_RAD, RATE_SCALE_RAD_S, 1.0, XDOT_SCALE_M_S, end_stop_rad,
               rate_scale, WIRE_SCALE_RAD, GRIPPER_SCALE_N, SUBMERGENCE_SCALE_M)
     units = ("rad", "rad/s", "m", "m/s", "rad", "rad/s", "rad", "N", "m")
+    if vessel:
+        scales += (1.0, 1.0, 1.0, 1.0)
+        units += ("m", "m", "m/s", "m/s")
     if wave_sensor:
         scales += (1.0, 1.0)
         units += ("m", "m/s")
     scales += (1.0,) * len(preview_s)
     units += ("m",) * len(preview_s)
-    return ObsLayout(obs_names(wave_sensor, preview_s), scales, units)
+    return ObsLayout(obs_names(wave_sensor, preview_s, vessel), scales, units)
 
 
-def obs_names(wave_sensor: bool = False, preview_s: tuple = ()) -> tuple[str, ...]:
-    names = OBS_BASE
+def obs_names(wave_sensor: bool = False, preview_s: tuple = (), vessel: bool = False
+              ) -> tuple[str, ...]:
+    names = OBS_BASE + (OBS_VESSEL if vessel else ())
     if wave_sensor:
         names += ("wave_elevation", "wave_elevation_rate")
     return names + tuple(f"wave_preview_{t:g}s" for t in preview_s)
@@ -94,7 +104,9 @@ def obs_names(wave_sensor: bool = False, preview_s: tuple = ()) -> tuple[str, ..
 
 @njit(cache=True)
 def observe(s, p, wire, fg, sub, eta, etad, pre, pim, pvr, pvi, t, preview, ramp_s,
-             gimbal_only, wave_sensor, rate, obs):
+             gimbal_only, wave_sensor, rate, mru, obs):
+    """The 2-D observation into ``obs``; ``mru``: the vessel's motion at the gripper
+    (:data:`OBS_VESSEL`, SI; empty without a vessel)."""
     stop = p[P_STOP] if math.isfinite(p[P_STOP]) else math.pi / 3
     obs[0] = s[2] / WIRE_SCALE_RAD             # the tilt shares the wire's 2 deg scale
     obs[1] = s[6] / RATE_SCALE_RAD_S
@@ -109,10 +121,13 @@ def observe(s, p, wire, fg, sub, eta, etad, pre, pim, pvr, pvi, t, preview, ramp
         for q in PILE_ONLY:
             obs[q] = 0.0
     j = 9
+    for q in range(mru.shape[0]):
+        obs[j + q] = mru[q]
+    j += mru.shape[0]
     if wave_sensor:
-        obs[9] = eta
-        obs[10] = etad
-        j = 11
+        obs[j] = eta
+        obs[j + 1] = etad
+        j += 2
     observe_preview(pre, pim, pvr, pvi, t, preview, ramp_s, obs, j)
 
 

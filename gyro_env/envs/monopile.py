@@ -7,6 +7,7 @@ import contextlib
 import copy
 import dataclasses
 import math
+from collections.abc import Mapping
 
 import gymnasium as gym
 import numpy as np
@@ -17,6 +18,7 @@ from gyro_env.engine.config import (DEFAULT_LOWERING_TO_M, ENGINE_CHECKS, Engine
                                     check_lowering_to, draw_episode, _range)
 from gyro_env.defaults import CONTROL_DT_S, DT_S, ENV_COMPONENTS, ENV_RAMP_S, MAX_TORQUE_NM, SUBMERGENCE_M
 from gyro_env.physics.dynamics import CMG_MODELS, CMG_MODES, CMGConfig, DEFAULT_END_STOP_DEG
+from gyro_env.physics.floating import FloatingSetup
 from gyro_env.physics.hydro import HydroConfig
 from gyro_env.params import (SystemParams, check_choice, check_instance, check_int, check_number, check_seed,
     depth_note, max_submergence_m, scale_spin)
@@ -47,7 +49,8 @@ def engine_config(*, params: SystemParams | None = None, gravity_lever: str | No
                   hydro: HydroConfig | None = None, lowering_speed_m_s: float = 0.0,
                   lowering_to_m: float | None = None, lowering_accel_m_s2: float = 0.1,
                   lowering_delay_s: float = 0.0, max_episode_steps: int | None = None,
-                  reward_baseline: str | None = None, wave_spectrum=None) -> EngineConfig:
+                  reward_baseline: str | None = None, wave_spectrum=None,
+                  vessel=None) -> EngineConfig:
     """Validate the environment's keyword arguments and build its :class:`EngineConfig`
     (shared by the single and the vector form); a bad value raises ``ValueError`` (out of
     range) or ``TypeError`` (wrong kind) naming the argument and its valid range. The
@@ -57,7 +60,9 @@ def engine_config(*, params: SystemParams | None = None, gravity_lever: str | No
     (:func:`gyro_env.sea.prediction.sensor_kind`); ``wave_sensor_config`` the radar's or
     buoys' configuration (a RadarConfig / BuoyConfig or a dict of its fields);
     ``wave_spectrum`` a name in :data:`gyro_env.sea.spectra.SPECTRA` or a Spectrum (None:
-    JONSWAP with the DNV gamma)."""
+    JONSWAP with the DNV gamma); ``vessel`` the floating vessel (None: a jack-up; a
+    :class:`gyro_env.physics.floating.FloatingSetup` or a dict of its fields, ``{}`` the
+    default vessel in head seas)."""
     kind = sensor_kind(wave_sensor)
     prediction = sensor_config(kind, wave_sensor_config)
     if prediction is not None and len(tuple(wave_preview_s or ())) == 0:
@@ -108,7 +113,23 @@ def engine_config(*, params: SystemParams | None = None, gravity_lever: str | No
         ramp_s=ramp_s, lowering_speed_m_s=lowering_speed_m_s, lowering_to_m=lowering_to_m,
         lowering_accel_m_s2=lowering_accel_m_s2, lowering_delay_s=lowering_delay_s,
         reward_baseline=reward_baseline, pd_gains=gains,
-        wave_spectrum=get_spectrum(wave_spectrum))
+        wave_spectrum=get_spectrum(wave_spectrum), vessel=floating_setup(vessel))
+
+
+def floating_setup(vessel) -> FloatingSetup | None:
+    """The ``vessel`` argument as a :class:`FloatingSetup`: None (a jack-up), a
+    FloatingSetup, or a dict of its fields (JSON-friendly: what ``gym.make`` and an agent's
+    file carry); unknown fields are refused by name."""
+    if vessel is None or isinstance(vessel, FloatingSetup):
+        return vessel
+    if not isinstance(vessel, Mapping):
+        raise TypeError(f"vessel must be None, a FloatingSetup or a dict of its fields; got "
+                        f"{type(vessel).__name__}")
+    known = {f.name for f in dataclasses.fields(FloatingSetup)}
+    unknown = sorted(set(vessel) - known)
+    if unknown:
+        raise ValueError(f"vessel: unknown fields {unknown} (known: {sorted(known)})")
+    return FloatingSetup(**vessel)
 
 
 DEFAULT_HS_RANGE = (1.0, 3.0)
@@ -228,7 +249,8 @@ class MonopileCMGEnv(gym.Env):
     | 6 | crane-wire angle from vertical | 2 deg |
     | 7 | gripper force | 5000 kN |
     | 8 | submergence | 30 m |
-    | 9, 10 | (``wave_sensor``) surface elevation at the pile and its rate | 1 m, 1 m/s |
+    | 9-12 | (floating, ``vessel``) the vessel's horizontal and vertical motion at the gripper and their rates (its motion reference unit; in the wave plane, the compensator's stroke not included) | 1 m, 1 m/s |
+    | 9, 10 | (``wave_sensor``; 13, 14 when floating) surface elevation at the pile and its rate | 1 m, 1 m/s |
     | 11... | (``wave_preview_s``) elevation ``tau`` s ahead per horizon (exact or predicted) | 1 m |
 
     ``env.unwrapped.obs_layout`` (:class:`gyro_env.engine.observation.ObsLayout`) names the
@@ -317,9 +339,26 @@ class MonopileCMGEnv(gym.Env):
     ``lowering_to_m``, ``lowering_accel_m_s2``, ``lowering_delay_s``, ``max_episode_steps``,
     ``reward_baseline`` (None, "pd"), ``wave_spectrum`` ("jonswap", the default with the DNV
     gamma; "pierson-moskowitz", "torsethaugen", a registered name or a
-    ``gyro_env.sea.spectra.Spectrum``), ``render_mode`` (None, "rgb_array", "human").
+    ``gyro_env.sea.spectra.Spectrum``), ``vessel`` (None: a jack-up, still supports; a
+    ``gyro_env.physics.floating.FloatingSetup`` or a dict of its fields: the RAO table, the
+    waves' direction to the bow, the pile's position on the vessel, ``motion_scale``, the
+    gripper ``"fixed"`` or ``"compensated"`` with its stroke, rate and bandwidth; the id
+    ``MonopileCMGFloating-v0`` sets ``{}``, the shipped box hull in head seas), ``render_mode``
+    (None, "rgb_array", "human").
+
+    **Floating** (``vessel``): the crane tip (150 m above the sea) and the gripper point move
+    with the vessel's first-order motions, synthesized per wave component from the RAO table
+    with the loads' components (:mod:`gyro_env.physics.floating`; one-way coupling, the
+    vessel's motion prescribed). ``info`` adds ``crane_tip_x_m``, ``crane_tip_z_m`` (the
+    tip's displacement), ``vessel_gripper_x_m``, ``vessel_gripper_z_m`` (the vessel's at the
+    gripper), ``gripper_stroke_m`` (the compensator's) and the vessel's six motions at its
+    reference point (``vessel_surge_m`` ... ``vessel_yaw_deg``); the gripper force is
+    between the pile and the (moving) contact point, the wire angle from the moving tip.
 
     ## Version History
+    * ``MonopileCMGFloating-v0`` (package 0.3.0): ``MonopileCMG-v1`` installed from a
+      floating vessel (``vessel={}``); with ``vessel={"motion_scale": 0}`` it is
+      ``MonopileCMG-v1`` bit for bit, four observation entries longer.
     * ``MonopileCMG-v1`` (package 0.2.0): the pile's weight acts at the steel's centre of
       gravity (``gravity_lever="steel_cg"``), the physical lever: the locked pile's first
       natural frequency at 15 m submergence is 0.1152 Hz. Everything else as in v0.

@@ -13,6 +13,13 @@ Lagrangian (``docs/model.md``, Equations, with ``H_s = I_z psi_dot0``)::
 * ``L_e = |H| - L0`` with the hook ``H = (x - L_cg sin theta, z + L_cg cos theta)``: the wire
   is tension-only (it goes slack, as OrcaFlex's tether does).
 * ``G_x = x + (D_g + z) tan theta``: the gripper holds the pile axis horizontally.
+* Moving supports (a floating vessel, :mod:`gyro_env.physics.floating`): with the crane tip
+  displaced by ``(c_x(t), c_z(t))`` and the gripper point by ``(g_x(t), g_z(t))``, the same
+  Lagrangian with time-dependent support positions, ``H = (x - L_cg sin theta - c_x, z +
+  L_cg cos theta - c_z)`` and ``G_x = x - g_x + (D_g + z - g_z) tan theta`` (the axis where
+  it crosses the gripper's height); ``T`` is unchanged (the pile's coordinates are
+  absolute) and the supports' power is ``dV/dt`` at fixed coordinates
+  (:func:`support_power`). Zero displacements are the still supports, bit for bit.
 * ``e``: height of the centre of gravity of the steel and the CMG above the reference point
   (``SystemParams.gravity_lever="steel_cg"``, the default: the physical lever); the thesis'
   MATLAB model puts gravity at the reference point, ``e = 0``
@@ -65,7 +72,7 @@ from gyro_env.params import (Scenario, SystemParams, check_choice, check_fields,
 __all__ = [
     "CMGConfig", "Plant", "make_plant", "rhs", "rk4_step", "simulate", "equilibrium_state",
     "potential_energy", "kinetic_energy", "total_energy", "outputs", "pd_torque",
-    "moment_tracking_torque", "DEFAULT_DT",
+    "moment_tracking_torque", "support_power", "DEFAULT_DT", "N_SUPPORTS",
     "DEFAULT_END_STOP_DEG", "CMG_MODELS", "CMG_MODES", "STATE_NAMES",
 ]
 
@@ -78,8 +85,15 @@ HALF_PI = 0.5 * math.pi
 
 # indices into the plant vector handed to the compiled code
 P_MX, P_MZ, P_I, P_IXY, P_IZ, P_HS, P_LCG, P_L0, P_KW, P_KG, P_DG, P_G, P_KB, P_C, \
-    P_A, P_E, P_MODEL, P_MODE, P_RATE, P_STOP, P_CAP, P_TMAX, P_L0DOT = range(23)
-N_P = 23      # P_L0DOT: the winch's pay-out rate dL0/dt (m/s) over a step; 0 but in lowering
+    P_A, P_E, P_MODEL, P_MODE, P_RATE, P_STOP, P_CAP, P_TMAX, P_L0DOT, \
+    P_TIP_X, P_TIP_Z, P_GRIP_X, P_GRIP_Z = range(27)
+N_P = 27      # P_L0DOT: the winch's pay-out rate dL0/dt (m/s) over a step; 0 but in lowering
+#: the supports' displacements from their still positions (m, in the wave plane): the crane
+#: tip's and the gripper point's, written at each RK4 stage time by :func:`rk4_into` from a
+#: table of support rows (a floating vessel, :mod:`gyro_env.physics.floating`); zero on a
+#: jack-up, where ``x - 0.0`` leaves every expression as it was, bit for bit
+P_SUPPORTS = P_TIP_X
+N_SUPPORTS = 4
 MODEL_LINEAR, MODEL_NONLINEAR = 0.0, 1.0
 MODE_LOCKED, MODE_PASSIVE, MODE_ACTIVE = 0.0, 1.0, 2.0
 
@@ -224,8 +238,8 @@ def potential_gradient(x, z, th, p):
     """``(dV/dx, dV/dz, dV/dtheta)``."""
     st, ct = math.sin(th), math.cos(th)
     lcg = p[P_LCG]
-    hx = x - lcg * st
-    hz = z + lcg * ct
+    hx = x - lcg * st - p[P_TIP_X]                      # the hook from the crane tip
+    hz = z + lcg * ct - p[P_TIP_Z]
     lw = math.sqrt(hx * hx + hz * hz)
     le = lw - p[P_L0]
     ten = p[P_KW] * le if le > 0.0 else 0.0            # tension-only wire
@@ -234,8 +248,8 @@ def potential_gradient(x, z, th, p):
     dvz = f * hz
     dvt = -f * lcg * (hx * ct + hz * st)
     tt = st / ct
-    arm = p[P_DG] + z
-    fg = p[P_KG] * (x + arm * tt)                       # gripper force
+    arm = p[P_DG] + z - p[P_GRIP_Z]                     # the axis at the gripper's height
+    fg = p[P_KG] * (x - p[P_GRIP_X] + arm * tt)         # gripper force
     dvx += fg
     dvz += fg * tt
     dvt += fg * arm / (ct * ct)
@@ -256,13 +270,13 @@ def potential_energy(s, p):
     x, z, th = s[0], s[1], s[2]
     st, ct = math.sin(th), math.cos(th)
     lcg = p[P_LCG]
-    hx = x - lcg * st
-    hz = z + lcg * ct
+    hx = x - lcg * st - p[P_TIP_X]
+    hz = z + lcg * ct - p[P_TIP_Z]
     le = math.sqrt(hx * hx + hz * hz) - p[P_L0]
     v = p[P_MZ] * p[P_G] * (z + p[P_E] * ct)
     if le > 0.0:
         v += 0.5 * p[P_KW] * le * le
-    gx = x + (p[P_DG] + z) * st / ct
+    gx = x - p[P_GRIP_X] + (p[P_DG] + z - p[P_GRIP_Z]) * st / ct
     v += 0.5 * p[P_KG] * gx * gx
     if p[P_KB] > 0.0:
         d = -p[P_C] - z + p[P_A] * ct
@@ -447,26 +461,63 @@ def _stage_rhs(s, p, qx, qz, qth, m_phi, tab_u, tab_a, row, s_m, ci, cd, out):
 
 
 @njit(cache=True)
+def _place_supports(p, sup, row):
+    """The supports' displacements of support row ``row`` into the plant vector."""
+    for j in range(N_SUPPORTS):
+        p[P_SUPPORTS + j] = sup[row, j]
+
+
+@njit(cache=True)
+def support_power(s, p, vel):
+    """``dV/dt`` at fixed pile coordinates (W): the power the moving supports put into the
+    pile, for support velocities ``vel = (tip x, tip z, gripper x, gripper z)`` (m/s) at the
+    supports' positions in ``p``. Without dissipation the system's energy changes by its
+    integral (Lagrange: ``dE/dt = dV/dt`` for ``L = T - V(q, t)``)."""
+    x, z, th = s[0], s[1], s[2]
+    st, ct = math.sin(th), math.cos(th)
+    lcg = p[P_LCG]
+    hx = x - lcg * st - p[P_TIP_X]
+    hz = z + lcg * ct - p[P_TIP_Z]
+    lw = math.sqrt(hx * hx + hz * hz)
+    le = lw - p[P_L0]
+    f = p[P_KW] * le / lw if le > 0.0 else 0.0
+    tt = st / ct
+    fg = p[P_KG] * (x - p[P_GRIP_X] + (p[P_DG] + z - p[P_GRIP_Z]) * tt)
+    return -(f * hx * vel[0] + f * hz * vel[1] + fg * vel[2] + fg * tt * vel[3])
+
+
+@njit(cache=True)
 def rk4_into(s, p, qx, qz, qth, m_phi, dt, work, out, tab_u=_NO_TABLE, tab_a=_NO_TABLE,
-             row=0, s_m=_NO_STRIPS, ci=_NO_STRIPS, cd=_NO_STRIPS):
+             row=0, s_m=_NO_STRIPS, ci=_NO_STRIPS, cd=_NO_STRIPS, sup=_NO_TABLE):
     """One RK4 step from ``s`` into ``out`` (``out`` may be ``s``); ``work`` is (5, 8) scratch.
 
     Loads ``(qx, qz, qth)`` and gimbal torque are held over the step. With strips, the wave
     kinematics tables (sampled every ``dt/2``) add the Morison loads at the stage times:
-    rows ``row`` (start), ``row + 1`` (midpoint, stages 2 and 3), ``row + 2`` (end).
+    rows ``row`` (start), ``row + 1`` (midpoint, stages 2 and 3), ``row + 2`` (end). With
+    support rows ``sup`` (``(rows, >= 4)``: the crane tip's and the gripper's displacements,
+    every ``dt/2`` like the kinematics), the supports sit at those rows' positions at the
+    stage times (left at the end of the step in ``p``): the pile's equations with
+    time-dependent support positions.
     """
     if s_m.shape[0] > 0 and (row < 0 or row + 2 >= tab_u.shape[0] or row + 2 >= tab_a.shape[0]):
         raise IndexError("wave table too short for this step")
+    moving = sup.shape[1] > 0
+    if moving and (row < 0 or row + 2 >= sup.shape[0] or sup.shape[1] < N_SUPPORTS):
+        raise IndexError("support table too short for this step")
     k1, k2, k3, k4, tmp = work[0], work[1], work[2], work[3], work[4]
     # a paying-out winch: the unstretched wire grows continuously, L0(t) at each stage time
     # (left at its end-of-step value in p)
     l0 = p[P_L0]
     l0dot = p[P_L0DOT]
+    if moving:
+        _place_supports(p, sup, row)
     _stage_rhs(s, p, qx, qz, qth, m_phi, tab_u, tab_a, row, s_m, ci, cd, k1)
     for i in range(8):
         tmp[i] = s[i] + 0.5 * dt * k1[i]
     if l0dot != 0.0:
         p[P_L0] = l0 + 0.5 * dt * l0dot
+    if moving:
+        _place_supports(p, sup, row + 1)
     _stage_rhs(tmp, p, qx, qz, qth, m_phi, tab_u, tab_a, row + 1, s_m, ci, cd, k2)
     for i in range(8):
         tmp[i] = s[i] + 0.5 * dt * k2[i]
@@ -475,6 +526,8 @@ def rk4_into(s, p, qx, qz, qth, m_phi, dt, work, out, tab_u=_NO_TABLE, tab_a=_NO
         tmp[i] = s[i] + dt * k3[i]
     if l0dot != 0.0:
         p[P_L0] = l0 + dt * l0dot
+    if moving:
+        _place_supports(p, sup, row + 2)
     _stage_rhs(tmp, p, qx, qz, qth, m_phi, tab_u, tab_a, row + 2, s_m, ci, cd, k4)
     for i in range(8):
         out[i] = s[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
@@ -510,10 +563,12 @@ def simulate(s0, p, n_steps, dt, torque, loads):
 
 
 @njit(cache=True)
-def advance(s, p, m_phi, dt, n_sub, tab_u, tab_a, row0, s_m, ci, cd, work):
-    """``n_sub`` RK4 steps in place with the torque held (one control step of an env)."""
+def advance(s, p, m_phi, dt, n_sub, tab_u, tab_a, row0, s_m, ci, cd, work, sup=_NO_TABLE):
+    """``n_sub`` RK4 steps in place with the torque held (one control step of an env);
+    ``sup``: the support rows of the step (``rk4_into``), or none (still supports)."""
     for k in range(n_sub):
-        rk4_into(s, p, 0.0, 0.0, 0.0, m_phi, dt, work, s, tab_u, tab_a, row0 + 2 * k, s_m, ci, cd)
+        rk4_into(s, p, 0.0, 0.0, 0.0, m_phi, dt, work, s, tab_u, tab_a, row0 + 2 * k, s_m, ci,
+                 cd, sup)
 
 
 @njit(cache=True)
@@ -521,12 +576,12 @@ def outputs(s, p):
     """``(wire_angle_rad, gripper_force_N, wire_tension_N, cmg_moment_Nm)`` of a state."""
     x, z, th = s[0], s[1], s[2]
     lcg = p[P_LCG]
-    hx = x - lcg * math.sin(th)
-    hz = z + lcg * math.cos(th)
+    hx = x - lcg * math.sin(th) - p[P_TIP_X]
+    hz = z + lcg * math.cos(th) - p[P_TIP_Z]
     wire = math.atan2(hx, -hz)
     le = math.sqrt(hx * hx + hz * hz) - p[P_L0]
     ten = p[P_KW] * le if le > 0.0 else 0.0
-    fg = p[P_KG] * (x + (p[P_DG] + z) * math.tan(th))
+    fg = p[P_KG] * (x - p[P_GRIP_X] + (p[P_DG] + z - p[P_GRIP_Z]) * math.tan(th))
     return wire, fg, ten, cmg_moment(s[3], s[7], p)
 
 

@@ -18,7 +18,7 @@ import math
 from gyro_env._util.jit import njit
 
 __all__ = ["ANCHOR_EVERY", "ramp_factor", "anchor", "rotate", "sample", "sample_directional",
-           "fill_rows", "elevation_rate"]
+           "sample_supports", "fill_rows", "elevation_rate"]
 
 ANCHOR_EVERY = 64                       # control steps between exact phasor re-anchoring
 
@@ -109,6 +109,29 @@ def sample_directional(pre, pim, amp, wk, cu, cosd, sind, rawx, rawy):
             rawy[1, j] -= q * y1
             rawy[2, j] -= q * y2
     return eta
+
+
+@njit(cache=True)
+def sample_supports(pre, pim, omega, vr, vi, raw):
+    """Raw (unramped) displacements of the moving supports for the current phasors
+    ``p = x + i y``, into ``raw`` (``(3, channels)``: displacement, velocity,
+    acceleration): ``d = sum vr x + vi y``, ``dd/dt = sum w (vi x - vr y)``, ``d2d/dt2 =
+    -sum w^2 (vr x + vi y)``, with ``vr + i vi`` each component's complex displacement
+    (:func:`gyro_env.physics.floating.support_transfer` times its amplitude)."""
+    nch = raw.shape[1]
+    for j in range(nch):
+        raw[0, j] = 0.0
+        raw[1, j] = 0.0
+        raw[2, j] = 0.0
+    for c in range(pre.shape[0]):
+        x = pre[c]
+        y = pim[c]
+        w = omega[c]
+        for j in range(nch):
+            d = vr[j, c] * x + vi[j, c] * y
+            raw[0, j] += d
+            raw[1, j] += w * (vi[j, c] * x - vr[j, c] * y)
+            raw[2, j] -= w * w * d
 
 
 @njit(cache=True)
