@@ -28,8 +28,9 @@ import math
 import numpy as np
 
 from gyro_env.engine import kernels2d as core2d, kernels3d as core3d
-from gyro_env.physics.dynamics import HALF_PI, N_P, P_L0, P_L0DOT, P_LCG, equilibrium_state, make_plant
-from gyro_env.physics.floating import CHANNELS, support_transfer
+from gyro_env.physics.dynamics import HALF_PI, N_P, N_SUPPORTS, P_L0, P_L0DOT, P_LCG, equilibrium_state, make_plant
+from gyro_env.physics.floating import lever_map, vessel_transfer
+from gyro_env.physics.vessel import DOFS
 from gyro_env.physics.model3d import (WORK_SIZE, equilibrium_state3d)
 from gyro_env.physics.plant3d import (N_P3, P3_L0, P3_L0DOT, P3_LCG)
 from gyro_env.engine.observation import obs_layout, obs_layout_3d
@@ -148,15 +149,14 @@ class PlanarPile(Model):
     capabilities = frozenset({"reward_baseline", "gimbal_only_obs", "moment_runs"})
     p_lcg, p_l0, p_l0dot = P_LCG, P_L0, P_L0DOT
     wire_out = 0
-    #: the moving supports' channels the kernels synthesize (none: still supports, a
-    #: jack-up; :class:`FloatingPlanarPile`: the supports and the vessel's motions)
-    n_channels = 0
+    #: whether the supports move (:class:`FloatingPlanarPile`)
+    floating = False
 
     def obs_layout(self):
         cfg = self.cfg
         return obs_layout(end_stop_rad=cfg.end_stop_rad, rate_scale=cfg.rate_scale,
                           wave_sensor=cfg.wave_sensor, preview_s=tuple(cfg.preview_s),
-                          vessel=self.n_channels > 0)
+                          vessel=self.floating)
 
     def allocate(self, eng, n, nc, ns, rows):
         eng.state = np.zeros((n, 8))
@@ -167,25 +167,6 @@ class PlanarPile(Model):
         eng.ku = np.zeros((n, rows, ns))
         eng.ka = np.zeros((n, rows, ns))
         eng.outs = np.zeros((n, 4))
-        # the moving supports (kernels2d's ``ves`` record): zero channels on a jack-up
-        c = self.n_channels
-        eng.vr = np.zeros((n, c, nc))
-        eng.vi = np.zeros((n, c, nc))
-        eng.rawv = np.zeros((n, 2, 3, c))
-        eng.sup = np.zeros((n, rows, c))
-        eng.supv = np.zeros((n, rows, c))
-        eng.stroke = np.zeros((n, 1))
-        eng.mru = np.zeros((n, 4 if c else 0))
-        eng.servo = self.servo()
-
-    def servo(self) -> np.ndarray:
-        """The motion-compensated gripper's settings (none: a fixed gripper)."""
-        return np.zeros(4)
-
-    def records(self, eng):
-        return super().records(eng) + ((eng.vr, eng.vi, eng.rawv, eng.sup, eng.supv,
-                                        eng.stroke, eng.mru, eng.servo),)
-
     def kinematics(self, eng):
         return (eng.raw, eng.ku, eng.ka)
 
@@ -297,54 +278,88 @@ class FloatingPlanarPile(PlanarPile):
     ``motion_scale=0`` it is the jack-up, bit for bit."""
 
     name = "2-D floating"
-    n_channels = len(CHANNELS)
+    floating = True
+    capabilities = PlanarPile.capabilities - {"moment_runs"}
 
     @property
     def vessel(self):
         return self.cfg.vessel
 
-    def servo(self):
-        return self.vessel.servo(self.cfg.dt / 2.0)        # support rows every dt/2
+    def allocate(self, eng, n, nc, ns, rows):
+        super().allocate(eng, n, nc, ns, rows)
+        # kernels2d's ``ves`` record: each component's six motions, the map onto the
+        # supports, the raw samples [start, end] x [displacement, rate] of the six motions
+        # and of the four supports, the supports at the stage times, the stroke, the MRU's
+        # reading, the six motions now, the compensator's settings
+        c = len(DOFS)
+        eng.vr = np.zeros((n, nc, c))
+        eng.vi = np.zeros((n, nc, c))
+        eng.lever = lever_map(self.vessel, self.cfg.params)
+        eng.rawv = np.zeros((n, 2, 2, c))
+        eng.rs = np.zeros((n, 2, 2, N_SUPPORTS))
+        eng.sup = np.zeros((n, rows, N_SUPPORTS))
+        eng.stroke = np.zeros((n, 1))
+        eng.mru = np.zeros((n, 4))
+        eng.vmot = np.zeros((n, c))
+        eng.servo = self.vessel.servo(self.cfg.dt / 2.0)     # support rows every dt/2
+
+    def records(self, eng):
+        return super().records(eng) + ((eng.vr, eng.vi, eng.lever, eng.rawv, eng.rs, eng.sup,
+                                        eng.stroke, eng.mru, eng.vmot, eng.servo),)
+
+    def observe_row(self, eng, i):
+        core2d._observe_floating(i, *eng._records())
+
+    def step_kernel(self, eng, actions, act_mask, active):
+        act, act_mask, kernel = super().step_kernel(eng, actions, act_mask, active)
+        kernel = (core2d._step_parallel_floating if kernel is core2d._step_parallel
+                  else core2d._step_serial_floating)
+        return act, act_mask, kernel
+
+    def run(self, eng, *args, **kwargs):
+        raise ValueError("whole runs of the floating model are not built yet: step its "
+                         "environment (MonopileCMGFloating-v0)")
 
     def prepare(self, spec, prep):
         train = prep["train"]
-        prep["supports"] = support_transfer(self.vessel, self.cfg.params, train.omega,
-                                            train.k) * train.amplitude
+        prep["supports"] = vessel_transfer(self.vessel, train.omega, train.k) * train.amplitude
 
     def load(self, eng, i, prep):
-        eng.vr[i] = prep["supports"].real
-        eng.vi[i] = prep["supports"].imag
+        eng.vr[i] = prep["supports"].real.T             # (components, motions)
+        eng.vi[i] = prep["supports"].imag.T
         eng.rawv[i] = 0.0
+        eng.rs[i] = 0.0
         eng.sup[i] = 0.0
-        eng.supv[i] = 0.0
         eng.stroke[i] = 0.0
 
     def info_one(self, eng, i):
         info = super().info_one(eng, i)
         v = eng.sup[i, -1].tolist()
         m = eng.mru[i].tolist()
+        d = eng.vmot[i].tolist()
         info.update({"crane_tip_x_m": v[0], "crane_tip_z_m": v[1],
                      "vessel_gripper_x_m": m[0], "vessel_gripper_z_m": m[1],
                      "gripper_stroke_m": float(eng.stroke[i, 0]),
-                     "vessel_surge_m": v[4], "vessel_sway_m": v[5], "vessel_heave_m": v[6],
-                     "vessel_roll_deg": math.degrees(v[7]),
-                     "vessel_pitch_deg": math.degrees(v[8]),
-                     "vessel_yaw_deg": math.degrees(v[9])})
+                     "vessel_surge_m": d[0], "vessel_sway_m": d[1], "vessel_heave_m": d[2],
+                     "vessel_roll_deg": math.degrees(d[3]),
+                     "vessel_pitch_deg": math.degrees(d[4]),
+                     "vessel_yaw_deg": math.degrees(d[5])})
         return info
 
     def info_arrays(self, eng):
         info = super().info_arrays(eng)
         v = eng.sup[: eng.n, -1]
         m = eng.mru[: eng.n]
+        d = eng.vmot[: eng.n]
         info.update({"crane_tip_x_m": v[:, 0].copy(), "crane_tip_z_m": v[:, 1].copy(),
                      "vessel_gripper_x_m": m[:, 0].copy(),
                      "vessel_gripper_z_m": m[:, 1].copy(),
                      "gripper_stroke_m": eng.stroke[: eng.n, 0].copy(),
-                     "vessel_surge_m": v[:, 4].copy(), "vessel_sway_m": v[:, 5].copy(),
-                     "vessel_heave_m": v[:, 6].copy(),
-                     "vessel_roll_deg": np.degrees(v[:, 7]),
-                     "vessel_pitch_deg": np.degrees(v[:, 8]),
-                     "vessel_yaw_deg": np.degrees(v[:, 9])})
+                     "vessel_surge_m": d[:, 0].copy(), "vessel_sway_m": d[:, 1].copy(),
+                     "vessel_heave_m": d[:, 2].copy(),
+                     "vessel_roll_deg": np.degrees(d[:, 3]),
+                     "vessel_pitch_deg": np.degrees(d[:, 4]),
+                     "vessel_yaw_deg": np.degrees(d[:, 5])})
         return info
 
 

@@ -23,9 +23,10 @@ the pile and ``a_i cos(w_i t - k_i X + eps_i)`` a distance ``X`` down-wave, so a
 vessel's reference point, ``d = r_ref - r_pile`` away, its phase is ``eps_i - k_i e . d``.
 In the ``exp(-i w t)`` convention the motion is ``Re(RAO a e^{-i(eps - k e.d)} e^{-i w t})``;
 with the engine's phasor ``x + i y = e^{i(w t + eps)}`` that is ``a (Re R x + Im R y)`` for
-``R = RAO e^{i k e.d}`` (:func:`support_transfer`), the same components as the loads, so
+``R = RAO e^{i k e.d}`` (:func:`vessel_transfer`), the same components as the loads, so
 motions and loads stay coherent, advanced by the running synthesis
-(:func:`gyro_env.sea.synthesis.sample_supports`).
+(:func:`gyro_env.sea.synthesis.sample_supports`: the six motions, mapped onto the supports
+by the real :func:`lever_map`, which keeps the per-component coefficients to six).
 
 **One-way coupling** (OrcaFlex's "RAO vessel"): the vessel's motion is prescribed; the pile
 (about 1.5 kt on the hook) does not move a vessel of about 120 kt displacement. The
@@ -57,14 +58,16 @@ from gyro_env.params import (SystemParams, check_choice, check_fields, check_num
 from gyro_env.physics.vessel import DOFS, VesselTable, load_vessel
 
 __all__ = ["FloatingSetup", "GRIPPER_MODES", "SUPPORT_NAMES", "CHANNELS", "support_transfer",
+           "vessel_transfer", "lever_map",
            "point_transfer", "support_motion", "compensate", "GRIP_FIXED", "GRIP_COMPENSATED"]
 
 GRIPPER_MODES = ("fixed", "compensated")
 GRIP_FIXED, GRIP_COMPENSATED = 0.0, 1.0
 #: the support channels, in the plant vector's order (``dynamics.P_TIP_X`` ...)
 SUPPORT_NAMES = ("crane_tip_x", "crane_tip_z", "gripper_x", "gripper_z")
-#: what the running synthesis carries: the supports, then the vessel's six motions at its
-#: reference point (m and rad, the vessel's axes; for ``info``)
+#: the supports, then the vessel's six motions at its reference point (m and rad, the
+#: vessel's axes): :func:`support_motion`'s columns (the running synthesis carries the six
+#: motions and maps them onto the supports, :func:`lever_map`)
 CHANNELS = SUPPORT_NAMES + DOFS
 
 
@@ -156,24 +159,41 @@ def point_transfer(rao: np.ndarray, point_m) -> np.ndarray:
     return rao[..., :3] + np.cross(rao[..., 3:], r)
 
 
-def support_transfer(setup: FloatingSetup, params: SystemParams, omega: np.ndarray,
-                     k: np.ndarray) -> np.ndarray:
-    """The supports' complex displacement per metre of wave amplitude in the wave plane and
-    the vessel's six motions, ``(10, n)`` for components ``omega`` (rad/s) of wave numbers
-    ``k`` (1/m) -- rows :data:`CHANNELS` -- with each component's phase moved from the
-    vessel's reference point to the pile (the module docstring): the displacement is
-    ``a (Re R x + Im R y)`` for the engine's phasor ``x + i y``."""
+def vessel_transfer(setup: FloatingSetup, omega: np.ndarray, k: np.ndarray) -> np.ndarray:
+    """The vessel's six motions at its reference point per metre of wave amplitude,
+    ``(6, n)`` complex for components ``omega`` (rad/s) of wave numbers ``k`` (1/m), each
+    component's phase moved from the reference point to the pile (the module docstring):
+    the motion is ``a (Re R x + Im R y)`` for the engine's phasor ``x + i y``; times
+    ``motion_scale``."""
     beta = math.radians(setup.wave_direction_deg)
-    e = np.array([math.cos(beta), math.sin(beta)])
     rao = setup.table.rao_at(np.asarray(omega, float), setup.wave_direction_deg)
     xp, yp = setup.pile_position_m
-    shift = np.exp(1j * np.asarray(k, float) * -(xp * e[0] + yp * e[1]))   # k e . (r_ref - r_pile)
+    # k e . (r_ref - r_pile), the reference point at the origin
+    shift = np.exp(-1j * np.asarray(k, float) * (xp * math.cos(beta) + yp * math.sin(beta)))
+    return rao.T * shift * setup.motion_scale
+
+
+def lever_map(setup: FloatingSetup, params: SystemParams) -> np.ndarray:
+    """The real ``(4, 6)`` map from the vessel's six motions to the supports' displacements
+    in the wave plane (rows :data:`SUPPORT_NAMES`): a point ``r`` moves by ``xi + theta x
+    r``, of which ``e . (xi + theta x r) = e . xi + theta . (r x e)`` along the waves and
+    ``xi_z + theta_x r_y - theta_y r_x`` up."""
+    beta = math.radians(setup.wave_direction_deg)
+    e = np.array([math.cos(beta), math.sin(beta), 0.0])
+    xp, yp = setup.pile_position_m
     rows = []
     for height in (params.crane_height_m, params.gripper_height_m):
-        u = point_transfer(rao, (xp, yp, height))
-        rows += [u[:, 0] * e[0] + u[:, 1] * e[1], u[:, 2]]
-    rows += list(rao.T)
-    return np.stack(rows) * shift * setup.motion_scale
+        r = np.array([xp, yp, height])
+        rows.append(np.r_[e, np.cross(r, e)])
+        rows.append([0.0, 0.0, 1.0, yp, -xp, 0.0])
+    return np.array(rows)
+
+
+def support_transfer(setup: FloatingSetup, params: SystemParams, omega: np.ndarray,
+                     k: np.ndarray) -> np.ndarray:
+    """The supports' complex displacements per metre of wave amplitude, ``(4, n)`` (rows
+    :data:`SUPPORT_NAMES`): :func:`lever_map` of :func:`vessel_transfer`."""
+    return lever_map(setup, params) @ vessel_transfer(setup, omega, k)
 
 
 def support_motion(setup: FloatingSetup, params: SystemParams, train, t) -> np.ndarray:
@@ -182,7 +202,8 @@ def support_motion(setup: FloatingSetup, params: SystemParams, train, t) -> np.n
     ramped like the sea (for checks and plots; the engine synthesizes the same as it
     runs)."""
     t = np.atleast_1d(np.asarray(t, float))
-    r = support_transfer(setup, params, train.omega, train.k) * train.amplitude
+    six = vessel_transfer(setup, train.omega, train.k)
+    r = np.vstack([lever_map(setup, params) @ six, six]) * train.amplitude
     ph = np.outer(t, train.omega) + train.phase
     return (np.cos(ph) @ r.real.T + np.sin(ph) @ r.imag.T) * train.ramp(t)[:, None]
 

@@ -18,7 +18,7 @@ import math
 from gyro_env._util.jit import njit
 
 __all__ = ["ANCHOR_EVERY", "ramp_factor", "anchor", "rotate", "sample", "sample_directional",
-           "sample_supports", "fill_rows", "elevation_rate"]
+           "sample_supports", "fill_rows", "fill_positions", "elevation_rate"]
 
 ANCHOR_EVERY = 64                       # control steps between exact phasor re-anchoring
 
@@ -113,25 +113,46 @@ def sample_directional(pre, pim, amp, wk, cu, cosd, sind, rawx, rawy):
 
 @njit(cache=True)
 def sample_supports(pre, pim, omega, vr, vi, raw):
-    """Raw (unramped) displacements of the moving supports for the current phasors
-    ``p = x + i y``, into ``raw`` (``(3, channels)``: displacement, velocity,
-    acceleration): ``d = sum vr x + vi y``, ``dd/dt = sum w (vi x - vr y)``, ``d2d/dt2 =
-    -sum w^2 (vr x + vi y)``, with ``vr + i vi`` each component's complex displacement
-    (:func:`gyro_env.physics.floating.support_transfer` times its amplitude)."""
+    """Raw (unramped) motions of a floating vessel for the current phasors ``p = x + i y``,
+    into ``raw`` (``(2, channels)``: displacement, rate): ``d = sum vr x + vi y``,
+    ``dd/dt = sum w (vi x - vr y)``, with ``vr + i vi`` each component's complex motion
+    (:func:`gyro_env.physics.floating.vessel_transfer` times its amplitude; ``(components,
+    channels)``)."""
     nch = raw.shape[1]
     for j in range(nch):
         raw[0, j] = 0.0
         raw[1, j] = 0.0
-        raw[2, j] = 0.0
     for c in range(pre.shape[0]):
         x = pre[c]
         y = pim[c]
-        w = omega[c]
-        for j in range(nch):
-            d = vr[j, c] * x + vi[j, c] * y
-            raw[0, j] += d
-            raw[1, j] += w * (vi[j, c] * x - vr[j, c] * y)
-            raw[2, j] -= w * w * d
+        wx = omega[c] * x
+        wy = omega[c] * y
+        for j in range(nch):               # contiguous: the channels of one component
+            a = vr[c, j]
+            b = vi[c, j]
+            raw[0, j] += a * x + b * y
+            raw[1, j] += b * wx - a * wy
+
+
+@njit(cache=True)
+def fill_positions(raw0, raw1, h, t0, ramp_s, rows):
+    """Positions at the RK4 stage times of one control step for the channels of ``rows``
+    (``(R + 1, channels)``): :func:`fill_rows`' cubic Hermite interpolation of a value from
+    its samples and slopes at both ends (``raw[0]``, ``raw[1]``), each row times the ramp
+    (the moving supports' rows)."""
+    nr = rows.shape[0] - 1
+    for r in range(nr + 1):
+        tau = r / nr
+        ramp, _ = ramp_factor(t0 + r * (h / nr), ramp_s)
+        t2 = tau * tau
+        t3 = t2 * tau
+        h00 = 2.0 * t3 - 3.0 * t2 + 1.0
+        h10 = (t3 - 2.0 * t2 + tau) * h
+        h01 = 3.0 * t2 - 2.0 * t3
+        h11 = (t3 - t2) * h
+        for j in range(rows.shape[1]):
+            rows[r, j] = (h00 * raw0[0, j] + h10 * raw0[1, j] + h01 * raw1[0, j]
+                          + h11 * raw1[1, j]) * ramp
 
 
 @njit(cache=True)
