@@ -79,6 +79,7 @@ nav:
       - MonopileCMG-v1: envs/monopile-cmg-v1.md
       - MonopileCMG-v0: envs/monopile-cmg-v0.md
       - MonopileCMG3D-v0: envs/monopile-cmg3d-v0.md
+      - MonopileCMGFloating-v0: envs/monopile-cmgfloating-v0.md
   - Controllers and agents:
       - Baselines, agents, training: controllers.md
       - Baselines versus agents: evaluation.md

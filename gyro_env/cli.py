@@ -67,6 +67,8 @@ COMMANDS = {
                 "the 3-D model: does one CMG disturb the other axes, what a second ring buys"),
     "export-dataset": ("gyro_env.scripts.export_dataset",
                        "the MPC's and the PD's episodes as Minari datasets (offline RL)"),
+    "floating-study": ("gyro_env.scripts.floating_study",
+                       "jack-up against floating installation: CMG and compensated gripper"),
     "vessel-raos": ("gyro_env.scripts.vessel_raos",
                     "the installation vessel's RAO table by BEM (Capytaine)"),
     "benchmark": ("gyro_env.scripts.benchmark", "speed of the simulator and the environment"),

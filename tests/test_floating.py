@@ -274,3 +274,25 @@ def test_a_setup_is_a_plain_value():
     assert a == b and dataclasses.replace(a, gripper="compensated").compensated
     import pickle
     assert pickle.loads(pickle.dumps(a)) == a
+
+
+def test_the_observation_carries_the_vessels_motion_where_its_layout_says():
+    """The MRU's entries are the vessel's motion at the gripper (info), and the wave
+    sensor's entries after them are still the elevation: a misplaced block would show."""
+    env = MonopileCMGEnv(vessel={"wave_direction_deg": 90.0}, wave_sensor=True,
+                         wave_preview_s=(3.0,))
+    layout = env.obs_layout
+    for obs, _, info in _episode(env, 300)[100:]:
+        assert layout.decode(obs, "vessel_gripper_x") == pytest.approx(
+            info["vessel_gripper_x_m"], rel=1e-6, abs=1e-6)
+        assert layout.decode(obs, "vessel_gripper_z") == pytest.approx(
+            info["vessel_gripper_z_m"], rel=1e-6, abs=1e-6)
+        assert layout.decode(obs, "wave_elevation") == pytest.approx(
+            info["surface_elevation_m"], rel=1e-6, abs=1e-6)
+        assert layout.decode(obs, "wave_preview_3s") == pytest.approx(
+            info["preview_elevation_m"][0], rel=1e-6, abs=1e-6)
+    # the MRU's rate is the time derivative of its position
+    out = _episode(env, 400)
+    x = np.array([i["vessel_gripper_x_m"] for _, _, i in out])[200:]
+    v = np.array([layout.decode(o, "vessel_gripper_xdot") for o, _, _ in out])[200:]
+    assert np.max(np.abs(np.gradient(x, 0.1) - v)[1:-1]) < 0.02 * np.max(np.abs(v))

@@ -51,11 +51,15 @@ class WorkabilityTask:
     tol_m: float = 0.01
     max_iter: int = 14
     seed_base: int = HELD_OUT_SEED_BASE
+    #: the floating vessel (a dict of :class:`gyro_env.physics.floating.FloatingSetup`'s
+    #: fields; None: a jack-up)
+    vessel: dict | None = None
 
     @property
     def key(self) -> tuple:
+        vessel = None if self.vessel is None else tuple(sorted(self.vessel.items()))
         return (self.controller.label, self.spin_momentum_scale, self.rate_limit,
-                self.submergence_m)
+                self.submergence_m, vessel)
 
 
 def _responses(task: WorkabilityTask, hs: np.ndarray, controller, env_kwargs) -> np.ndarray:
@@ -146,6 +150,8 @@ def solve_task(task: WorkabilityTask) -> dict:
     env_kwargs = {"spin_momentum_scale": task.spin_momentum_scale}
     if task.rate_limit is not None:
         env_kwargs["rate_limit"] = task.rate_limit
+    if task.vessel is not None:
+        env_kwargs["vessel"] = dict(task.vessel)
     controller, kw, _ = _build(task.controller, env_kwargs)
     n = len(task.tps) * task.n_seeds
     tps = np.repeat(np.asarray(task.tps, float), task.n_seeds)

@@ -1,0 +1,156 @@
+#!/usr/bin/env python
+"""Jack-up against floating installation (gyro_env.agents.studies.floating).
+
+Workable Hs per Tp (the largest Hs whose MPM crane-wire angle over a ``--duration`` run stays
+below ``--limit``; a root search per held-out wave seed) and operability at ``--site`` for
+the pile installed from a jack-up and from the floating vessel (``MonopileCMGFloating-v0``'s
+box hull, head and beam seas), the gripper fixed to the vessel or motion-compensated, with
+the CMG locked and under the thesis PD at 1x and 2x the spin momentum. Writes ``--out``
+(default ``results/floating``): ``floating.md`` (the answer table first, then the workable Hs
+per Tp and the operability with 95 % intervals over the seeds), ``floating.png`` and
+``floating.json``.
+
+    monopile-cmg floating-study                     # 5 seeds x 1200 s (about 20 min, 2 workers)
+    monopile-cmg floating-study --seeds 2 --duration 300 --out /tmp/quick
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+
+from gyro_env import cli
+from gyro_env.agents.studies.floating import (DEFAULT_TPS, INSTALLATIONS, answers, study_tasks,
+                                              summarize)
+
+
+def parse(argv=None):
+    ap = cli.ArgumentParser(prog="monopile-cmg floating-study", description=__doc__,
+                            formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--tp", type=cli.positive_float, nargs="+", action=cli.BoundedList,
+                    default=list(DEFAULT_TPS))
+    ap.add_argument("--seeds", type=cli.seeds_count, default=5)
+    ap.add_argument("--duration", type=cli.duration_s, default=1200.0)
+    ap.add_argument("--limit", type=cli.positive_float, default=2.0,
+                    help="MPM wire-angle limit, deg")
+    ap.add_argument("--submergence", type=cli.nonnegative_float, default=15.0)
+    ap.add_argument("--site", default="north-sea", help="the operability's site (a scatter)")
+    ap.add_argument("--duration-h", type=cli.operation_h, default=None,
+                    help="planned operation period T_POP, hours (default: 5 h set-up + 40 m "
+                         "lowering at 1 m/min, as monopile-cmg operability's)")
+    ap.add_argument("--workers", type=cli.positive_int, default=2)
+    cli.add_output_args(ap, "results/floating")
+    args = ap.parse_args(argv)
+    cli.check_out(args, command="floating-study")
+    if args.duration < 100.0:
+        ap.error("--duration must be at least 100 s")
+    if args.seeds < 2:
+        ap.error("--seeds must be at least 2 (the intervals need them)")
+    if len(set(args.tp)) != len(args.tp) or sorted(args.tp) != list(args.tp):
+        ap.error("--tp must be increasing and unique")
+    return args
+
+
+def _pm(x, ci, digits=2) -> str:
+    return f"{x:.{digits}f} [{ci[0]:.{digits}f}, {ci[1]:.{digits}f}]"
+
+
+def report(rows, ans, args, elapsed: float) -> list[str]:
+    pct = 100.0
+    lines = ["# Installing from a floating vessel: jack-up against floating", "",
+             f"Workable Hs: the largest Hs whose MPM crane-wire angle over {args.duration:g} s "
+             f"stays below {args.limit:g} deg, {args.seeds} held-out wave seeds, pile "
+             f"{args.submergence:g} m submerged; mean over Tp {', '.join(f'{t:g}' for t in args.tp)} s. "
+             f"Operability: the share of {args.site}'s 3-hour sea states workable for an "
+             f"operation of {args.t_pop_h:.2f} h (forecast factor applied; periods outside "
+             "the grid unworkable). Brackets: 95 % intervals over the seeds. The vessel: the "
+             "shipped 230 x 50 m box hull (gyro_env/data/vessel_box230_raos.csv), the pile 60 m "
+             "aft of midships and 33 m to starboard, crane tip 150 m above the sea; one-way "
+             "coupling. The CMG under the physical limits (0.3 rad/s).", "",
+             "## The answer", "",
+             "| | head seas | beam seas |", "|---|---|---|"]
+    h, b = ans["head"], ans["beam"]
+    lines += [
+        f"| CMG (PD 1x) gain in mean workable Hs on the jack-up (m) | {h['cmg_gain_jackup_m']:+.2f} | {b['cmg_gain_jackup_m']:+.2f} |",
+        f"| ... on the floating vessel, gripper fixed (m) | {h['cmg_gain_floating_m']:+.2f} | {b['cmg_gain_floating_m']:+.2f} |",
+        f"| share of the CMG's gain that survives | {pct * h['cmg_share_surviving']:.0f} % | {pct * b['cmg_share_surviving']:.0f} % |",
+        f"| compensated gripper alone (locked CMG), gain (m) | {h['gripper_gain_m']:+.2f} | {b['gripper_gain_m']:+.2f} |",
+        f"| both together, gain (m) | {h['both_gain_m']:+.2f} | {b['both_gain_m']:+.2f} |",
+        f"| CMG gain in operability, jack-up / floating (points) | {pct * h['cmg_gain_op_jackup']:+.1f} / {pct * h['cmg_gain_op_floating']:+.1f} | {pct * b['cmg_gain_op_jackup']:+.1f} / {pct * b['cmg_gain_op_floating']:+.1f} |",
+        f"| compensated gripper's gain in operability (points) | {pct * h['gripper_gain_op']:+.1f} | {pct * b['gripper_gain_op']:+.1f} |",
+        f"| both together, operability gain (points) | {pct * h['both_gain_op']:+.1f} | {pct * b['both_gain_op']:+.1f} |",
+        f"| floating (locked) against the jack-up (locked), mean workable Hs (m) | {h['floating_locked_vs_jackup_m']:+.2f} | {b['floating_locked_vs_jackup_m']:+.2f} |",
+        "", "Gains against the same installation with the CMG locked and the gripper fixed.",
+        "", "## Mean workable Hs and operability", "",
+        "| installation | CMG | mean workable Hs (m) | operability (%) |", "|---|---|---|---|"]
+    for r in rows:
+        ci = [pct * x for x in r["operability_ci"]]
+        lines.append(f"| {r['installation']} | {r['cmg']} | {_pm(r['mean_hs_m'], r['mean_hs_ci_m'])} "
+                     f"| {_pm(pct * r['operability'], ci, 1)} |")
+    lines += ["", "## Workable Hs per Tp (m, mean ± std over seeds)", "",
+              "| installation | CMG | " + " | ".join(f"Tp {t:g}" for t in args.tp) + " |",
+              "|---|---|" + "---|" * len(args.tp)]
+    from gyro_env.agents.studies.workability import censored_cell
+    for r in rows:
+        cells = [censored_cell(f"{m:.2f} ± {s:.2f}", lo, hi) for m, s, lo, hi in
+                 zip(r["hs_mean_m"], r["hs_std_m"], r["censored_low"], r["censored_high"])]
+        lines.append(f"| {r['installation']} | {r['cmg']} | " + " | ".join(cells) + " |")
+    lines += ["", "'≥': workable up to the steepest sea searched; '≤': not even at the smallest.",
+              "", "![workable Hs](floating.png)", "",
+              f"Run time: {elapsed:.0f} s on {args.workers} workers. Reproduce: "
+              f"`monopile-cmg floating-study --seeds {args.seeds} --duration {args.duration:g}`."]
+    return lines
+
+
+def figure(rows, args, out: Path) -> None:
+    from gyro_env._util.optional import require
+    matplotlib = require("matplotlib", "the floating study's plot")
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.3), sharey=True)
+    for ax, cmg in zip(axes, ("locked", "PD 1x")):
+        for inst in INSTALLATIONS:
+            r = next(x for x in rows if x["installation"] == inst.label and x["cmg"] == cmg)
+            ax.errorbar(args.tp, r["hs_mean_m"], yerr=r["hs_std_m"], marker="o", capsize=2,
+                        ls="-" if not inst.compensated else "--", label=inst.label)
+        ax.set_title(f"CMG {cmg}", fontsize=10)
+        ax.set_xlabel("peak period Tp (s)")
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel(f"workable Hs (m): MPM wire <= {args.limit:g} deg")
+    axes[1].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / "floating.png", dpi=110)
+    plt.close(fig)
+
+
+def main(argv=None) -> dict:
+    args = parse(argv)
+    from gyro_env.agents.studies.operability import duration_h
+    from gyro_env.agents.studies.workability import workability
+    from gyro_env.sea.climate import site
+    scatter = site(args.site)
+    args.t_pop_h = args.duration_h if args.duration_h is not None else duration_h(5.0, 40.0, 1.0)
+    tasks = study_tasks(tps=tuple(args.tp), n_seeds=args.seeds, duration_s=args.duration,
+                        limit_deg=args.limit, submergence_m=args.submergence)
+    with cli.output_dir(args, "floating-study") as out:
+        t0 = time.perf_counter()
+        results = workability([t for _, _, t in tasks], workers=args.workers)
+        elapsed = time.perf_counter() - t0
+        rows = summarize(tasks, results, scatter, args.t_pop_h)
+        ans = answers(rows)
+        text = "\n".join(report(rows, ans, args, elapsed)) + "\n"
+        figure(rows, args, out)
+        (out / "floating.md").write_text(text)
+        doc = {"settings": vars(args), "rows": rows, "answers": ans, "results": results}
+        (out / "floating.json").write_text(json.dumps(doc, indent=1, sort_keys=True,
+                                                      default=float))
+    print(text)
+    print(f"floating-study: {len(tasks)} tasks -> {args.out}")
+    return {"rows": rows, "answers": ans}
+
+
+if __name__ == "__main__":
+    cli.script_main(main)
