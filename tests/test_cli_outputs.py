@@ -488,3 +488,48 @@ def test_arguments_are_checked_before_any_work(argv, match, tmp_path, monkeypatc
     assert re.search(match, err), err
     assert "Traceback" not in err
     assert not list(tmp_path.rglob("*"))                          # nothing written
+
+
+def _as_if_dead(partial):
+    """A partial folder as a run that has ended leaves it (its process gone)."""
+    m = read_manifest(partial)
+    m["start_ticks"] = -1                 # not this process's: an ended run's
+    (partial / MANIFEST).write_text(json.dumps(m))
+
+
+def test_a_resumable_run_continues_under_other_arguments_with_the_same_identity(tmp_path):
+    """The same training from another checkout names its YAML by another path: the
+    identity (the file's content) still matches, so the run continues instead of starting
+    over and removing the other's partial folder. A different identity does not."""
+    from gyro_env._util.output_folders import output_dir, read_manifest
+    out = tmp_path / "run"
+    with pytest.raises(KeyboardInterrupt):
+        with output_dir(out, "train", argv=["--conf-file", "/a/ppo.yml"], resume=True,
+                        identity=["--conf-file", "sha256:abc"]) as tmp:
+            (tmp / "checkpoint.txt").write_text("step 1000")
+            raise KeyboardInterrupt
+    _as_if_dead(tmp)
+    with output_dir(out, "train", argv=["--conf-file", "/b/ppo.yml"], resume=True,
+                    identity=["--conf-file", "sha256:abc"]) as tmp:
+        assert (tmp / "checkpoint.txt").read_text() == "step 1000"
+        assert read_manifest(tmp)["resumed"] == 1
+    with pytest.raises(KeyboardInterrupt):
+        with output_dir(tmp_path / "other", "train", argv=["x"], resume=True,
+                        identity=["sha256:abc"]) as tmp:
+            (tmp / "checkpoint.txt").write_text("step 5")
+            raise KeyboardInterrupt
+    _as_if_dead(tmp)
+    with output_dir(tmp_path / "other", "train", argv=["x"], resume=True,
+                    identity=["sha256:def"]) as tmp:
+        assert not (tmp / "checkpoint.txt").exists()
+
+
+def test_a_trainings_identity_names_its_yaml_by_content(tmp_path):
+    from gyro_env.agents.learned.training import TrainSettings, hyperparams_file
+    a, b = tmp_path / "a.yml", tmp_path / "b.yml"
+    a.write_bytes(hyperparams_file("ppo").read_bytes())
+    b.write_bytes(hyperparams_file("ppo").read_bytes())
+    sa, sb = TrainSettings(algo="ppo", conf_file=str(a)), TrainSettings(algo="ppo", conf_file=str(b))
+    assert sa.argv() != sb.argv() and sa.identity(a) == sb.identity(b)
+    b.write_text(b.read_text() + "\n# changed\n")
+    assert sa.identity(a) != sb.identity(b)

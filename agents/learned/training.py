@@ -13,6 +13,7 @@ numbers, strings and ``nn.<Activation>`` names only -- so a YAML file runs no co
 
 from __future__ import annotations
 
+import hashlib
 import importlib.resources
 import functools
 import json
@@ -154,6 +155,16 @@ class TrainSettings:
 
     def __post_init__(self) -> None:
         check_fields(self, _SETTINGS_CHECKS)      # the command line's ranges, for every caller
+
+    def identity(self, conf: Path) -> list[str]:
+        """What makes two trainings the same run for a resume: :meth:`argv` with the
+        hyperparameter file named by its content (``sha256:...``) instead of its path, so
+        that the same campaign from another checkout or install continues the run."""
+        a = self.argv()
+        if "--conf-file" in a:
+            i = a.index("--conf-file") + 1
+            a[i] = "sha256:" + hashlib.sha256(Path(conf).read_bytes()).hexdigest()
+        return a
 
     def argv(self) -> list[str]:
         """The ``monopile-cmg train`` arguments of these settings (defaults left out)."""
@@ -346,7 +357,7 @@ def train(s: TrainSettings, *, prepared: dict | None = None) -> tuple[Path, dict
     # an RL run killed part-way continues from its last checkpoint (imitation runs restart)
     resumable = p["imitation"] is None and p["student"] is None
     with output_dir(p["out"], "train", overwrite=s.overwrite, argv=argv,
-                    resume=resumable) as out:
+                    resume=resumable, identity=s.identity(conf)) as out:
         ckpt = latest_checkpoint(out) if resumable else None
         state = json.loads((ckpt / "state.json").read_text()) if ckpt else None
         set_random_seed(s.seed)

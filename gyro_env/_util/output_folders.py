@@ -289,16 +289,17 @@ def _clean_stale(parent: Path, name: str, command: str, keep: Path | None = None
         print(f"note: removed {p}, left by a killed run", file=sys.stderr)
 
 
-def _resumable(parent: Path, name: str, command: str, argv: list[str]) -> Path | None:
+def _resumable(parent: Path, name: str, command: str, identity: list[str]) -> Path | None:
     """The newest partial folder of an ended run of the same command with the same
-    arguments into the same target (a run to continue), or None."""
+    identity (its arguments, or what the command says identifies them) into the same
+    target (a run to continue), or None."""
     best = None
     for p in _leftovers(parent, name):
         if not p.name.startswith(f".{name}.partial-"):
             continue
         m = _dead_run(p, name)
         if m is None or m.get("command") != command or m.get("complete") is not False \
-                or m.get("argv") != argv:
+                or m.get("identity", m.get("argv")) != identity:
             continue
         try:
             t = p.stat().st_mtime
@@ -381,22 +382,27 @@ def _put_in_place(tmp: Path, target: Path, overwrite: bool, command: str) -> Non
 
 @contextlib.contextmanager
 def output_dir(out: str | Path, command: str, *, overwrite: bool = False,
-               argv: list[str] | None = None, resume: bool = False) -> Iterator[Path]:
+               argv: list[str] | None = None, resume: bool = False,
+               identity: list[str] | None = None) -> Iterator[Path]:
     """A fresh partial folder for ``monopile-cmg <command>``'s output, put in place as ``out``
     when the block completes (see the module's rules); removed, and ``out`` left as it was,
     if the block fails or is interrupted (a ``resume`` run that is interrupted keeps it, for
     the same command to continue). Refusals (:class:`OutputError`) and an unwritable
     location (``PermissionError``) come before the block runs. ``resume``: continue in the
     partial folder of an ended run with the same command and arguments, if there is one (its
-    files are there; the manifest's ``resumed`` counts the takeovers)."""
+    files are there; the manifest's ``resumed`` counts the takeovers); ``identity``: what
+    makes two runs the same for that, where the arguments alone would not (a file named by
+    its content instead of its path: the same run from another checkout); default
+    ``argv``."""
     target = check_output_dir(out, overwrite=overwrite, command=command)
     parent = target.parent
     argv = list(sys.argv[1:] if argv is None else argv)
+    identity = list(argv if identity is None else identity)
     resumed = 0
     try:
         parent.mkdir(parents=True, exist_ok=True)
         tmp = parent / f".{target.name}.partial-{os.getpid()}-{secrets.token_hex(4)}"
-        earlier = _resumable(parent, target.name, command, argv) if resume else None
+        earlier = _resumable(parent, target.name, command, identity) if resume else None
         if earlier is not None:
             resumed = int((read_manifest(earlier) or {}).get("resumed", 0)) + 1
             os.rename(earlier, tmp)
@@ -408,7 +414,7 @@ def output_dir(out: str | Path, command: str, *, overwrite: bool = False,
         raise PermissionError(f"cannot write the output folder {out}: "
                               f"{exc.strerror or exc}") from None
     try:
-        fields = {"argv": argv, "pid": os.getpid(), "start_ticks": _start_ticks(os.getpid()),
+        fields = {"argv": argv, "identity": identity, "pid": os.getpid(), "start_ticks": _start_ticks(os.getpid()),
                   "uid": os.getuid(), "target": target.name, "resumed": resumed,
                   "started": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
         write_manifest(tmp, command, complete=False, **fields)
