@@ -56,3 +56,40 @@ def test_the_answers_are_gains_against_the_same_installation_locked():
     assert head["cmg_gain_floating_m"] == 0.0 and head["cmg_share_surviving"] == 0.0
     v[("jack-up", "PD 1x")] = (1.0, 0.5)
     assert math.isnan(answers(_rows(v))["beam"]["cmg_share_surviving"])
+
+
+def test_the_report_and_figure_from_results(tmp_path):
+    """summarize -> answers -> the report's table and the figure, from results in
+    solve_task's format (the root searches themselves: test_a_floating_task_runs_on_the_vessel)."""
+    import argparse
+
+    import numpy as np
+
+    from gyro_env.scripts.floating_study import figure, report
+    from gyro_env.sea.climate import site
+    tps = (5.0, 8.0, 12.0)
+    tasks = study_tasks(tps=tps, n_seeds=3)
+    rng = np.random.default_rng(0)
+    results = []
+    for inst, label, task in tasks:
+        base = 1.0 + 0.3 * (label != "locked") - 0.2 * inst.floating + 0.1 * inst.compensated
+        per = base + 0.05 * rng.standard_normal((len(tps), 3))
+        results.append({"task": {"tps": list(tps), "n_seeds": 3}, "label": label,
+                        "hs_limit_per_seed": per.tolist(),
+                        "hs_limit_mean": per.mean(axis=1).tolist(),
+                        "hs_limit_std": per.std(axis=1, ddof=1).tolist(),
+                        "censored_low": [False] * 3, "censored_high": [False] * 3})
+    from gyro_env.agents.studies.floating import summarize
+    rows = summarize(tasks, results, site("north-sea"), 5.67)
+    ans = answers(rows)
+    assert ans["beam"]["gripper_gain_m"] == pytest.approx(0.1, abs=0.06)
+    assert 0.0 < rows[0]["operability"] < 1.0
+    lo, hi = rows[0]["operability_ci"]
+    assert lo <= rows[0]["operability"] <= hi
+    args = argparse.Namespace(duration=1200.0, limit=2.0, seeds=3, submergence=15.0, tp=tps,
+                              site="north-sea", t_pop_h=5.67, workers=1)
+    text = "\n".join(report(rows, ans, args, 1.0))
+    assert "## The answer" in text and "share of the CMG's gain that survives" in text
+    assert text.count("| floating, beam seas, compensated gripper |") == 6   # two tables
+    figure(rows, args, tmp_path)
+    assert (tmp_path / "floating.png").stat().st_size > 10_000
