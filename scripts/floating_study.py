@@ -42,6 +42,9 @@ def parse(argv=None):
                     help="planned operation period T_POP, hours (default: 5 h set-up + 40 m "
                          "lowering at 1 m/min, as monopile-cmg operability's)")
     ap.add_argument("--workers", type=cli.positive_int, default=2)
+    ap.add_argument("--from-results", type=Path, default=None, metavar="FLOATING_JSON",
+                    help="re-make the report from an earlier run's floating.json (its root "
+                         "searches; the settings must match) instead of running them")
     cli.add_output_args(ap, "results/floating")
     args = ap.parse_args(argv)
     cli.check_out(args, command="floating-study")
@@ -73,17 +76,31 @@ def report(rows, ans, args, elapsed: float) -> list[str]:
              "## The answer", "",
              "| | head seas | beam seas |", "|---|---|---|"]
     h, b = ans["head"], ans["beam"]
+
+    def d(x, scale=1.0, digits=2):
+        m, (lo, hi) = scale * x["mean"], (scale * x["ci"][0], scale * x["ci"][1])
+        return f"{m:+.{digits}f} [{lo:+.{digits}f}, {hi:+.{digits}f}]"
+
+    def share(a):
+        per = a["cmg_share_per_seed"]
+        spread = f" (seeds {pct * min(per):.0f}-{pct * max(per):.0f} %)" if per else ""
+        return f"{pct * a['cmg_share_surviving']:.0f} %{spread}"
+
     lines += [
-        f"| CMG (PD 1x) gain in mean workable Hs on the jack-up (m) | {h['cmg_gain_jackup_m']:+.2f} | {b['cmg_gain_jackup_m']:+.2f} |",
-        f"| ... on the floating vessel, gripper fixed (m) | {h['cmg_gain_floating_m']:+.2f} | {b['cmg_gain_floating_m']:+.2f} |",
-        f"| share of the CMG's gain that survives | {pct * h['cmg_share_surviving']:.0f} % | {pct * b['cmg_share_surviving']:.0f} % |",
-        f"| compensated gripper alone (locked CMG), gain (m) | {h['gripper_gain_m']:+.2f} | {b['gripper_gain_m']:+.2f} |",
-        f"| both together, gain (m) | {h['both_gain_m']:+.2f} | {b['both_gain_m']:+.2f} |",
-        f"| CMG gain in operability, jack-up / floating (points) | {pct * h['cmg_gain_op_jackup']:+.1f} / {pct * h['cmg_gain_op_floating']:+.1f} | {pct * b['cmg_gain_op_jackup']:+.1f} / {pct * b['cmg_gain_op_floating']:+.1f} |",
-        f"| compensated gripper's gain in operability (points) | {pct * h['gripper_gain_op']:+.1f} | {pct * b['gripper_gain_op']:+.1f} |",
-        f"| both together, operability gain (points) | {pct * h['both_gain_op']:+.1f} | {pct * b['both_gain_op']:+.1f} |",
-        f"| floating (locked) against the jack-up (locked), mean workable Hs (m) | {h['floating_locked_vs_jackup_m']:+.2f} | {b['floating_locked_vs_jackup_m']:+.2f} |",
-        "", "Gains against the same installation with the CMG locked and the gripper fixed.",
+        f"| CMG (PD 1x) gain in mean workable Hs on the jack-up (m) | {d(h['cmg_gain_jackup_m'])} | {d(b['cmg_gain_jackup_m'])} |",
+        f"| ... on the floating vessel, gripper fixed (m) | {d(h['cmg_gain_floating_m'])} | {d(b['cmg_gain_floating_m'])} |",
+        f"| **share of the CMG's gain that survives** | {share(h)} | {share(b)} |",
+        f"| compensated gripper alone (CMG locked), gain (m) | {d(h['gripper_gain_m'])} | {d(b['gripper_gain_m'])} |",
+        f"| both together, gain (m) | {d(h['both_gain_m'])} | {d(b['both_gain_m'])} |",
+        f"| CMG's gain in operability on the jack-up (points) | {d(h['cmg_gain_op_jackup'], pct, 1)} | {d(b['cmg_gain_op_jackup'], pct, 1)} |",
+        f"| ... on the floating vessel (points) | {d(h['cmg_gain_op_floating'], pct, 1)} | {d(b['cmg_gain_op_floating'], pct, 1)} |",
+        f"| compensated gripper's gain in operability (points) | {d(h['gripper_gain_op'], pct, 1)} | {d(b['gripper_gain_op'], pct, 1)} |",
+        f"| both together, operability gain (points) | {d(h['both_gain_op'], pct, 1)} | {d(b['both_gain_op'], pct, 1)} |",
+        f"| floating against the jack-up, CMG locked (m) | {d(h['floating_locked_vs_jackup_m'])} | {d(b['floating_locked_vs_jackup_m'])} |",
+        f"| floating against the jack-up, PD 1x (m) | {d(h['floating_cmg_vs_jackup_m'])} | {d(b['floating_cmg_vs_jackup_m'])} |",
+        "", "Gains against the same vessel and heading with the CMG locked and the gripper "
+        "fixed; each a difference on the same wave seeds, with its paired 95 % interval over "
+        "the seeds (the CMG's gain on the jack-up: PD 1x against locked on the jack-up).",
         "", "## Mean workable Hs and operability", "",
         "| installation | CMG | mean workable Hs (m) | operability (%) |", "|---|---|---|---|"]
     for r in rows:
@@ -100,8 +117,10 @@ def report(rows, ans, args, elapsed: float) -> list[str]:
         lines.append(f"| {r['installation']} | {r['cmg']} | " + " | ".join(cells) + " |")
     lines += ["", "'≥': workable up to the steepest sea searched; '≤': not even at the smallest.",
               "", "![workable Hs](floating.png)", "",
-              f"Run time: {elapsed:.0f} s on {args.workers} workers. Reproduce: "
-              f"`monopile-cmg floating-study --seeds {args.seeds} --duration {args.duration:g}`."]
+              (f"Run time: {elapsed:.0f} s on {args.workers} workers." if elapsed == elapsed
+               else "The root searches: an earlier run's (`--from-results`).") + " Reproduce: "
+              f"`monopile-cmg floating-study --seeds {args.seeds} --duration {args.duration:g}`"
+              " (`--from-results floating.json` re-makes this report from the root searches)."]
     return lines
 
 
@@ -135,21 +154,46 @@ def main(argv=None) -> dict:
     args.t_pop_h = args.duration_h if args.duration_h is not None else duration_h(5.0, 40.0, 1.0)
     tasks = study_tasks(tps=tuple(args.tp), n_seeds=args.seeds, duration_s=args.duration,
                         limit_deg=args.limit, submergence_m=args.submergence)
+    given = None if args.from_results is None else _earlier(args, tasks)
     with cli.output_dir(args, "floating-study") as out:
         t0 = time.perf_counter()
-        results = workability([t for _, _, t in tasks], workers=args.workers)
-        elapsed = time.perf_counter() - t0
+        if given is None:
+            results = workability([t for _, _, t in tasks], workers=args.workers)
+            elapsed = time.perf_counter() - t0
+        else:
+            results, elapsed = given
         rows = summarize(tasks, results, scatter, args.t_pop_h)
         ans = answers(rows)
         text = "\n".join(report(rows, ans, args, elapsed)) + "\n"
         figure(rows, args, out)
         (out / "floating.md").write_text(text)
-        doc = {"settings": vars(args), "rows": rows, "answers": ans, "results": results}
+        doc = {"settings": {**vars(args), "elapsed_s": elapsed}, "rows": rows,
+               "answers": ans, "results": results}
         (out / "floating.json").write_text(json.dumps(doc, indent=1, sort_keys=True,
-                                                      default=float))
+                                                      default=str))
     print(text)
     print(f"floating-study: {len(tasks)} tasks -> {args.out}")
     return {"rows": rows, "answers": ans}
+
+
+def _earlier(args, tasks) -> tuple[list, float]:
+    """An earlier run's root searches, checked to be these tasks'."""
+    from gyro_env._util.files import read_json
+    from gyro_env.agents.studies.workability import _task_dict
+    doc = read_json(args.from_results, "--from-results")
+    results = doc.get("results") if isinstance(doc, dict) else None
+    if not isinstance(results, list) or len(results) != len(tasks):
+        raise SystemExit(f"--from-results {args.from_results}: not a floating-study output "
+                         f"with {len(tasks)} results")
+    for (_, _, t), r in zip(tasks, results):
+        want = json.loads(json.dumps(_task_dict(t)))
+        if not isinstance(r, dict) or r.get("task") != want:
+            raise SystemExit(f"--from-results {args.from_results}: its tasks differ from "
+                             f"these settings' (first: {want['controller']['label']}, "
+                             f"vessel {want['vessel']}); give the same --tp, --seeds, "
+                             "--duration, --limit and --submergence")
+    elapsed = float((doc.get("settings") or {}).get("elapsed_s", float("nan")))
+    return results, elapsed
 
 
 if __name__ == "__main__":

@@ -25,12 +25,16 @@ def test_a_floating_task_runs_on_the_vessel():
 
 
 def _rows(values):
+    """Rows with three seeds each, spread about the given means (the same spread in
+    every configuration, so paired differences are exact)."""
     rows = []
     for inst in INSTALLATIONS:
         for cmg, _, _ in CMGS:
             hs, op = values[(inst.label, cmg)]
             rows.append({"installation": inst.label, "cmg": cmg, "mean_hs_m": hs,
-                         "operability": op})
+                         "mean_hs_per_seed_m": [hs - 0.1, hs, hs + 0.1],
+                         "operability": op,
+                         "operability_per_seed": [op - 0.01, op, op + 0.01]})
     return rows
 
 
@@ -45,15 +49,17 @@ def test_the_answers_are_gains_against_the_same_installation_locked():
     v[("floating, beam seas, compensated gripper", "locked")] = (1.1, 0.55)
     v[("floating, beam seas, compensated gripper", "PD 1x")] = (1.3, 0.6)
     a = answers(_rows(v))["beam"]
-    assert a["cmg_gain_jackup_m"] == pytest.approx(0.4)
-    assert a["cmg_gain_floating_m"] == pytest.approx(0.1)
+    assert a["cmg_gain_jackup_m"]["mean"] == pytest.approx(0.4)
+    assert a["cmg_gain_jackup_m"]["ci"] == pytest.approx([0.4, 0.4])   # paired: no spread
+    assert a["cmg_gain_floating_m"]["mean"] == pytest.approx(0.1)
     assert a["cmg_share_surviving"] == pytest.approx(0.25)
-    assert a["gripper_gain_m"] == pytest.approx(0.3)
-    assert a["both_gain_m"] == pytest.approx(0.5)
-    assert a["both_gain_op"] == pytest.approx(0.2)
-    assert a["floating_locked_vs_jackup_m"] == pytest.approx(-0.2)
+    assert a["cmg_share_per_seed"] == pytest.approx([0.25] * 3)
+    assert a["gripper_gain_m"]["mean"] == pytest.approx(0.3)
+    assert a["both_gain_m"]["mean"] == pytest.approx(0.5)
+    assert a["both_gain_op"]["mean"] == pytest.approx(0.2)
+    assert a["floating_locked_vs_jackup_m"]["mean"] == pytest.approx(-0.2)
     head = answers(_rows(v))["head"]
-    assert head["cmg_gain_floating_m"] == 0.0 and head["cmg_share_surviving"] == 0.0
+    assert head["cmg_gain_floating_m"]["mean"] == 0.0 and head["cmg_share_surviving"] == 0.0
     v[("jack-up", "PD 1x")] = (1.0, 0.5)
     assert math.isnan(answers(_rows(v))["beam"]["cmg_share_surviving"])
 
@@ -82,7 +88,9 @@ def test_the_report_and_figure_from_results(tmp_path):
     from gyro_env.agents.studies.floating import summarize
     rows = summarize(tasks, results, site("north-sea"), 5.67)
     ans = answers(rows)
-    assert ans["beam"]["gripper_gain_m"] == pytest.approx(0.1, abs=0.06)
+    assert ans["beam"]["gripper_gain_m"]["mean"] == pytest.approx(0.1, abs=0.06)
+    lo, hi = ans["beam"]["gripper_gain_m"]["ci"]
+    assert lo < ans["beam"]["gripper_gain_m"]["mean"] < hi
     assert 0.0 < rows[0]["operability"] < 1.0
     lo, hi = rows[0]["operability_ci"]
     assert lo <= rows[0]["operability"] <= hi

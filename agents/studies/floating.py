@@ -93,6 +93,8 @@ def summarize(tasks, results, scatter, t_pop_h: float, *, level: float = 0.95) -
                 if n > 1 else 0.0)
         op = [operability(scatter, curve, t_pop_h, beyond="unworkable", hs=h)["operability"]
               for h in (None, lo, hi)]
+        op_seed = [operability(scatter, curve, t_pop_h, beyond="unworkable",
+                               hs=per[:, j])["operability"] for j in range(per.shape[1])]
         rows.append({"installation": inst.label, "cmg": label, "floating": inst.floating,
                      "compensated": inst.compensated, "tps": list(curve.tp_s),
                      "hs_mean_m": [float(x) for x in curve.hs_m],
@@ -100,7 +102,9 @@ def summarize(tasks, results, scatter, t_pop_h: float, *, level: float = 0.95) -
                      "mean_hs_m": float(seeds_mean.mean()),
                      "mean_hs_ci_m": [float(seeds_mean.mean() - half),
                                       float(seeds_mean.mean() + half)],
+                     "mean_hs_per_seed_m": seeds_mean.tolist(),
                      "operability": op[0], "operability_ci": [op[1], op[2]],
+                     "operability_per_seed": op_seed,
                      "censored_low": res["censored_low"], "censored_high": res["censored_high"]})
     return rows
 
@@ -109,14 +113,26 @@ def _get(rows, inst: str, cmg: str) -> dict:
     return next(r for r in rows if r["installation"] == inst and r["cmg"] == cmg)
 
 
-def answers(rows) -> dict:
-    """The three questions, per heading (head and beam seas), in mean workable Hs (m) and
-    operability: the CMG's gain (PD 1x over locked) on the jack-up and on the vessel and the
-    share of it that survives; the compensated gripper's gain against the CMG's on the
-    vessel; both together."""
+def _paired(a: dict, b: dict, key: str, level: float) -> dict:
+    """``a - b`` of a per-seed quantity (the same wave seeds in both): the mean difference
+    and its Student-t interval over the seeds."""
+    from scipy import stats
+    d = np.asarray(a[key], float) - np.asarray(b[key], float)
+    n = d.size
+    half = (stats.t.ppf(0.5 + level / 2, n - 1) * d.std(ddof=1) / math.sqrt(n)
+            if n > 1 else 0.0)
+    return {"mean": float(d.mean()), "ci": [float(d.mean() - half), float(d.mean() + half)]}
+
+
+def answers(rows, level: float = 0.95) -> dict:
+    """The three questions per heading (head and beam seas), each a difference of mean
+    workable Hs (m) or operability between two configurations on the same wave seeds, with
+    its paired interval: the CMG's gain (PD 1x over locked) on the jack-up and on the
+    vessel, and the share of it that survives; the compensated gripper's gain (CMG locked)
+    against the CMG's on the vessel; both together; the vessel against the jack-up."""
     out = {}
-    jack_gain = _get(rows, "jack-up", "PD 1x")["mean_hs_m"] - _get(rows, "jack-up", "locked")["mean_hs_m"]
-    jack_op = _get(rows, "jack-up", "PD 1x")["operability"] - _get(rows, "jack-up", "locked")["operability"]
+    jack_l, jack_c = _get(rows, "jack-up", "locked"), _get(rows, "jack-up", "PD 1x")
+    hs, op = "mean_hs_per_seed_m", "operability_per_seed"
     for heading in ("head", "beam"):
         fixed = f"floating, {heading} seas"
         comp = f"floating, {heading} seas, compensated gripper"
@@ -124,17 +140,22 @@ def answers(rows) -> dict:
         cmg = _get(rows, fixed, "PD 1x")
         grip = _get(rows, comp, "locked")
         both = _get(rows, comp, "PD 1x")
-        gain = cmg["mean_hs_m"] - base["mean_hs_m"]
+        jack_gain = _paired(jack_c, jack_l, hs, level)
+        gain = _paired(cmg, base, hs, level)
+        share = np.asarray(cmg[hs]) - np.asarray(base[hs])
+        jack_each = np.asarray(jack_c[hs]) - np.asarray(jack_l[hs])
         out[heading] = {
             "cmg_gain_jackup_m": jack_gain, "cmg_gain_floating_m": gain,
-            "cmg_share_surviving": gain / jack_gain if jack_gain > 0 else math.nan,
-            "cmg_gain_op_jackup": jack_op,
-            "cmg_gain_op_floating": cmg["operability"] - base["operability"],
-            "gripper_gain_m": grip["mean_hs_m"] - base["mean_hs_m"],
-            "gripper_gain_op": grip["operability"] - base["operability"],
-            "both_gain_m": both["mean_hs_m"] - base["mean_hs_m"],
-            "both_gain_op": both["operability"] - base["operability"],
-            "floating_locked_vs_jackup_m": base["mean_hs_m"]
-            - _get(rows, "jack-up", "locked")["mean_hs_m"],
+            "cmg_share_surviving": (gain["mean"] / jack_gain["mean"]
+                                    if jack_gain["mean"] > 0 else math.nan),
+            "cmg_share_per_seed": (share / jack_each).tolist() if np.all(jack_each > 0) else [],
+            "cmg_gain_op_jackup": _paired(jack_c, jack_l, op, level),
+            "cmg_gain_op_floating": _paired(cmg, base, op, level),
+            "gripper_gain_m": _paired(grip, base, hs, level),
+            "gripper_gain_op": _paired(grip, base, op, level),
+            "both_gain_m": _paired(both, base, hs, level),
+            "both_gain_op": _paired(both, base, op, level),
+            "floating_locked_vs_jackup_m": _paired(base, jack_l, hs, level),
+            "floating_cmg_vs_jackup_m": _paired(cmg, jack_c, hs, level),
         }
     return out
