@@ -36,7 +36,7 @@ from gyro_env.envs.vector import MonopileCMGVectorEnv
 from gyro_env.params import SystemParams
 from gyro_env.physics import dynamics as dyn
 from gyro_env.physics.floating import (CHANNELS, FloatingSetup, point_transfer,
-                                       support_motion)
+                                       support_motion, support_power)
 from gyro_env.physics.vessel import load_vessel
 from gyro_env.sea.waves import regular_wave
 
@@ -211,13 +211,13 @@ def test_the_supports_work_is_the_change_of_the_systems_energy():
     work = np.empty((5, 8))
     dyn._place_supports(p, pos(0.0)[None, :], 0)
     e0 = dyn.total_energy(s, p)
-    power = [dyn.support_power(s, p, vel(0.0))]
+    power = [support_power(s, p, vel(0.0))]
     energy = [e0]
     for k in range(n):
         t = k * dt
         sup = np.stack([pos(t), pos(t + dt / 2), pos(t + dt)])
         dyn.rk4_into(s, p, 0.0, 0.0, 0.0, 0.0, dt, work, s, sup=sup)
-        power.append(dyn.support_power(s, p, vel(t + dt)))
+        power.append(support_power(s, p, vel(t + dt)))
         energy.append(dyn.total_energy(s, p))
     power, energy = np.asarray(power), np.asarray(energy)
     # Simpson's rule over the steps (n even)

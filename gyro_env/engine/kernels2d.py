@@ -40,24 +40,31 @@ __all__ = ["CTRL_ZERO", "CTRL_PD", "CTRL_MOMENT", "RUN_SERIES", "pd_action"]
 #            (dt, max torque, ramp, wire limit, rate scale, end-stop scale) and integers
 #            (n_sub, gimbal-only, wave sensor)
 #   out   = (obs, rew, terms, term, outs, eta)   what a step leaves for the environment
-#   ves   = (vr, vi, lever, rawv, rs, sup, stroke, mru, vmot, servo)   the moving supports
+#   ves   = (vr, vi, lever, rawv, rs, sup, stroke, mru, vinfo, servo)   the moving supports
 #            (a floating vessel): each component's complex six motions, the real map from
 #            the six motions to the four supports (gyro_env.physics.floating.lever_map), the
 #            raw samples [start, end of step] x [displacement, rate] of the six motions and
 #            of the supports, the supports' positions at the RK4 stage times (the gripper's
 #            with its stroke), the compensator's stroke, what the vessel's motion reference
-#            unit reads at the gripper, the vessel's six motions, the compensator's settings. On a jack-up the channel axes are empty
+#            unit reads at the gripper, the floating model's info table (its entries in
+#            models.VESSEL_INFO's order), the compensator's settings. On a jack-up the channel axes are empty
 #            (zero size): the same compiled code, the supports never touched.
 
 
 @njit(cache=True)
-def _place(i, sup, stroke, mru, row, p):
-    """The supports at support row ``row`` into the plant vector, and the vessel's own
-    position at the gripper (the stroke taken off) as its motion reference unit reads it."""
+def _place(i, sup, stroke, mru, vinfo, row, p):
+    """The supports at support row ``row`` into the plant vector, the vessel's own position
+    at the gripper (the stroke taken off) as its motion reference unit reads it, and the
+    first entries of ``info``'s table (``models.VESSEL_INFO``)."""
     for j in range(N_SUPPORTS):
         p[P_SUPPORTS + j] = sup[i, row, j]
     mru[i, 0] = sup[i, row, 2] - stroke[i, 0]
     mru[i, 1] = sup[i, row, 3]
+    vinfo[i, 0] = sup[i, row, 0]
+    vinfo[i, 1] = sup[i, row, 1]
+    vinfo[i, 2] = mru[i, 0]
+    vinfo[i, 3] = mru[i, 1]
+    vinfo[i, 4] = stroke[i, 0]
 
 
 @njit(cache=True)
@@ -65,7 +72,7 @@ def _sample_vessel(i, pre, pim, omega, ves, end, ramp):
     """The vessel's six motions and the supports' displacements and rates (raw) at the
     current phasors into sample ``end`` (0: start of the step, 1: its end); the six motions
     and the MRU's rates at the gripper, ramped, for the observation and ``info``."""
-    vr, vi, lever, rawv, rs, _, _, mru, vmot, _ = ves
+    vr, vi, lever, rawv, rs, _, _, mru, vinfo, _ = ves
     six = rawv[i, end]
     sample_supports(pre, pim, omega, vr[i], vi[i], six)
     out = rs[i, end]
@@ -77,8 +84,9 @@ def _sample_vessel(i, pre, pim, omega, ves, end, ramp):
             out[q, j] = v
     mru[i, 2] = out[1, 2] * ramp
     mru[i, 3] = out[1, 3] * ramp
-    for m in range(six.shape[1]):
-        vmot[i, m] = six[0, m] * ramp
+    for m in range(3):                  # the six motions, rotations in degrees
+        vinfo[i, 5 + m] = six[0, m] * ramp
+        vinfo[i, 8 + m] = math.degrees(six[0, 3 + m] * ramp)
 
 
 @njit(cache=True)
@@ -86,26 +94,26 @@ def _support_rows(i, t0, h, ramp_s, pre, pim, omega, ves, p):
     """The moving supports over the coming step: the vessel sampled at its end, the
     supports' positions at the stage times, the compensator's stroke; leaves the supports
     at the step's end in ``p``."""
-    rs, sup, stroke, mru, servo = ves[4], ves[5], ves[6], ves[7], ves[9]
+    rs, sup, stroke, mru, vinfo, servo = ves[4], ves[5], ves[6], ves[7], ves[8], ves[9]
     ramp, _ = ramp_factor(t0 + h, ramp_s)
     _sample_vessel(i, pre, pim, omega, ves, 1, ramp)
     fill_positions(rs[i, 0], rs[i, 1], h, t0, ramp_s, sup[i])
     if servo[0] > 0.0:
         compensate(sup[i], stroke[i], servo)
-    _place(i, sup, stroke, mru, sup.shape[1] - 1, p)
+    _place(i, sup, stroke, mru, vinfo, sup.shape[1] - 1, p)
 
 
 @njit(cache=True)
 def _supports_now(i, t, ramp_s, pre, pim, omega, ves, p):
     """The supports at the current time without stepping (a reset, a new submergence)."""
-    rs, sup, stroke, mru = ves[4], ves[5], ves[6], ves[7]
+    rs, sup, stroke, mru, vinfo = ves[4], ves[5], ves[6], ves[7], ves[8]
     ramp, _ = ramp_factor(t, ramp_s)
     _sample_vessel(i, pre, pim, omega, ves, 0, ramp)
     last = sup.shape[1] - 1
     for j in range(N_SUPPORTS):
         sup[i, last, j] = rs[i, 0, 0, j] * ramp
     sup[i, last, 2] += stroke[i, 0]
-    _place(i, sup, stroke, mru, last, p)
+    _place(i, sup, stroke, mru, vinfo, last, p)
 
 
 @njit(cache=True)
@@ -267,12 +275,12 @@ def _step_parallel(active, act, state, pvec, work, prev, s_m, ci, cd, k, sub, pr
 def _step_serial_floating(active, act, state, pvec, work, prev, s_m, ci, cd, k, sub, pre,
                           pim, rre, rim, amp, omega, phase, wk, cu, raw, ku, ka, pvr, pvi,
                           preview, weights, scal, iscal, obs, rew, terms, term, outs, eta,
-                          vr, vi, lever, rawv, rs, sup, stroke, mru, vmot, servo):
+                          vr, vi, lever, rawv, rs, sup, stroke, mru, vinfo, servo):
     body = (state, pvec, work, prev, s_m, ci, cd, k, sub)
     sea = (pre, pim, rre, rim, amp, omega, phase, wk, cu, raw, ku, ka, pvr, pvi)
     setup = (preview, weights, scal, iscal)
     out = (obs, rew, terms, term, outs, eta)
-    ves = (vr, vi, lever, rawv, rs, sup, stroke, mru, vmot, servo)
+    ves = (vr, vi, lever, rawv, rs, sup, stroke, mru, vinfo, servo)
     for i in range(state.shape[0]):
         if active[i]:
             _step_floating(i, act, body, sea, setup, out, ves)
@@ -282,12 +290,12 @@ def _step_serial_floating(active, act, state, pvec, work, prev, s_m, ci, cd, k, 
 def _step_parallel_floating(active, act, state, pvec, work, prev, s_m, ci, cd, k, sub, pre,
                             pim, rre, rim, amp, omega, phase, wk, cu, raw, ku, ka, pvr, pvi,
                             preview, weights, scal, iscal, obs, rew, terms, term, outs, eta,
-                            vr, vi, lever, rawv, rs, sup, stroke, mru, vmot, servo):
+                            vr, vi, lever, rawv, rs, sup, stroke, mru, vinfo, servo):
     body = (state, pvec, work, prev, s_m, ci, cd, k, sub)
     sea = (pre, pim, rre, rim, amp, omega, phase, wk, cu, raw, ku, ka, pvr, pvi)
     setup = (preview, weights, scal, iscal)
     out = (obs, rew, terms, term, outs, eta)
-    ves = (vr, vi, lever, rawv, rs, sup, stroke, mru, vmot, servo)
+    ves = (vr, vi, lever, rawv, rs, sup, stroke, mru, vinfo, servo)
     for i in prange(state.shape[0]):
         if active[i]:
             _step_floating(i, act, body, sea, setup, out, ves)

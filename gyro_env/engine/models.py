@@ -268,6 +268,12 @@ class PlanarPile(Model):
                 "preview_std_m": eng.preview_std().copy()}
 
 
+#: the floating model's ``info`` entries, in the order its kernels write them (``vinfo``)
+VESSEL_INFO = ("crane_tip_x_m", "crane_tip_z_m", "vessel_gripper_x_m", "vessel_gripper_z_m",
+               "gripper_stroke_m", "vessel_surge_m", "vessel_sway_m", "vessel_heave_m",
+               "vessel_roll_deg", "vessel_pitch_deg", "vessel_yaw_deg")
+
+
 class FloatingPlanarPile(PlanarPile):
     """The 2-D pile installed from a floating vessel (:mod:`gyro_env.physics.floating`): the
     crane tip and the gripper point move with the vessel's first-order motions (the RAO
@@ -300,12 +306,12 @@ class FloatingPlanarPile(PlanarPile):
         eng.sup = np.zeros((n, rows, N_SUPPORTS))
         eng.stroke = np.zeros((n, 1))
         eng.mru = np.zeros((n, 4))
-        eng.vmot = np.zeros((n, c))
+        eng.vinfo = np.zeros((n, len(VESSEL_INFO)))
         eng.servo = self.vessel.servo(self.cfg.dt / 2.0)     # support rows every dt/2
 
     def records(self, eng):
         return super().records(eng) + ((eng.vr, eng.vi, eng.lever, eng.rawv, eng.rs, eng.sup,
-                                        eng.stroke, eng.mru, eng.vmot, eng.servo),)
+                                        eng.stroke, eng.mru, eng.vinfo, eng.servo),)
 
     def observe_row(self, eng, i):
         core2d._observe_floating(i, *eng._records())
@@ -334,32 +340,13 @@ class FloatingPlanarPile(PlanarPile):
 
     def info_one(self, eng, i):
         info = super().info_one(eng, i)
-        v = eng.sup[i, -1].tolist()
-        m = eng.mru[i].tolist()
-        d = eng.vmot[i].tolist()
-        info.update({"crane_tip_x_m": v[0], "crane_tip_z_m": v[1],
-                     "vessel_gripper_x_m": m[0], "vessel_gripper_z_m": m[1],
-                     "gripper_stroke_m": float(eng.stroke[i, 0]),
-                     "vessel_surge_m": d[0], "vessel_sway_m": d[1], "vessel_heave_m": d[2],
-                     "vessel_roll_deg": math.degrees(d[3]),
-                     "vessel_pitch_deg": math.degrees(d[4]),
-                     "vessel_yaw_deg": math.degrees(d[5])})
+        info.update(zip(VESSEL_INFO, eng.vinfo[i].tolist()))    # the kernel's table
         return info
 
     def info_arrays(self, eng):
         info = super().info_arrays(eng)
-        v = eng.sup[: eng.n, -1]
-        m = eng.mru[: eng.n]
-        d = eng.vmot[: eng.n]
-        info.update({"crane_tip_x_m": v[:, 0].copy(), "crane_tip_z_m": v[:, 1].copy(),
-                     "vessel_gripper_x_m": m[:, 0].copy(),
-                     "vessel_gripper_z_m": m[:, 1].copy(),
-                     "gripper_stroke_m": eng.stroke[: eng.n, 0].copy(),
-                     "vessel_surge_m": d[:, 0].copy(), "vessel_sway_m": d[:, 1].copy(),
-                     "vessel_heave_m": d[:, 2].copy(),
-                     "vessel_roll_deg": np.degrees(d[:, 3]),
-                     "vessel_pitch_deg": np.degrees(d[:, 4]),
-                     "vessel_yaw_deg": np.degrees(d[:, 5])})
+        v = eng.vinfo[: eng.n]
+        info.update({k: v[:, j].copy() for j, k in enumerate(VESSEL_INFO)})
         return info
 
 
@@ -560,18 +547,18 @@ def model_for(cfg) -> Model:
     given, else the 3-D pile where ``cfg.model3d`` is, else the 2-D pile (the one place
     that tells them apart)."""
     floating = getattr(cfg, "vessel", None) is not None
-    if floating and cfg.model3d is not None:
+    spatial = cfg.model3d is not None
+    if floating and spatial:
         raise ValueError("vessel: the floating vessel is in the 2-D model only so far (the "
                          "3-D model's supports do not move yet); leave vessel=None with "
                          "model3d")
     if cfg.model_class is not None:
-        want = SpatialPile if cfg.model3d is not None else (
-            FloatingPlanarPile if floating else PlanarPile)
+        want = SpatialPile if spatial else (FloatingPlanarPile if floating else PlanarPile)
         if not issubclass(cfg.model_class, want):
             raise ValueError(f"model_class {cfg.model_class.__name__} must derive from "
                              f"{want.__name__} for this configuration (its kernels and "
                              "arrays are that model's)")
         return cfg.model_class(cfg)
-    if cfg.model3d is not None:
+    if spatial:
         return SpatialPile(cfg)
     return FloatingPlanarPile(cfg) if floating else PlanarPile(cfg)

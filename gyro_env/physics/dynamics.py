@@ -19,7 +19,8 @@ Lagrangian (``docs/model.md``, Equations, with ``H_s = I_z psi_dot0``)::
   L_cg cos theta - c_z)`` and ``G_x = x - g_x + (D_g + z - g_z) tan theta`` (the axis where
   it crosses the gripper's height); ``T`` is unchanged (the pile's coordinates are
   absolute) and the supports' power is ``dV/dt`` at fixed coordinates
-  (:func:`support_power`). Zero displacements are the still supports, bit for bit.
+  (:func:`gyro_env.physics.floating.support_power`). Zero displacements are the still
+  supports, bit for bit.
 * ``e``: height of the centre of gravity of the steel and the CMG above the reference point
   (``SystemParams.gravity_lever="steel_cg"``, the default: the physical lever); the thesis'
   MATLAB model puts gravity at the reference point, ``e = 0``
@@ -72,7 +73,7 @@ from gyro_env.params import (Scenario, SystemParams, check_choice, check_fields,
 __all__ = [
     "CMGConfig", "Plant", "make_plant", "rhs", "rk4_step", "simulate", "equilibrium_state",
     "potential_energy", "kinetic_energy", "total_energy", "outputs", "pd_torque",
-    "moment_tracking_torque", "support_power", "DEFAULT_DT", "N_SUPPORTS",
+    "moment_tracking_torque", "DEFAULT_DT", "N_SUPPORTS",
     "DEFAULT_END_STOP_DEG", "CMG_MODELS", "CMG_MODES", "STATE_NAMES",
 ]
 
@@ -465,25 +466,6 @@ def _place_supports(p, sup, row):
     """The supports' displacements of support row ``row`` into the plant vector."""
     for j in range(N_SUPPORTS):
         p[P_SUPPORTS + j] = sup[row, j]
-
-
-@njit(cache=True)
-def support_power(s, p, vel):
-    """``dV/dt`` at fixed pile coordinates (W): the power the moving supports put into the
-    pile, for support velocities ``vel = (tip x, tip z, gripper x, gripper z)`` (m/s) at the
-    supports' positions in ``p``. Without dissipation the system's energy changes by its
-    integral (Lagrange: ``dE/dt = dV/dt`` for ``L = T - V(q, t)``)."""
-    x, z, th = s[0], s[1], s[2]
-    st, ct = math.sin(th), math.cos(th)
-    lcg = p[P_LCG]
-    hx = x - lcg * st - p[P_TIP_X]
-    hz = z + lcg * ct - p[P_TIP_Z]
-    lw = math.sqrt(hx * hx + hz * hz)
-    le = lw - p[P_L0]
-    f = p[P_KW] * le / lw if le > 0.0 else 0.0
-    tt = st / ct
-    fg = p[P_KG] * (x - p[P_GRIP_X] + (p[P_DG] + z - p[P_GRIP_Z]) * tt)
-    return -(f * hx * vel[0] + f * hz * vel[1] + fg * vel[2] + fg * tt * vel[3])
 
 
 @njit(cache=True)

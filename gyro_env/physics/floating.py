@@ -53,13 +53,16 @@ from pathlib import Path
 import numpy as np
 
 from gyro_env._util.jit import njit
+from gyro_env.physics.dynamics import (P_DG, P_GRIP_X, P_GRIP_Z, P_KG, P_KW, P_L0, P_LCG,
+                                       P_TIP_X, P_TIP_Z)
 from gyro_env.params import (SystemParams, check_choice, check_fields, check_number,
                              check_numbers)
 from gyro_env.physics.vessel import DOFS, VesselTable, load_vessel
 
 __all__ = ["FloatingSetup", "GRIPPER_MODES", "SUPPORT_NAMES", "CHANNELS", "support_transfer",
            "vessel_transfer", "lever_map",
-           "point_transfer", "support_motion", "compensate", "GRIP_FIXED", "GRIP_COMPENSATED"]
+           "point_transfer", "support_motion", "compensate", "support_power", "GRIP_FIXED",
+           "GRIP_COMPENSATED"]
 
 GRIPPER_MODES = ("fixed", "compensated")
 GRIP_FIXED, GRIP_COMPENSATED = 0.0, 1.0
@@ -246,3 +249,22 @@ def compensate(sup, stroke, servo):
         sup[r, 2] += s
     stroke[0] = s
     return s
+
+
+@njit(cache=True)
+def support_power(s, p, vel):
+    """``dV/dt`` at fixed pile coordinates (W): the power the moving supports put into the
+    pile, for support velocities ``vel = (tip x, tip z, gripper x, gripper z)`` (m/s) at the
+    supports' positions in ``p``. Without dissipation the system's energy changes by its
+    integral (Lagrange: ``dE/dt = dV/dt`` for ``L = T - V(q, t)``)."""
+    x, z, th = s[0], s[1], s[2]
+    st, ct = math.sin(th), math.cos(th)
+    lcg = p[P_LCG]
+    hx = x - lcg * st - p[P_TIP_X]
+    hz = z + lcg * ct - p[P_TIP_Z]
+    lw = math.sqrt(hx * hx + hz * hz)
+    le = lw - p[P_L0]
+    f = p[P_KW] * le / lw if le > 0.0 else 0.0
+    tt = st / ct
+    fg = p[P_KG] * (x - p[P_GRIP_X] + (p[P_DG] + z - p[P_GRIP_Z]) * tt)
+    return -(f * hx * vel[0] + f * hz * vel[1] + fg * vel[2] + fg * tt * vel[3])
