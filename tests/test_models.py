@@ -96,6 +96,6 @@ def test_model_for_is_the_one_place_that_tells_the_models_apart():
     src = inspect.getsource(model_for)
     assert "model3d" in src
     models_src = Path(inspect.getfile(model_for)).read_text()
-    for probe in ("cfg.model3d is", "cfg.vessel", '"vessel"'):   # which physics: only there
+    for probe in ("cfg.model3d is", '"vessel", None) is'):   # which physics: only there
         assert models_src.count(probe) == src.count(probe), probe
     assert src.count("cfg.model3d is") >= 1
