@@ -41,7 +41,7 @@ from gyro_env.physics.vessel import load_vessel
 from gyro_env.sea.waves import regular_wave
 
 OPTIONS = {"hs": 2.0, "tp": 8.0, "wave_seed": 11, "submergence_m": 15.0}
-MRU = slice(9, 13)
+MRU = slice(9, 14)
 
 
 def _episode(env, n, seed=0, options=OPTIONS):
@@ -75,7 +75,8 @@ def test_the_floating_id_is_registered_with_a_vector_form_equal_to_single_envs()
     env = gym.make("MonopileCMGFloating-v0")
     assert env.unwrapped.cfg.vessel == FloatingSetup()
     assert env.unwrapped.obs_names[MRU] == ("vessel_gripper_x", "vessel_gripper_z",
-                                            "vessel_gripper_xdot", "vessel_gripper_zdot")
+                                            "vessel_gripper_xdot", "vessel_gripper_zdot",
+                                            "gripper_stroke")
     vec = MonopileCMGVectorEnv(num_envs=3, vessel={"wave_direction_deg": 90.0})
     obs_v, _ = vec.reset(seed=[1, 2, 3], options=OPTIONS)
     singles = [MonopileCMGEnv(vessel={"wave_direction_deg": 90.0}) for _ in range(3)]
@@ -296,3 +297,29 @@ def test_the_observation_carries_the_vessels_motion_where_its_layout_says():
     x = np.array([i["vessel_gripper_x_m"] for _, _, i in out])[200:]
     v = np.array([layout.decode(o, "vessel_gripper_xdot") for o, _, _ in out])[200:]
     assert np.max(np.abs(np.gradient(x, 0.1) - v)[1:-1]) < 0.02 * np.max(np.abs(v))
+
+
+def test_an_actuated_gripper_follows_its_stroke_command_within_its_limits():
+    env = MonopileCMGEnv(vessel={"wave_direction_deg": 90.0, "gripper": "actuated",
+                                 "stroke_m": 1.5, "stroke_rate_m_s": 0.5})
+    assert env.action_space.shape == (2,)
+    env.reset(seed=0, options=OPTIONS)
+    strokes = []
+    for _ in range(100):                                 # full stroke one way, 10 s
+        obs, _, _, _, info = env.step(np.array([0.0, 1.0], np.float32))
+        strokes.append(info["gripper_stroke_m"])
+    assert strokes[-1] == pytest.approx(1.5, rel=1e-9)   # at its end, not past it
+    assert np.max(np.diff(strokes)) <= 0.5 * 0.1 * (1 + 1e-9)   # at most its speed
+    assert env.obs_layout.decode(obs, "gripper_stroke") == pytest.approx(1.5, rel=1e-6)
+    for _ in range(100):                                 # half a stroke the other way
+        info = env.step(np.array([0.0, -0.5], np.float32))[4]
+    assert info["gripper_stroke_m"] == pytest.approx(-0.75, abs=1e-6)
+    with pytest.raises(ValueError, match="expected 2 action values"):
+        env.step(np.zeros(1))
+    from gymnasium.utils.env_checker import check_env
+    check_env(MonopileCMGEnv(vessel={"gripper": "actuated"}), skip_render_check=True)
+    vec = MonopileCMGVectorEnv(num_envs=2, vessel={"gripper": "actuated"})
+    vec.reset(seed=0)
+    vec.step(np.array([[0.0, 1.0], [0.0, -1.0]], np.float32))
+    s = vec.engine.stroke[:2, 0]
+    assert s[0] > 0 > s[1]

@@ -60,6 +60,7 @@ def _place(i, sup, stroke, mru, vinfo, row, p):
         p[P_SUPPORTS + j] = sup[i, row, j]
     mru[i, 0] = sup[i, row, 2] - stroke[i, 0]
     mru[i, 1] = sup[i, row, 3]
+    mru[i, 4] = stroke[i, 0]
     vinfo[i, 0] = sup[i, row, 0]
     vinfo[i, 1] = sup[i, row, 1]
     vinfo[i, 2] = mru[i, 0]

@@ -33,7 +33,7 @@ from gyro_env.physics.floating import lever_map, vessel_transfer
 from gyro_env.physics.vessel import DOFS
 from gyro_env.physics.model3d import (WORK_SIZE, equilibrium_state3d)
 from gyro_env.physics.plant3d import (N_P3, P3_L0, P3_L0DOT, P3_LCG)
-from gyro_env.engine.observation import obs_layout, obs_layout_3d
+from gyro_env.engine.observation import OBS_VESSEL, obs_layout, obs_layout_3d
 from gyro_env.sea.waves import spreading_directions
 
 __all__ = ["Model", "PlanarPile", "FloatingPlanarPile", "SpatialPile", "REWARD_TERMS", "model_for",
@@ -304,8 +304,8 @@ class FloatingPlanarPile(PlanarPile):
         eng.rawv = np.zeros((n, 2, 2, c))
         eng.rs = np.zeros((n, 2, 2, N_SUPPORTS))
         eng.sup = np.zeros((n, rows, N_SUPPORTS))
-        eng.stroke = np.zeros((n, 1))
-        eng.mru = np.zeros((n, 4))
+        eng.stroke = np.zeros((n, 2))                  # the stroke (m), its command (-1..1)
+        eng.mru = np.zeros((n, len(OBS_VESSEL)))
         eng.vinfo = np.zeros((n, len(VESSEL_INFO)))
         eng.servo = self.vessel.servo(self.cfg.dt / 2.0)     # support rows every dt/2
 
@@ -316,7 +316,16 @@ class FloatingPlanarPile(PlanarPile):
     def observe_row(self, eng, i):
         core2d._observe_floating(i, *eng._records())
 
+    @property
+    def n_actions(self) -> int:
+        """The gimbal torque, and with an actuated gripper its stroke command."""
+        return 2 if self.vessel.actuated else 1
+
     def step_kernel(self, eng, actions, act_mask, active):
+        if self.vessel.actuated:              # the stroke commands for the kernel's servo
+            a = np.asarray(actions, dtype=np.float64).reshape(eng.n, 2)
+            eng.stroke[: eng.n, 1] = np.clip(a[:, 1], -1.0, 1.0)   # (the shadows' stay 0)
+            actions = a[:, 0]
         act, act_mask, kernel = super().step_kernel(eng, actions, act_mask, active)
         kernel = (core2d._step_parallel_floating if kernel is core2d._step_parallel
                   else core2d._step_serial_floating)

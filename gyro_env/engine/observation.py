@@ -6,7 +6,8 @@ Each entry is scaled to order one (the env card in :mod:`gyro_env.envs.monopile`
     pile tilt / 2 deg, pile tilt rate / (1 deg/s), x / 1 m, xdot / (0.5 m/s),
     (phi - pi/2) / end stop, phidot / rate scale, wire angle / 2 deg,
     gripper force / 5000 kN, submergence / 30 m
-    [, vessel x, z at the gripper / 1 m, their rates / (1 m/s)]     (floating)
+    [, vessel x, z at the gripper / 1 m, their rates / (1 m/s), the gripper's stroke / 1 m]
+                                                                    (floating)
     [, eta / 1 m, deta/dt / (1 m/s), eta(t + tau_j) / 1 m ...]
 
 ``gimbal_only_obs`` zeroes the pile entries :data:`PILE_ONLY` (the thesis' sensor set).
@@ -36,7 +37,7 @@ OBS_BASE = ("pile_angle", "pile_rate", "x", "xdot", "gimbal_offset", "gimbal_rat
 #: what a floating vessel's motion reference unit adds (its motion at the gripper, in the
 #: wave plane; the compensator's stroke not included), after OBS_BASE
 OBS_VESSEL = ("vessel_gripper_x", "vessel_gripper_z", "vessel_gripper_xdot",
-              "vessel_gripper_zdot")
+              "vessel_gripper_zdot", "gripper_stroke")
 PILE_ONLY = (0, 1, 2, 3, 6, 7)          # zeroed by gimbal_only_obs
 WIRE_SCALE_RAD = math.radians(2.0)
 RATE_SCALE_RAD_S = math.radians(1.0)
@@ -84,8 +85,8 @@ def obs_layout(*, end_stop_rad: float, rate_scale: float, wave_sensor: bool = Fa
               rate_scale, WIRE_SCALE_RAD, GRIPPER_SCALE_N, SUBMERGENCE_SCALE_M)
     units = ("rad", "rad/s", "m", "m/s", "rad", "rad/s", "rad", "N", "m")
     if vessel:
-        scales += (1.0, 1.0, 1.0, 1.0)
-        units += ("m", "m", "m/s", "m/s")
+        scales += (1.0, 1.0, 1.0, 1.0, 1.0)
+        units += ("m", "m", "m/s", "m/s", "m")
     if wave_sensor:
         scales += (1.0, 1.0)
         units += ("m", "m/s")

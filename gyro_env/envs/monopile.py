@@ -249,8 +249,8 @@ class MonopileCMGEnv(gym.Env):
     | 6 | crane-wire angle from vertical | 2 deg |
     | 7 | gripper force | 5000 kN |
     | 8 | submergence | 30 m |
-    | 9-12 | (floating, ``vessel``) the vessel's horizontal and vertical motion at the gripper and their rates (its motion reference unit; in the wave plane, the compensator's stroke not included) | 1 m, 1 m/s |
-    | 9, 10 | (``wave_sensor``; 13, 14 when floating) surface elevation at the pile and its rate | 1 m, 1 m/s |
+    | 9-13 | (floating, ``vessel``) the vessel's horizontal and vertical motion at the gripper and their rates (its motion reference unit; in the wave plane, the gripper's stroke not included), then the gripper's stroke | 1 m, 1 m/s, 1 m |
+    | 9, 10 | (``wave_sensor``; 14, 15 when floating) surface elevation at the pile and its rate | 1 m, 1 m/s |
     | 11... | (``wave_preview_s``) elevation ``tau`` s ahead per horizon (exact or predicted) | 1 m |
 
     ``env.unwrapped.obs_layout`` (:class:`gyro_env.engine.observation.ObsLayout`) names the
@@ -342,7 +342,9 @@ class MonopileCMGEnv(gym.Env):
     ``gyro_env.sea.spectra.Spectrum``), ``vessel`` (None: a jack-up, still supports; a
     ``gyro_env.physics.floating.FloatingSetup`` or a dict of its fields: the RAO table, the
     waves' direction to the bow, the pile's position on the vessel, ``motion_scale``, the
-    gripper ``"fixed"`` or ``"compensated"`` with its stroke, rate and bandwidth; the id
+    gripper ``"fixed"``, ``"compensated"`` or ``"actuated"`` with its stroke, rate and
+    bandwidth; an actuated gripper's stroke command is a second action, ``Box(-1, 1, (2,))``
+    then holding the torque and the stroke as a fraction of ``stroke_m``; the id
     ``MonopileCMGFloating-v0`` sets ``{}``, the shipped box hull in head seas), ``render_mode``
     (None, "rgb_array", "human").
 
@@ -358,7 +360,7 @@ class MonopileCMGEnv(gym.Env):
     ## Version History
     * ``MonopileCMGFloating-v0`` (package 0.3.0): ``MonopileCMG-v1`` installed from a
       floating vessel (``vessel={}``); with ``vessel={"motion_scale": 0}`` it is
-      ``MonopileCMG-v1`` bit for bit, four observation entries longer.
+      ``MonopileCMG-v1`` bit for bit, five observation entries longer.
     * ``MonopileCMG-v1`` (package 0.2.0): the pile's weight acts at the steel's centre of
       gravity (``gravity_lever="steel_cg"``), the physical lever: the locked pile's first
       natural frequency at 15 m submergence is 0.1152 Hz. Everything else as in v0.

@@ -39,8 +39,10 @@ at the gripper, from its motion reference unit): the measured motion fed forward
 first-order position loop of bandwidth ``bandwidth_hz`` on what is left, its speed
 saturating at ``stroke_rate_m_s`` and its travel ending at ``+/- stroke_m``
 (:func:`compensate`). The contact point is at ``g_x + s``; the gripper's
-height moves with the vessel (the cylinders act horizontally). ``gripper="fixed"`` is a
-gripper bolted to the vessel.
+height moves with the vessel (the cylinders act horizontally). ``gripper="actuated"``: the
+same cylinders, their stroke commanded by the agent (the env's second action, ``-1..1`` of
+the stroke), followed through the position loop with the same limits (no feedforward).
+``gripper="fixed"`` is a gripper bolted to the vessel.
 """
 
 from __future__ import annotations
@@ -62,10 +64,10 @@ from gyro_env.physics.vessel import DOFS, VesselTable, load_vessel
 __all__ = ["FloatingSetup", "GRIPPER_MODES", "SUPPORT_NAMES", "CHANNELS", "support_transfer",
            "vessel_transfer", "lever_map",
            "point_transfer", "support_motion", "compensate", "support_power", "GRIP_FIXED",
-           "GRIP_COMPENSATED"]
+           "GRIP_COMPENSATED", "GRIP_ACTUATED"]
 
-GRIPPER_MODES = ("fixed", "compensated")
-GRIP_FIXED, GRIP_COMPENSATED = 0.0, 1.0
+GRIPPER_MODES = ("fixed", "compensated", "actuated")
+GRIP_FIXED, GRIP_COMPENSATED, GRIP_ACTUATED = 0.0, 1.0, 2.0
 #: the support channels, in the plant vector's order (``dynamics.P_TIP_X`` ...)
 SUPPORT_NAMES = ("crane_tip_x", "crane_tip_z", "gripper_x", "gripper_z")
 #: the supports, then the vessel's six motions at its reference point (m and rad, the
@@ -98,7 +100,8 @@ class FloatingSetup:
             25 m half-beam, the gripper's reach and the pile's radius).
         motion_scale: the vessel's motion times this (1: the table's; 0: a vessel that does
             not move, which is the jack-up bit for bit).
-        gripper: ``"fixed"`` (to the vessel) or ``"compensated"`` (the servo above).
+        gripper: ``"fixed"`` (to the vessel), ``"compensated"`` (the servo above) or
+            ``"actuated"`` (its stroke the env's second action).
         stroke_m: the compensator's travel either side of its centre (m).
         stroke_rate_m_s: its largest speed (m/s).
         bandwidth_hz: its loop's bandwidth (Hz).
@@ -127,10 +130,15 @@ class FloatingSetup:
     def compensated(self) -> bool:
         return self.gripper == "compensated"
 
+    @property
+    def actuated(self) -> bool:
+        return self.gripper == "actuated"
+
     def servo(self, row_dt: float) -> np.ndarray:
         """The gripper's settings for :func:`compensate`: ``(mode, stroke, rate limit per
         row, the loop's decay over a row)`` for rows ``row_dt`` apart."""
-        mode = GRIP_COMPENSATED if self.compensated else GRIP_FIXED
+        mode = {"fixed": GRIP_FIXED, "compensated": GRIP_COMPENSATED,
+                "actuated": GRIP_ACTUATED}[self.gripper]
         return np.array([mode, self.stroke_m, self.stroke_rate_m_s * row_dt,
                          math.exp(-2.0 * math.pi * self.bandwidth_hz * row_dt)])
 
@@ -213,28 +221,30 @@ def support_motion(setup: FloatingSetup, params: SystemParams, train, t) -> np.n
 
 @njit(cache=True)
 def compensate(sup, stroke, servo):
-    """The compensating gripper over one control step's support rows ``sup`` (``(rows, 4)``,
-    the vessel's motion; rows equally spaced): its stroke ``stroke[0]`` (m, carried from step
-    to step) follows ``-sup[r, 2]``: the vessel's motion over a row fed forward (the motion
-    reference unit's), the rest corrected by the first-order position loop, the speed
-    limited and the travel stopped at the stroke's ends (``servo`` from
-    :meth:`FloatingSetup.servo`), and the contact point
-    ``sup[r, 2] + s`` replaces the gripper's row; returns the stroke at the end of the step.
-    Row 0 is the step's start, where the stroke is the one carried."""
+    """The gripper's cylinders over one control step's support rows ``sup`` (``(rows, 4)``,
+    the vessel's motion; rows equally spaced): the stroke ``stroke[0]`` (m, carried from step
+    to step) follows its reference -- compensating, ``-sup[r, 2]``, with the vessel's motion
+    over a row fed forward (the motion reference unit's); actuated, the command
+    ``stroke[1]`` (-1..1) times the stroke, without -- the rest corrected by the first-order
+    position loop, the speed limited and the travel stopped at the stroke's ends (``servo``
+    from :meth:`FloatingSetup.servo`), and the contact point ``sup[r, 2] + s`` replaces the
+    gripper's row; returns the stroke at the end of the step. Row 0 is the step's start,
+    where the stroke is the one carried."""
     lim, rate, decay = servo[1], servo[2], servo[3]
+    actuated = servo[0] == GRIP_ACTUATED
     s = stroke[0]
     g0 = sup[0, 2]
     sup[0, 2] += s
     for r in range(1, sup.shape[0]):
         g = sup[r, 2]
-        ref = -g
+        ref = stroke[1] * lim if actuated else -g
         if ref > lim:
             ref = lim
         elif ref < -lim:
             ref = -lim
         # the feedforward (the stroke against the vessel's motion over the row), then the
         # position loop's correction of what is left
-        ff = -(g - g0)
+        ff = 0.0 if actuated else -(g - g0)
         g0 = g
         ds = ff + (ref - s - ff) * (1.0 - decay)
         if ds > rate:
