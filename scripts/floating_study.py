@@ -82,9 +82,9 @@ def report(rows, ans, args, elapsed: float) -> list[str]:
         return f"{m:+.{digits}f} [{lo:+.{digits}f}, {hi:+.{digits}f}]"
 
     def share(a):
-        per = a["cmg_share_per_seed"]
-        spread = f" (seeds {pct * min(per):.0f}-{pct * max(per):.0f} %)" if per else ""
-        return f"{pct * a['cmg_share_surviving']:.0f} %{spread}"
+        lo, hi = a["cmg_share_ci"]
+        ci = f" [{pct * lo:.0f}, {pct * hi:.0f}]" if lo == lo else ""
+        return f"{pct * a['cmg_share_surviving']:.0f} %{ci}"
 
     lines += [
         f"| CMG (PD 1x) gain in mean workable Hs on the jack-up (m) | {d(h['cmg_gain_jackup_m'])} | {d(b['cmg_gain_jackup_m'])} |",

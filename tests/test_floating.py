@@ -4,8 +4,10 @@ of gyro_env.physics.dynamics, MonopileCMGFloating-v0).
 What each test would catch:
 * zero motion is the jack-up: a support entry written where it should not be, a changed
   order of arithmetic in the gradient, the vessel's observation entries put in the wrong
-  place (the wave sensor's and the preview's shifted), a resubmergence that loses the
-  supports;
+  place (the wave sensor's and the preview's shifted);
+* the support rows between the step's ends, through a lowering and in the PD shadows: an
+  interpolation at the wrong stage times, a resubmergence that loses the supports, shadows
+  on another sea; the parallel kernel against the serial one;
 * a steady uniform translation of both supports moves the pile by exactly that: a support
   offset applied with the wrong sign or in one of the wire's or the gripper's terms only;
 * the crane tip's amplitude in a regular wave is |RAO_tip| a: a wrong lever (the cross
@@ -292,10 +294,10 @@ def test_the_observation_carries_the_vessels_motion_where_its_layout_says():
             info["surface_elevation_m"], rel=1e-6, abs=1e-6)
         assert layout.decode(obs, "wave_preview_3s") == pytest.approx(
             info["preview_elevation_m"][0], rel=1e-6, abs=1e-6)
-    # the MRU's rate is the time derivative of its position
+    # the MRU's rate is the time derivative of its position, also while the sea builds up
     out = _episode(env, 400)
-    x = np.array([i["vessel_gripper_x_m"] for _, _, i in out])[200:]
-    v = np.array([layout.decode(o, "vessel_gripper_xdot") for o, _, _ in out])[200:]
+    x = np.array([i["vessel_gripper_x_m"] for _, _, i in out])[20:]
+    v = np.array([layout.decode(o, "vessel_gripper_xdot") for o, _, _ in out])[20:]
     assert np.max(np.abs(np.gradient(x, 0.1) - v)[1:-1]) < 0.02 * np.max(np.abs(v))
 
 
@@ -323,3 +325,64 @@ def test_an_actuated_gripper_follows_its_stroke_command_within_its_limits():
     vec.step(np.array([[0.0, 1.0], [0.0, -1.0]], np.float32))
     s = vec.engine.stroke[:2, 0]
     assert s[0] > 0 > s[1]
+
+
+def test_the_supports_follow_the_vessel_between_steps_through_a_lowering_and_the_shadows():
+    """The support rows at the RK4 stage times (not only the step's end) against the direct
+    sum; a lowering's resubmergences keep the supports in the plant vector; the PD reward
+    baseline's shadow rows carry the same vessel."""
+    env = MonopileCMGEnv(vessel={"wave_direction_deg": 90.0}, lowering_speed_m_s=0.5,
+                         lowering_to_m=20.0, reward_baseline="pd")
+    env.reset(seed=2, options=OPTIONS)
+    eng = env.engine
+    train = eng.trains[0]
+    h = env.cfg.control_dt
+    rows = eng.sup.shape[1]
+    worst = 0.0
+    for k in range(400):
+        env.step(np.zeros(1))
+        t = (k + np.arange(rows) / (rows - 1)) * h
+        want = support_motion(env.cfg.vessel, env.cfg.params, train, t)[:, :4]
+        worst = max(worst, np.max(np.abs(eng.sup[0] - want)))
+        assert np.array_equal(eng.pvec[0, dyn.P_SUPPORTS:dyn.P_SUPPORTS + 4], eng.sup[0, -1])
+        assert np.array_equal(eng.sup[1], eng.sup[0])            # the PD shadow
+    assert eng.sub[0] > OPTIONS["submergence_m"] + 1.0             # it was lowered
+    assert worst < 1e-5 * np.ptp(want) + 1e-7                     # Hermite between the ends
+
+
+def test_the_parallel_floating_kernel_equals_the_serial_one():
+    kw = dict(vessel={"wave_direction_deg": 120.0, "gripper": "compensated"})
+    par = MonopileCMGVectorEnv(num_envs=64, **kw)
+    ser = MonopileCMGVectorEnv(num_envs=64, **kw)
+    ser.engine.parallel_from = 10 ** 9
+    seeds = list(range(64))
+    o1, _ = par.reset(seed=seeds, options={"hs": 2.0, "tp": 9.0})
+    o2, _ = ser.reset(seed=seeds, options={"hs": 2.0, "tp": 9.0})
+    rng = np.random.default_rng(1)
+    for _ in range(50):
+        a = rng.uniform(-0.2, 0.2, (64, 1)).astype(np.float32)
+        o1 = par.step(a)[0]
+        o2 = ser.step(a)[0]
+    assert np.array_equal(o1, o2)
+
+
+def test_a_floating_model_needs_a_vessel_and_a_table_setup_compares_by_identity():
+    from gyro_env.engine.models import FloatingPlanarPile
+    with pytest.raises(ValueError, match="give the vessel"):
+        EngineConfig(model_class=FloatingPlanarPile)
+    table = load_vessel("box230")
+    a, b = FloatingSetup(vessel=table), FloatingSetup(vessel=table)
+    assert a == b and hash(a) == hash(b)
+    assert a != FloatingSetup(vessel=load_vessel("box230")) != FloatingSetup()
+
+
+def test_an_agent_trained_afloat_keeps_its_vessel():
+    """The physics an agent carries (agent files): a floating agent's env is the floating
+    one, with its vessel, not a jack-up of the same lever."""
+    from gyro_env.agents.learned.agent_file import PHYSICS_KWARGS
+    from gyro_env.agents.learned.saved import _pickled_env_id
+    from gyro_env.envs.registration import physics_of
+    assert "vessel" in PHYSICS_KWARGS
+    assert _pickled_env_id("MonopileCMG-v1", {"vessel": {}}) == "MonopileCMGFloating-v0"
+    assert _pickled_env_id("x", {"gravity_lever": "steel_cg"}) == "MonopileCMG-v1"
+    assert physics_of("MonopileCMGFloating-v0")["vessel"] == {}

@@ -54,6 +54,7 @@ def test_the_answers_are_gains_against_the_same_installation_locked():
     assert a["cmg_gain_floating_m"]["mean"] == pytest.approx(0.1)
     assert a["cmg_share_surviving"] == pytest.approx(0.25)
     assert a["cmg_share_per_seed"] == pytest.approx([0.25] * 3)
+    assert a["cmg_share_ci"] == pytest.approx([0.25, 0.25])
     assert a["gripper_gain_m"]["mean"] == pytest.approx(0.3)
     assert a["both_gain_m"]["mean"] == pytest.approx(0.5)
     assert a["both_gain_op"]["mean"] == pytest.approx(0.2)

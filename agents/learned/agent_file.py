@@ -31,7 +31,7 @@ PICKLE_FILES = ("model.zip", "vecnormalize.pkl", "best_model.zip")
 OBS_KWARGS = ("gimbal_only_obs", "wave_sensor", "wave_sensor_config", "wave_preview_s",
               "max_torque_Nm")
 # the model physics an agent was trained in, run with it wherever it goes
-PHYSICS_KWARGS = ("gravity_lever",)
+PHYSICS_KWARGS = ("gravity_lever", "vessel")
 
 # algorithm name -> (module, class); the policy class is the algorithm's alias for it
 ALGORITHMS = {"ppo": ("stable_baselines3", "PPO"), "sac": ("stable_baselines3", "SAC"),

@@ -122,10 +122,13 @@ class Agent:
 
     @property
     def physics_kwargs(self) -> dict:
-        """The model physics it was trained in (``gravity_lever``: its env id's, unless its
-        ``env_kwargs`` name it)."""
-        return {"gravity_lever": self.env_kwargs.get(
-            "gravity_lever", physics_of(self.env_id)["gravity_lever"])}
+        """The model physics it was trained in (``gravity_lever`` and, from a floating
+        vessel, ``vessel``: its env id's, unless its ``env_kwargs`` name them)."""
+        registered = physics_of(self.env_id)
+        out = {k: self.env_kwargs.get(k, registered.get(k)) for k in PHYSICS_KWARGS}
+        if out["vessel"] is None:
+            del out["vessel"]                       # a jack-up
+        return out
 
     @property
     def obs_kwargs(self) -> dict:
@@ -487,6 +490,9 @@ def _pickled_env_id(recorded, env_kwargs: dict) -> str:
     """A pickle-based run's env: its recorded gravity lever decides; else the env id it
     records (RL Zoo's ``--env``, our ``config.yaml``) if it is one of ours; else
     :data:`UNRECORDED_ENV_ID`."""
+    if env_kwargs.get("vessel") is not None:
+        from gyro_env.envs.registration import ENV_FLOATING_ID
+        return ENV_FLOATING_ID
     if env_kwargs.get("gravity_lever") is not None:
         return env_id_for(env_kwargs["gravity_lever"])
     try:

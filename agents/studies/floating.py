@@ -113,15 +113,20 @@ def _get(rows, inst: str, cmg: str) -> dict:
     return next(r for r in rows if r["installation"] == inst and r["cmg"] == cmg)
 
 
+def _t_interval(x, level: float) -> list:
+    """The Student-t interval of the mean of ``x`` over the seeds."""
+    from scipy import stats
+    x = np.asarray(x, float)
+    half = (stats.t.ppf(0.5 + level / 2, x.size - 1) * x.std(ddof=1) / math.sqrt(x.size)
+            if x.size > 1 else 0.0)
+    return [float(x.mean() - half), float(x.mean() + half)]
+
+
 def _paired(a: dict, b: dict, key: str, level: float) -> dict:
     """``a - b`` of a per-seed quantity (the same wave seeds in both): the mean difference
     and its Student-t interval over the seeds."""
-    from scipy import stats
     d = np.asarray(a[key], float) - np.asarray(b[key], float)
-    n = d.size
-    half = (stats.t.ppf(0.5 + level / 2, n - 1) * d.std(ddof=1) / math.sqrt(n)
-            if n > 1 else 0.0)
-    return {"mean": float(d.mean()), "ci": [float(d.mean() - half), float(d.mean() + half)]}
+    return {"mean": float(d.mean()), "ci": _t_interval(d, level)}
 
 
 def answers(rows, level: float = 0.95) -> dict:
@@ -149,6 +154,8 @@ def answers(rows, level: float = 0.95) -> dict:
             "cmg_share_surviving": (gain["mean"] / jack_gain["mean"]
                                     if jack_gain["mean"] > 0 else math.nan),
             "cmg_share_per_seed": (share / jack_each).tolist() if np.all(jack_each > 0) else [],
+            "cmg_share_ci": _t_interval(share / jack_each, level) if np.all(jack_each > 0)
+            else [math.nan, math.nan],
             "cmg_gain_op_jackup": _paired(jack_c, jack_l, op, level),
             "cmg_gain_op_floating": _paired(cmg, base, op, level),
             "gripper_gain_m": _paired(grip, base, hs, level),

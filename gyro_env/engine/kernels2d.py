@@ -69,7 +69,7 @@ def _place(i, sup, stroke, mru, vinfo, row, p):
 
 
 @njit(cache=True)
-def _sample_vessel(i, pre, pim, omega, ves, end, ramp):
+def _sample_vessel(i, pre, pim, omega, ves, end, ramp, dramp):
     """The vessel's six motions and the supports' displacements and rates (raw) at the
     current phasors into sample ``end`` (0: start of the step, 1: its end); the six motions
     and the MRU's rates at the gripper, ramped, for the observation and ``info``."""
@@ -83,8 +83,8 @@ def _sample_vessel(i, pre, pim, omega, ves, end, ramp):
             for m in range(six.shape[1]):
                 v += lever[j, m] * six[q, m]
             out[q, j] = v
-    mru[i, 2] = out[1, 2] * ramp
-    mru[i, 3] = out[1, 3] * ramp
+    mru[i, 2] = out[1, 2] * ramp + out[0, 2] * dramp      # d(ramp g)/dt
+    mru[i, 3] = out[1, 3] * ramp + out[0, 3] * dramp
     for m in range(3):                  # the six motions, rotations in degrees
         vinfo[i, 5 + m] = six[0, m] * ramp
         vinfo[i, 8 + m] = math.degrees(six[0, 3 + m] * ramp)
@@ -96,8 +96,8 @@ def _support_rows(i, t0, h, ramp_s, pre, pim, omega, ves, p):
     supports' positions at the stage times, the compensator's stroke; leaves the supports
     at the step's end in ``p``."""
     rs, sup, stroke, mru, vinfo, servo = ves[4], ves[5], ves[6], ves[7], ves[8], ves[9]
-    ramp, _ = ramp_factor(t0 + h, ramp_s)
-    _sample_vessel(i, pre, pim, omega, ves, 1, ramp)
+    ramp, dramp = ramp_factor(t0 + h, ramp_s)
+    _sample_vessel(i, pre, pim, omega, ves, 1, ramp, dramp)
     fill_positions(rs[i, 0], rs[i, 1], h, t0, ramp_s, sup[i])
     if servo[0] > 0.0:
         compensate(sup[i], stroke[i], servo)
@@ -108,8 +108,8 @@ def _support_rows(i, t0, h, ramp_s, pre, pim, omega, ves, p):
 def _supports_now(i, t, ramp_s, pre, pim, omega, ves, p):
     """The supports at the current time without stepping (a reset, a new submergence)."""
     rs, sup, stroke, mru, vinfo = ves[4], ves[5], ves[6], ves[7], ves[8]
-    ramp, _ = ramp_factor(t, ramp_s)
-    _sample_vessel(i, pre, pim, omega, ves, 0, ramp)
+    ramp, dramp = ramp_factor(t, ramp_s)
+    _sample_vessel(i, pre, pim, omega, ves, 0, ramp, dramp)
     last = sup.shape[1] - 1
     for j in range(N_SUPPORTS):
         sup[i, last, j] = rs[i, 0, 0, j] * ramp

@@ -562,6 +562,9 @@ def model_for(cfg) -> Model:
                          "3-D model's supports do not move yet); leave vessel=None with "
                          "model3d")
     if cfg.model_class is not None:
+        if issubclass(cfg.model_class, FloatingPlanarPile) and not floating:
+            raise ValueError(f"model_class {cfg.model_class.__name__} is a floating model: "
+                             "give the vessel (EngineConfig.vessel, the env's vessel=)")
         want = SpatialPile if spatial else (FloatingPlanarPile if floating else PlanarPile)
         if not issubclass(cfg.model_class, want):
             raise ValueError(f"model_class {cfg.model_class.__name__} must derive from "

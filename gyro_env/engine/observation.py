@@ -34,8 +34,9 @@ __all__ = ["OBS_BASE", "OBS_VESSEL", "PILE_ONLY", "WIRE_SCALE_RAD", "RATE_SCALE_
 
 OBS_BASE = ("pile_angle", "pile_rate", "x", "xdot", "gimbal_offset", "gimbal_rate",
             "wire_angle", "gripper_force", "submergence")
-#: what a floating vessel's motion reference unit adds (its motion at the gripper, in the
-#: wave plane; the compensator's stroke not included), after OBS_BASE
+#: what a floating vessel adds after OBS_BASE: its motion reference unit's reading (the
+#: vessel's own motion at the gripper in the wave plane, the stroke not included), then the
+#: gripper's stroke
 OBS_VESSEL = ("vessel_gripper_x", "vessel_gripper_z", "vessel_gripper_xdot",
               "vessel_gripper_zdot", "gripper_stroke")
 PILE_ONLY = (0, 1, 2, 3, 6, 7)          # zeroed by gimbal_only_obs

@@ -251,7 +251,7 @@ class MonopileCMGEnv(gym.Env):
     | 8 | submergence | 30 m |
     | 9-13 | (floating, ``vessel``) the vessel's horizontal and vertical motion at the gripper and their rates (its motion reference unit; in the wave plane, the gripper's stroke not included), then the gripper's stroke | 1 m, 1 m/s, 1 m |
     | 9, 10 | (``wave_sensor``; 14, 15 when floating) surface elevation at the pile and its rate | 1 m, 1 m/s |
-    | 11... | (``wave_preview_s``) elevation ``tau`` s ahead per horizon (exact or predicted) | 1 m |
+    | 11... | (``wave_preview_s``; last: 9... without the wave sensor, 14... or 16... when floating) elevation ``tau`` s ahead per horizon (exact or predicted) | 1 m |
 
     ``env.unwrapped.obs_layout`` (:class:`gyro_env.engine.observation.ObsLayout`) names the
     entries with their scales and units and decodes an observation into SI units

@@ -85,7 +85,7 @@ def _vessel(name: str, value):
                     f"table or a VesselTable; got {value!r}")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class FloatingSetup:
     """An installation from a floating vessel (see the module docstring).
 
@@ -125,6 +125,23 @@ class FloatingSetup:
     @property
     def table(self) -> VesselTable:
         return self._table
+
+    def _key(self) -> tuple:
+        # a VesselTable (arrays: no == or hash of its own) counts by identity, a name or a
+        # path by value
+        v = self.vessel
+        return ((id(v),) if isinstance(v, VesselTable) else (str(v),)) + tuple(
+            getattr(self, f) for f in _CHECKS if f != "vessel")
+
+    def __eq__(self, other) -> bool:
+        if not isinstance(other, FloatingSetup):
+            return NotImplemented
+        if isinstance(self.vessel, VesselTable) or isinstance(other.vessel, VesselTable):
+            return self.vessel is other.vessel and self._key()[1:] == other._key()[1:]
+        return self._key() == other._key()
+
+    def __hash__(self) -> int:
+        return hash(self._key())
 
     @property
     def compensated(self) -> bool:
