@@ -11,9 +11,10 @@ over 2^18 steps). Each figure is printed with its target (:data:`TARGETS`, for t
 of the development machine) and the ratio to it. The host is noisy: compare ratios
 measured in one run (each figure is the best of three). The 3-D model's figures
 (:func:`bench_3d`: the engine's 3-D kernels, whole run, ``gym.make``, the native vector
-env, memory) and the preview MPC's moment programme (:func:`bench_control`) close the
-default run. ``--json PATH`` saves the figures; ``--only env`` runs the environment part,
-``--only 3d`` the 3-D part, ``--only control`` the MPC's programme.
+env, memory), the floating env against the jack-up (:func:`bench_floating`) and the
+preview MPC's moment programme (:func:`bench_control`) close the default run. ``--json
+PATH`` saves the figures; ``--only env`` runs the environment part, ``--only 3d`` the 3-D
+part, ``--only floating`` the floating env's, ``--only control`` the MPC's programme.
 """
 
 from __future__ import annotations
@@ -42,6 +43,8 @@ TARGETS = {
     "env3d_steps_per_s": (4.0e4, "min"),
     "vector3d_env_steps_per_s": (1.5e5, "min"),
     "mpc_programme_ms": (5.0, "max"),
+    "floating_vs_fixed_single": (0.8, "min"),
+    "floating_vs_fixed_vector": (0.8, "min"),
 }
 
 
@@ -155,10 +158,11 @@ def _gym_rate(env_id: str, n: int, **kwargs) -> float:
     return n / best_of(go)
 
 
-def _vector_rate(n_envs: int, n_steps: int, repeat: int, **kwargs) -> float:
+def _vector_rate(n_envs: int, n_steps: int, repeat: int, env_id: str = "MonopileCMG-v1",
+                 **kwargs) -> float:
     import gymnasium as gym
     import gyro_env  # noqa: F401
-    venv = gym.make_vec("MonopileCMG-v1", num_envs=n_envs, **kwargs)
+    venv = gym.make_vec(env_id, num_envs=n_envs, **kwargs)
     acts = np.random.default_rng(0).uniform(-1, 1, (8, n_envs, 1)).astype(np.float32)
     venv.reset(seed=0)
     for j in range(5):
@@ -181,6 +185,31 @@ def bench_env(n_single: int = 20_000, n_envs: int = 1024) -> dict:
     return {"pendulum_steps_per_s": pend, "env_steps_per_s": ours, "env_vs_pendulum": ours / pend,
             "vector_envs": n_envs, "vector_env_steps_per_s": vec,
             "vector_env_steps_per_s_30s_episodes": vec_short}
+
+
+def bench_floating(n_single: int = 20_000, n_envs: int = 256) -> dict:
+    """``MonopileCMGFloating-v0`` (the box hull in head seas) against ``MonopileCMG-v1``
+    measured back to back in this run: ``gym.make`` steps/s and the native vector env at
+    ``n_envs`` (one 300 s episode each), and their ratios."""
+    fixed = _gym_rate("MonopileCMG-v1", n_single)
+    floating = _gym_rate("MonopileCMGFloating-v0", n_single)
+    vf = _vector_rate(n_envs, 600, 2)
+    vv = _vector_rate(n_envs, 600, 2, env_id="MonopileCMGFloating-v0")
+    return {"fixed_steps_per_s": fixed, "floating_steps_per_s": floating,
+            "floating_vs_fixed_single": floating / fixed, "vector_envs": n_envs,
+            "fixed_vector_steps_per_s": vf, "floating_vector_steps_per_s": vv,
+            "floating_vs_fixed_vector": vv / vf}
+
+
+def _print_floating(r: dict) -> dict:
+    print("floating vessel (MonopileCMGFloating-v0, head seas) against the jack-up, this run")
+    print(f"  gym.make                 {r['floating_steps_per_s']:12,.0f} steps/s "
+          f"({r['floating_vs_fixed_single']:.2f} x) "
+          f"{verdict('floating_vs_fixed_single', r['floating_vs_fixed_single'])}")
+    print(f"  vector env, {r['vector_envs']} envs   {r['floating_vector_steps_per_s']:12,.0f} "
+          f"env-steps/s ({r['floating_vs_fixed_vector']:.2f} x) "
+          f"{verdict('floating_vs_fixed_vector', r['floating_vs_fixed_vector'])}")
+    return r
 
 
 def _peak_reset_mb(env_id: str, **kwargs) -> float:
@@ -278,15 +307,16 @@ def main(argv=None) -> dict:
     ap = cli.ArgumentParser(prog="monopile-cmg benchmark", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--json", default=None)
-    ap.add_argument("--only", choices=["env", "3d", "control"], default=None)
+    ap.add_argument("--only", choices=["env", "3d", "control", "floating"], default=None)
     ap.add_argument("--studies", "--sweep", action="store_true", dest="studies",
                     help="also time the thesis sweep and the workability table (2 min)")
     ap.add_argument("--training", action="store_true",
                     help="also time PPO training with its validation (1 min)")
     args = ap.parse_args(argv)
     _check_json_path(ap, args.json)
-    if args.only in ("3d", "control"):
+    if args.only in ("3d", "control", "floating"):
         res = ({"model3d": _print_3d(bench_3d())} if args.only == "3d"
+               else {"floating": _print_floating(bench_floating())} if args.only == "floating"
                else {"control": _print_control(bench_control())})
         _save(args.json, res)
         return res
@@ -312,6 +342,7 @@ def main(argv=None) -> dict:
     print("3-hour run in waves (Hs 2 m, Tp 6.5 s, PD, 200 components, 12 strips)")
     print(f"  set-up + run on the engine {res['waves']['three_hour_wave_run_s']:10.3f} s")
     res["model3d"] = _print_3d(bench_3d())
+    res["floating"] = _print_floating(bench_floating())
     res["control"] = _print_control(bench_control())
     if args.studies:
         res["studies"] = st = bench_thesis_sweep()

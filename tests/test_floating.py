@@ -386,3 +386,12 @@ def test_an_agent_trained_afloat_keeps_its_vessel():
     assert _pickled_env_id("MonopileCMG-v1", {"vessel": {}}) == "MonopileCMGFloating-v0"
     assert _pickled_env_id("x", {"gravity_lever": "steel_cg"}) == "MonopileCMG-v1"
     assert physics_of("MonopileCMGFloating-v0")["vessel"] == {}
+
+
+def test_the_benchmark_measures_the_floating_env_against_the_jackup():
+    from gyro_env.scripts.benchmark import bench_floating, verdict
+    r = bench_floating(n_single=300, n_envs=4)
+    assert r["floating_steps_per_s"] > 0 and r["fixed_vector_steps_per_s"] > 0
+    assert r["floating_vs_fixed_single"] == pytest.approx(
+        r["floating_steps_per_s"] / r["fixed_steps_per_s"])
+    assert "target >= 0.8" in verdict("floating_vs_fixed_vector", r["floating_vs_fixed_vector"])
