@@ -36,6 +36,9 @@ def parse(argv=None):
     ap.add_argument("--duration", type=cli.duration_s, default=1200.0)
     ap.add_argument("--limit", type=cli.positive_float, default=2.0,
                     help="MPM wire-angle limit, deg")
+    ap.add_argument("--gripper-limit", type=cli.positive_float, default=None,
+                    help="also an MPM gripper-force limit, kN (where a compensated gripper "
+                         "is meant to help)")
     ap.add_argument("--submergence", type=cli.nonnegative_float, default=15.0)
     ap.add_argument("--site", default="north-sea", help="the operability's site (a scatter)")
     ap.add_argument("--duration-h", type=cli.operation_h, default=None,
@@ -63,9 +66,11 @@ def _pm(x, ci, digits=2) -> str:
 
 def report(rows, ans, args, elapsed: float) -> list[str]:
     pct = 100.0
+    grip = "" if args.gripper_limit is None else \
+        f" and whose MPM gripper force stays below {args.gripper_limit:g} kN"
     lines = ["# Installing from a floating vessel: jack-up against floating", "",
              f"Workable Hs: the largest Hs whose MPM crane-wire angle over {args.duration:g} s "
-             f"stays below {args.limit:g} deg, {args.seeds} held-out wave seeds, pile "
+             f"stays below {args.limit:g} deg{grip}, {args.seeds} held-out wave seeds, pile "
              f"{args.submergence:g} m submerged; mean over Tp {', '.join(f'{t:g}' for t in args.tp)} s. "
              f"Operability: the share of {args.site}'s 3-hour sea states workable for an "
              f"operation of {args.t_pop_h:.2f} h (forecast factor applied; periods outside "
@@ -119,7 +124,9 @@ def report(rows, ans, args, elapsed: float) -> list[str]:
               "", "![workable Hs](floating.png)", "",
               (f"Run time: {elapsed:.0f} s on {args.workers} workers." if elapsed == elapsed
                else "The root searches: an earlier run's (`--from-results`).") + " Reproduce: "
-              f"`monopile-cmg floating-study --seeds {args.seeds} --duration {args.duration:g}`"
+              f"`monopile-cmg floating-study --seeds {args.seeds} --duration {args.duration:g}"
+              + ("" if args.gripper_limit is None else f" --gripper-limit {args.gripper_limit:g}")
+              + "`"
               " (`--from-results floating.json` re-makes this report from the root searches)."]
     return lines
 
@@ -153,7 +160,8 @@ def main(argv=None) -> dict:
     scatter = site(args.site)
     args.t_pop_h = args.duration_h if args.duration_h is not None else duration_h(5.0, 40.0, 1.0)
     tasks = study_tasks(tps=tuple(args.tp), n_seeds=args.seeds, duration_s=args.duration,
-                        limit_deg=args.limit, submergence_m=args.submergence)
+                        limit_deg=args.limit, submergence_m=args.submergence,
+                        gripper_limit_kN=args.gripper_limit)
     given = None if args.from_results is None else _earlier(args, tasks)
     with cli.output_dir(args, "floating-study") as out:
         t0 = time.perf_counter()

@@ -63,7 +63,8 @@ CMGS = (("locked", "locked", 1.0), ("PD 1x", "PD", 1.0), ("PD 2x", "PD", 2.0))
 
 def study_tasks(installations=INSTALLATIONS, cmgs=CMGS, *, tps=DEFAULT_TPS, n_seeds: int = 5,
                 duration_s: float = 1200.0, limit_deg: float = 2.0,
-                submergence_m: float = 15.0) -> list[tuple[Installation, str, WorkabilityTask]]:
+                submergence_m: float = 15.0, gripper_limit_kN: float | None = None
+                ) -> list[tuple[Installation, str, WorkabilityTask]]:
     """One workability task per (installation, CMG): ``(installation, CMG label, task)``."""
     by = {b.label: b for b in BASELINES}
     out = []
@@ -71,7 +72,8 @@ def study_tasks(installations=INSTALLATIONS, cmgs=CMGS, *, tps=DEFAULT_TPS, n_se
         for label, name, scale in cmgs:
             out.append((inst, label, WorkabilityTask(
                 by[name], tuple(tps), n_seeds=n_seeds, duration_s=duration_s,
-                limit_deg=limit_deg, submergence_m=submergence_m, spin_momentum_scale=scale,
+                limit_deg=limit_deg, gripper_limit_kN=gripper_limit_kN,
+                submergence_m=submergence_m, spin_momentum_scale=scale,
                 vessel=None if inst.vessel is None else dict(inst.vessel))))
     return out
 
