@@ -96,7 +96,7 @@ def test_the_report_and_figure_from_results(tmp_path):
     lo, hi = rows[0]["operability_ci"]
     assert lo <= rows[0]["operability"] <= hi
     args = argparse.Namespace(duration=1200.0, limit=2.0, seeds=3, submergence=15.0, tp=tps,
-                              site="north-sea", t_pop_h=5.67, workers=1)
+                              site="north-sea", t_pop_h=5.67, workers=1, gripper_limit=None)
     text = "\n".join(report(rows, ans, args, 1.0))
     assert "## The answer" in text and "share of the CMG's gain that survives" in text
     assert text.count("| floating, beam seas, compensated gripper |") == 6   # two tables
