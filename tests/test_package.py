@@ -243,7 +243,7 @@ ep = run_episode(env, PDController.thesis(env), seed=0, options={"hs": 2.0, "tp"
 assert ep.length == 200
 names = shipped_agents()
 assert names == ["mpc_student_3x_cmg", "mpc_student_thesis_cmg", "ppo_3x_cmg",
-                 "ppo_thesis_cmg", "residual_ppo_radar4"], names
+                 "ppo_thesis_cmg", "residual_ppo_radar4", "residual_ppo_radar4_10m"], names
 for name in names:
     agent = load_agent(name)
     e = agent.make_env(episode_s=10.0)
