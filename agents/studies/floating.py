@@ -89,10 +89,6 @@ def summarize(tasks, results, scatter, t_pop_h: float, *, level: float = 0.95) -
         lo, hi = curve.ci(level)
         per = np.asarray(res["hs_limit_per_seed"])        # (tp, seed)
         seeds_mean = per.mean(axis=0)                     # the mean over Tp, per seed
-        n = seeds_mean.size
-        from scipy import stats
-        half = (stats.t.ppf(0.5 + level / 2, n - 1) * seeds_mean.std(ddof=1) / math.sqrt(n)
-                if n > 1 else 0.0)
         op = [operability(scatter, curve, t_pop_h, beyond="unworkable", hs=h)["operability"]
               for h in (None, lo, hi)]
         op_seed = [operability(scatter, curve, t_pop_h, beyond="unworkable",
@@ -102,8 +98,7 @@ def summarize(tasks, results, scatter, t_pop_h: float, *, level: float = 0.95) -
                      "hs_mean_m": [float(x) for x in curve.hs_m],
                      "hs_std_m": [float(x) for x in curve.hs_std],
                      "mean_hs_m": float(seeds_mean.mean()),
-                     "mean_hs_ci_m": [float(seeds_mean.mean() - half),
-                                      float(seeds_mean.mean() + half)],
+                     "mean_hs_ci_m": _t_interval(seeds_mean, level),
                      "mean_hs_per_seed_m": seeds_mean.tolist(),
                      "operability": op[0], "operability_ci": [op[1], op[2]],
                      "operability_per_seed": op_seed,

@@ -61,7 +61,7 @@ from gyro_env.params import (SystemParams, check_choice, check_fields, check_num
                              check_numbers)
 from gyro_env.physics.vessel import DOFS, VesselTable, load_vessel
 
-__all__ = ["FloatingSetup", "GRIPPER_MODES", "SUPPORT_NAMES", "CHANNELS", "support_transfer",
+__all__ = ["FloatingSetup", "GRIPPER_MODES", "SUPPORT_NAMES", "CHANNELS",
            "vessel_transfer", "lever_map",
            "point_transfer", "support_motion", "compensate", "support_power", "GRIP_FIXED",
            "GRIP_COMPENSATED", "GRIP_ACTUATED"]
@@ -215,13 +215,6 @@ def lever_map(setup: FloatingSetup, params: SystemParams) -> np.ndarray:
         rows.append(np.r_[e, np.cross(r, e)])
         rows.append([0.0, 0.0, 1.0, yp, -xp, 0.0])
     return np.array(rows)
-
-
-def support_transfer(setup: FloatingSetup, params: SystemParams, omega: np.ndarray,
-                     k: np.ndarray) -> np.ndarray:
-    """The supports' complex displacements per metre of wave amplitude, ``(4, n)`` (rows
-    :data:`SUPPORT_NAMES`): :func:`lever_map` of :func:`vessel_transfer`."""
-    return lever_map(setup, params) @ vessel_transfer(setup, omega, k)
 
 
 def support_motion(setup: FloatingSetup, params: SystemParams, train, t) -> np.ndarray:

@@ -18,7 +18,8 @@ import math
 from gyro_env._util.jit import njit
 
 __all__ = ["ANCHOR_EVERY", "ramp_factor", "anchor", "rotate", "sample", "sample_directional",
-           "sample_supports", "fill_rows", "fill_positions", "elevation_rate"]
+           "sample_supports", "fill_rows", "fill_positions", "hermite_weights",
+           "elevation_rate"]
 
 ANCHOR_EVERY = 64                       # control steps between exact phasor re-anchoring
 
@@ -135,6 +136,17 @@ def sample_supports(pre, pim, omega, vr, vi, raw):
 
 
 @njit(cache=True)
+def hermite_weights(tau, h):
+    """The cubic Hermite basis at ``tau`` in [0, 1] of an interval of length ``h``: the
+    weights of the value and the slope at its start and its end, ``(h00, h10 h, h01, h11
+    h)`` (:func:`fill_rows` and :func:`fill_positions`)."""
+    t2 = tau * tau
+    t3 = t2 * tau
+    return (2.0 * t3 - 3.0 * t2 + 1.0, (t3 - 2.0 * t2 + tau) * h, 3.0 * t2 - 2.0 * t3,
+            (t3 - t2) * h)
+
+
+@njit(cache=True)
 def fill_positions(raw0, raw1, h, t0, ramp_s, rows):
     """Positions at the RK4 stage times of one control step for the channels of ``rows``
     (``(R + 1, channels)``): :func:`fill_rows`' cubic Hermite interpolation of a value from
@@ -144,12 +156,7 @@ def fill_positions(raw0, raw1, h, t0, ramp_s, rows):
     for r in range(nr + 1):
         tau = r / nr
         ramp, _ = ramp_factor(t0 + r * (h / nr), ramp_s)
-        t2 = tau * tau
-        t3 = t2 * tau
-        h00 = 2.0 * t3 - 3.0 * t2 + 1.0
-        h10 = (t3 - 2.0 * t2 + tau) * h
-        h01 = 3.0 * t2 - 2.0 * t3
-        h11 = (t3 - t2) * h
+        h00, h10, h01, h11 = hermite_weights(tau, h)
         for j in range(rows.shape[1]):
             rows[r, j] = (h00 * raw0[0, j] + h10 * raw0[1, j] + h01 * raw1[0, j]
                           + h11 * raw1[1, j]) * ramp
@@ -176,12 +183,7 @@ def fill_rows(raw0, raw1, h, t0, ramp_s, ku, ka):
                 ku[r, j] = raw1[0, j] * ramp
                 ka[r, j] = raw1[1, j] * ramp
         else:
-            t2 = tau * tau
-            t3 = t2 * tau
-            h00 = 2.0 * t3 - 3.0 * t2 + 1.0
-            h10 = (t3 - 2.0 * t2 + tau) * h
-            h01 = 3.0 * t2 - 2.0 * t3
-            h11 = (t3 - t2) * h
+            h00, h10, h01, h11 = hermite_weights(tau, h)
             for j in range(ns):
                 ku[r, j] = (h00 * raw0[0, j] + h10 * raw0[1, j] + h01 * raw1[0, j]
                             + h11 * raw1[1, j]) * ramp
